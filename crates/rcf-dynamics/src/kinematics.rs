@@ -1,0 +1,173 @@
+//! Forward kinematics: joint and frame placements, body velocities and accelerations, frame
+//! velocities and classical accelerations.
+
+use crate::data::Data;
+use crate::error::{DynamicsError, Result};
+use crate::model::{FrameId, Model};
+use crate::spatial::{Motion, Se3};
+use nalgebra::Vector3;
+
+/// In which frame a frame quantity (velocity, acceleration, Jacobian) is expressed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ReferenceFrame {
+    /// The frame's own axes and origin.
+    Local,
+    /// World axes, reference point at the world origin (spatial/Plücker world coordinates).
+    World,
+    /// World axes, reference point at the frame's origin (the usual "foot velocity in world").
+    LocalWorldAligned,
+}
+
+pub(crate) fn check_len(what: &'static str, expected: usize, found: usize) -> Result<()> {
+    if expected != found {
+        return Err(DynamicsError::SizeMismatch { what, expected, found });
+    }
+    Ok(())
+}
+
+/// Joint `i`'s frame in its parent: `placement_i * M_j(q_i)`.
+#[inline]
+pub(crate) fn joint_transform(model: &Model, i: usize, q: &[f64]) -> Se3 {
+    let j = &model.joints[i];
+    let mj = j.jtype.transform(&q[j.idx_q..j.idx_q + j.nq()]);
+    j.placement.compose(&mj)
+}
+
+/// Placements of every joint: writes `parent_x_joint` and `world_x_joint`.
+pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
+    check_len("q", model.nq, q.len())?;
+    for i in 0..model.njoints() {
+        let x = joint_transform(model, i, q);
+        data.parent_x_joint[i] = x;
+        data.world_x_joint[i] = match model.joints[i].parent {
+            Some(p) => data.world_x_joint[p].compose(&x),
+            None => x,
+        };
+    }
+    Ok(())
+}
+
+/// Placements and body twists: writes `parent_x_joint`, `world_x_joint`, `joint_motion` and `v`.
+pub fn forward_kinematics_vel(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<()> {
+    check_len("v", model.nv, v.len())?;
+    forward_kinematics(model, data, q)?;
+    for i in 0..model.njoints() {
+        let j = &model.joints[i];
+        let sm = j.jtype.motion(&v[j.idx_v..j.idx_v + j.nv()]);
+        data.joint_motion[i] = sm;
+        data.v[i] = match j.parent {
+            Some(p) => data.parent_x_joint[i].inv_act_motion(&data.v[p]) + sm,
+            None => sm,
+        };
+    }
+    Ok(())
+}
+
+/// Placements, twists and spatial accelerations (without gravity): writes what
+/// [`forward_kinematics_vel`] writes, and `a`.
+pub fn forward_kinematics_acc(model: &Model, data: &mut Data, q: &[f64], v: &[f64], a: &[f64]) -> Result<()> {
+    check_len("a", model.nv, a.len())?;
+    forward_kinematics_vel(model, data, q, v)?;
+    for i in 0..model.njoints() {
+        let j = &model.joints[i];
+        let sa = j.jtype.motion(&a[j.idx_v..j.idx_v + j.nv()]);
+        data.a[i] = match j.parent {
+            Some(p) => data.parent_x_joint[i].inv_act_motion(&data.a[p]) + sa + data.v[i].cross_motion(&data.joint_motion[i]),
+            None => sa + data.v[i].cross_motion(&data.joint_motion[i]),
+        };
+    }
+    Ok(())
+}
+
+/// Writes `world_x_frame` for every frame (after [`forward_kinematics`]).
+pub fn update_frame_placements(model: &Model, data: &mut Data) {
+    for (k, f) in model.frames.iter().enumerate() {
+        data.world_x_frame[k] = match f.parent {
+            Some(j) => data.world_x_joint[j].compose(&f.placement),
+            None => f.placement,
+        };
+    }
+}
+
+/// Placement of one frame in the world (after [`forward_kinematics`]), without touching `data`.
+#[inline]
+pub fn frame_placement(model: &Model, data: &Data, frame: FrameId) -> Se3 {
+    let f = &model.frames[frame];
+    match f.parent {
+        Some(j) => data.world_x_joint[j].compose(&f.placement),
+        None => f.placement,
+    }
+}
+
+fn express(model: &Model, data: &Data, frame: FrameId, m_joint: &Motion, rf: ReferenceFrame) -> Motion {
+    let f = &model.frames[frame];
+    let local = f.placement.inv_act_motion(m_joint);
+    match rf {
+        ReferenceFrame::Local => local,
+        ReferenceFrame::World => match f.parent {
+            Some(j) => data.world_x_joint[j].act_motion(m_joint),
+            None => Motion::zero(),
+        },
+        ReferenceFrame::LocalWorldAligned => {
+            let r = frame_placement(model, data, frame).rot;
+            Motion { lin: r * local.lin, ang: r * local.ang }
+        }
+    }
+}
+
+/// Twist of a frame (after [`forward_kinematics_vel`]).
+pub fn frame_velocity(model: &Model, data: &Data, frame: FrameId, rf: ReferenceFrame) -> Motion {
+    match model.frames[frame].parent {
+        Some(j) => express(model, data, frame, &data.v[j], rf),
+        None => Motion::zero(),
+    }
+}
+
+/// Spatial acceleration of a frame (after [`forward_kinematics_acc`]).
+pub fn frame_acceleration(model: &Model, data: &Data, frame: FrameId, rf: ReferenceFrame) -> Motion {
+    match model.frames[frame].parent {
+        Some(j) => express(model, data, frame, &data.a[j], rf),
+        None => Motion::zero(),
+    }
+}
+
+/// Classical acceleration of a frame: `[p̈ of the frame origin; ω̇]`, in `Local` or world-aligned
+/// axes (`World` is treated as `LocalWorldAligned`: a classical acceleration has no reference
+/// point to move). Needs `a` from [`forward_kinematics_acc`].
+pub fn frame_classical_acceleration(model: &Model, data: &Data, frame: FrameId, rf: ReferenceFrame) -> Motion {
+    let Some(j) = model.frames[frame].parent else { return Motion::zero() };
+    classical(model, data, frame, &data.a[j], rf)
+}
+
+fn classical(model: &Model, data: &Data, frame: FrameId, a_joint: &Motion, rf: ReferenceFrame) -> Motion {
+    let f = &model.frames[frame];
+    let j = f.parent.expect("frame on a body");
+    let v = f.placement.inv_act_motion(&data.v[j]);
+    let a = f.placement.inv_act_motion(a_joint);
+    let local = Motion { lin: a.lin + v.ang.cross(&v.lin), ang: a.ang };
+    match rf {
+        ReferenceFrame::Local => local,
+        _ => {
+            let r = frame_placement(model, data, frame).rot;
+            Motion { lin: r * local.lin, ang: r * local.ang }
+        }
+    }
+}
+
+/// The drift term `J̇ q̇` of a frame's classical acceleration: `[p̈; ω̇]` with all joint
+/// accelerations zero. Needs [`forward_kinematics_vel`] only (walks the frame's support chain).
+pub fn frame_jacobian_drift(model: &Model, data: &Data, frame: FrameId, rf: ReferenceFrame) -> Motion {
+    let Some(jf) = model.frames[frame].parent else { return Motion::zero() };
+    let mut a = Motion::zero();
+    for &k in &model.supports[jf] {
+        let bias = data.v[k].cross_motion(&data.joint_motion[k]);
+        a = if model.joints[k].parent.is_some() { data.parent_x_joint[k].inv_act_motion(&a) + bias } else { bias };
+    }
+    classical(model, data, frame, &a, rf)
+}
+
+/// World position of a frame's origin (after [`forward_kinematics`]).
+#[inline]
+pub fn frame_position(model: &Model, data: &Data, frame: FrameId) -> Vector3<f64> {
+    frame_placement(model, data, frame).trans
+}

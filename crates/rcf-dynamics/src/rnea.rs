@@ -1,0 +1,76 @@
+//! Recursive Newton–Euler inverse dynamics (Featherstone, RBDA §5.3), in local body frames.
+
+use crate::data::Data;
+use crate::error::Result;
+use crate::kinematics::{check_len, joint_transform};
+use crate::model::Model;
+use crate::spatial::{Force, Motion};
+use nalgebra::Vector3;
+
+/// Inverse dynamics `τ = M(q) a + C(q, v) v + g(q)`: the generalised forces (for a floating base,
+/// the first six entries are the base wrench `[f; n]` in the base frame) that produce the
+/// generalised accelerations `a`. Writes `data.tau` and returns it.
+pub fn rnea<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], a: &[f64]) -> Result<&'d nalgebra::DVector<f64>> {
+    check_len("q", model.nq, q.len())?;
+    check_len("v", model.nv, v.len())?;
+    check_len("a", model.nv, a.len())?;
+    rnea_impl(model, data, q, Some(v), Some(a), true);
+    Ok(&data.tau)
+}
+
+/// Nonlinear effects `C(q, v) v + g(q)` (= RNEA with `a = 0`). Writes `data.nle`.
+pub fn nonlinear_effects<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64]) -> Result<&'d nalgebra::DVector<f64>> {
+    check_len("q", model.nq, q.len())?;
+    check_len("v", model.nv, v.len())?;
+    rnea_impl(model, data, q, Some(v), None, true);
+    data.nle.copy_from(&data.tau);
+    Ok(&data.nle)
+}
+
+/// Generalised gravity `g(q)` (= RNEA with `v = a = 0`). Writes `data.g`.
+pub fn generalized_gravity<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d nalgebra::DVector<f64>> {
+    check_len("q", model.nq, q.len())?;
+    rnea_impl(model, data, q, None, None, true);
+    data.g.copy_from(&data.tau);
+    Ok(&data.g)
+}
+
+/// The shared recursion. `None` stands for a zero vector.
+pub(crate) fn rnea_impl(model: &Model, data: &mut Data, q: &[f64], v: Option<&[f64]>, a: Option<&[f64]>, gravity: bool) {
+    let a_world = Motion { lin: if gravity { -model.gravity } else { Vector3::zeros() }, ang: Vector3::zeros() };
+    // Forward pass: placements, twists, accelerations (with the gravity offset), body forces.
+    for i in 0..model.njoints() {
+        let j = &model.joints[i];
+        let x = joint_transform(model, i, q);
+        data.parent_x_joint[i] = x;
+        let sm = match v {
+            Some(v) => j.jtype.motion(&v[j.idx_v..j.idx_v + j.nv()]),
+            None => Motion::zero(),
+        };
+        let sa = match a {
+            Some(a) => j.jtype.motion(&a[j.idx_v..j.idx_v + j.nv()]),
+            None => Motion::zero(),
+        };
+        let (v_parent, a_parent) = match j.parent {
+            Some(p) => (data.v[p], data.a_gf[p]),
+            None => (Motion::zero(), a_world),
+        };
+        let vi = x.inv_act_motion(&v_parent) + sm;
+        let ai = x.inv_act_motion(&a_parent) + sa + vi.cross_motion(&sm);
+        data.v[i] = vi;
+        data.joint_motion[i] = sm;
+        data.a_gf[i] = ai;
+        let h = j.inertia.mul_motion(&vi);
+        data.f[i] = j.inertia.mul_motion(&ai) + vi.cross_force(&h);
+    }
+    // Backward pass: project on the joint axes, pass the rest to the parent.
+    for i in (0..model.njoints()).rev() {
+        let j = &model.joints[i];
+        let fi = data.f[i];
+        j.jtype.project_force(&fi, &mut data.tau.as_mut_slice()[j.idx_v..j.idx_v + j.nv()]);
+        if let Some(p) = j.parent {
+            let fp: Force = data.parent_x_joint[i].act_force(&fi);
+            data.f[p] += fp;
+        }
+    }
+}

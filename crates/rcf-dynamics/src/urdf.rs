@@ -1,0 +1,255 @@
+//! URDF loading for any tree robot, through the `urdf-rs` parser.
+//!
+//! - Joint order: depth-first from the root link, children in the order their joints appear in
+//!   the document (for HyQ: LF, RF, LH, RH — the paper's leg order). Pinocchio sorts siblings by
+//!   name instead (LF, LH, RF, RH); look joints up by name when comparing.
+//! - Fixed joints are merged: the links they carry are lumped into the parent body (inertia
+//!   summed, every link kept as a [`Frame`](crate::Frame)).
+//! - Every link and every joint is a named frame; collision primitives are kept per body.
+//! - Continuous joints are revolute joints without position limits.
+
+use crate::error::{DynamicsError, Result};
+use crate::joint::JointType;
+use crate::model::{check_inertia, Collision, FrameKind, JointId, JointLimits, Model, ModelBuilder, Shape};
+use crate::spatial::{Inertia, Se3};
+use nalgebra::{Matrix3, Vector3};
+use std::collections::HashMap;
+
+/// How the URDF's root link is attached to the world.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RootJoint {
+    /// A free-flyer joint named `root_joint` (a legged robot).
+    FreeFlyer,
+    /// Welded to the world (a manipulator).
+    Fixed,
+}
+
+/// Builds a model from URDF text.
+pub fn model_from_urdf_str(text: &str, root: RootJoint) -> Result<Model> {
+    let robot = match urdf_rs::read_from_string(text) {
+        Ok(r) => r,
+        Err(e) => return Err(diagnose(text, &e.to_string())),
+    };
+    build(&robot, root)
+}
+
+/// Builds a model from a URDF file.
+pub fn model_from_urdf_file(path: &std::path::Path, root: RootJoint) -> Result<Model> {
+    let text = std::fs::read_to_string(path).map_err(|e| DynamicsError::UrdfParse {
+        message: format!("cannot read '{}': {e}", path.display()),
+        location: None,
+    })?;
+    model_from_urdf_str(&text, root)
+}
+
+/// Turns a parser failure into a precise error: the XML position, or the offending joint.
+fn diagnose(text: &str, parser_message: &str) -> DynamicsError {
+    let doc = match roxmltree::Document::parse(text) {
+        Ok(d) => d,
+        Err(e) => {
+            let p = e.pos();
+            return DynamicsError::UrdfParse { message: e.to_string(), location: Some(format!("line {}, column {}", p.row, p.col)) };
+        }
+    };
+    const KNOWN: [&str; 7] = ["revolute", "continuous", "prismatic", "fixed", "floating", "planar", "spherical"];
+    for node in doc.descendants().filter(|n| n.has_tag_name("joint") && n.parent().is_some_and(|p| p.has_tag_name("robot"))) {
+        let name = node.attribute("name").unwrap_or("<unnamed>").to_string();
+        let line = doc.text_pos_at(node.range().start).row;
+        match node.attribute("type") {
+            Some(t) if !KNOWN.contains(&t) => {
+                return DynamicsError::UnknownJointType { joint: name, found: t.to_string(), line: Some(line) };
+            }
+            None => {
+                return DynamicsError::UrdfParse { message: format!("joint '{name}' has no type attribute"), location: Some(format!("line {line}")) };
+            }
+            _ => {}
+        }
+        for role in ["parent", "child"] {
+            if !node.children().any(|c| c.has_tag_name(role) && c.attribute("link").is_some()) {
+                return DynamicsError::UrdfParse {
+                    message: format!("joint '{name}' has no <{role} link=\"...\"/> element"),
+                    location: Some(format!("line {line}")),
+                };
+            }
+        }
+    }
+    if !doc.root_element().has_tag_name("robot") {
+        return DynamicsError::UrdfParse {
+            message: format!("the root element is <{}>, expected <robot>", doc.root_element().tag_name().name()),
+            location: Some("line 1".into()),
+        };
+    }
+    DynamicsError::UrdfParse { message: parser_message.to_string(), location: None }
+}
+
+fn pose(element: &str, p: &urdf_rs::Pose) -> Result<Se3> {
+    for v in p.xyz.0.iter().chain(p.rpy.0.iter()) {
+        if !v.is_finite() {
+            return Err(DynamicsError::NonFinite { element: element.to_string(), field: "origin", value: *v });
+        }
+    }
+    Ok(Se3::from_xyz_rpy(p.xyz.0, p.rpy.0))
+}
+
+fn link_inertia(link: &urdf_rs::Link) -> Result<Inertia> {
+    let el = format!("link '{}'", link.name);
+    let ine = &link.inertial;
+    let i = &ine.inertia;
+    let tensor = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
+    let frame = pose(&format!("{el} inertial"), &ine.origin)?;
+    let inertia = Inertia::new(ine.mass.value, frame.trans, frame.rot * tensor * frame.rot.transpose());
+    check_inertia(&el, &inertia)?;
+    Ok(inertia)
+}
+
+fn shape(link: &str, g: &urdf_rs::Geometry) -> Result<Shape> {
+    let pos = |field: &'static str, v: f64| -> Result<f64> {
+        if !v.is_finite() || v < 0.0 {
+            return Err(DynamicsError::NonFinite { element: format!("link '{link}' collision"), field, value: v });
+        }
+        Ok(v)
+    };
+    Ok(match g {
+        urdf_rs::Geometry::Sphere { radius } => Shape::Sphere { radius: pos("radius", *radius)? },
+        urdf_rs::Geometry::Box { size } => Shape::Box {
+            size: Vector3::new(pos("size", size.0[0])?, pos("size", size.0[1])?, pos("size", size.0[2])?),
+        },
+        urdf_rs::Geometry::Cylinder { radius, length } => Shape::Cylinder { radius: pos("radius", *radius)?, length: pos("length", *length)? },
+        urdf_rs::Geometry::Capsule { radius, length } => Shape::Capsule { radius: pos("radius", *radius)?, length: pos("length", *length)? },
+        urdf_rs::Geometry::Mesh { filename, .. } => Shape::Mesh { filename: filename.clone() },
+    })
+}
+
+fn build(robot: &urdf_rs::Robot, root: RootJoint) -> Result<Model> {
+    if robot.links.is_empty() {
+        return Err(DynamicsError::Empty);
+    }
+    let mut link_index: HashMap<&str, usize> = HashMap::new();
+    for (k, l) in robot.links.iter().enumerate() {
+        if link_index.insert(l.name.as_str(), k).is_some() {
+            return Err(DynamicsError::DuplicateName { kind: "link", name: l.name.clone() });
+        }
+    }
+    let mut seen_joint: HashMap<&str, ()> = HashMap::new();
+    let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
+    for (k, j) in robot.joints.iter().enumerate() {
+        if seen_joint.insert(j.name.as_str(), ()).is_some() {
+            return Err(DynamicsError::DuplicateName { kind: "joint", name: j.name.clone() });
+        }
+        let p = *link_index
+            .get(j.parent.link.as_str())
+            .ok_or_else(|| DynamicsError::MissingLink { joint: j.name.clone(), link: j.parent.link.clone(), role: "parent" })?;
+        let c = *link_index
+            .get(j.child.link.as_str())
+            .ok_or_else(|| DynamicsError::MissingLink { joint: j.name.clone(), link: j.child.link.clone(), role: "child" })?;
+        if let Some(prev) = parent_joint[c] {
+            return Err(DynamicsError::MultipleParents {
+                link: j.child.link.clone(),
+                first: robot.joints[prev].name.clone(),
+                second: j.name.clone(),
+            });
+        }
+        parent_joint[c] = Some(k);
+        children[p].push(k);
+    }
+    let roots: Vec<usize> = (0..robot.links.len()).filter(|&l| parent_joint[l].is_none()).collect();
+    if roots.is_empty() {
+        return Err(DynamicsError::KinematicLoop { link: robot.links[0].name.clone() });
+    }
+    if roots.len() > 1 {
+        return Err(DynamicsError::MultipleRoots { roots: roots.iter().map(|&l| robot.links[l].name.clone()).collect() });
+    }
+    // Every link must be reachable from the root; unreachable links sit on a loop.
+    let mut reached = vec![false; robot.links.len()];
+    let mut stack = vec![roots[0]];
+    while let Some(l) = stack.pop() {
+        reached[l] = true;
+        for &jk in &children[l] {
+            stack.push(link_index[robot.joints[jk].child.link.as_str()]);
+        }
+    }
+    if let Some(l) = reached.iter().position(|r| !r) {
+        return Err(DynamicsError::KinematicLoop { link: robot.links[l].name.clone() });
+    }
+
+    let mut b = ModelBuilder::new(&robot.name);
+    let root_link = roots[0];
+    let root_ctx: Option<JointId> = match root {
+        RootJoint::FreeFlyer => Some(b.add_joint(
+            "root_joint",
+            None,
+            JointType::FreeFlyer,
+            Se3::identity(),
+            JointLimits::unbounded(),
+            Inertia::zero(),
+        )?),
+        RootJoint::Fixed => None,
+    };
+    // Depth-first walk over (URDF joint to create, parent body, parent link's placement in it);
+    // `None` stands for the root link. A joint is created when it is popped, so every subtree's
+    // joints are contiguous.
+    let mut stack: Vec<(Option<usize>, Option<JointId>, Se3)> = vec![(None, root_ctx, Se3::identity())];
+    while let Some((jk, parent_ctx, parent_x)) = stack.pop() {
+        let (l, ctx, x) = match jk {
+            None => (root_link, parent_ctx, parent_x),
+            Some(jk) => {
+                let j = &robot.joints[jk];
+                let child = link_index[j.child.link.as_str()];
+                let origin = pose(&format!("joint '{}'", j.name), &j.origin)?;
+                let placement = parent_x.compose(&origin);
+                let axis = Vector3::from(j.axis.xyz.0);
+                let lim = &j.limit;
+                for (field, v) in [("limit lower", lim.lower), ("limit upper", lim.upper), ("limit velocity", lim.velocity), ("limit effort", lim.effort)] {
+                    if !v.is_finite() {
+                        return Err(DynamicsError::NonFinite { element: format!("joint '{}'", j.name), field, value: v });
+                    }
+                }
+                let limits = JointLimits { lower: lim.lower, upper: lim.upper, velocity: lim.velocity, effort: lim.effort };
+                let new_joint = match j.joint_type {
+                    urdf_rs::JointType::Fixed => None,
+                    urdf_rs::JointType::Revolute => Some((JointType::Revolute { axis }, limits)),
+                    urdf_rs::JointType::Continuous => {
+                        Some((JointType::Revolute { axis }, JointLimits { lower: f64::NEG_INFINITY, upper: f64::INFINITY, ..limits }))
+                    }
+                    urdf_rs::JointType::Prismatic => Some((JointType::Prismatic { axis }, limits)),
+                    ref other => {
+                        return Err(DynamicsError::UnsupportedJointType { joint: j.name.clone(), kind: format!("{other:?}").to_lowercase() })
+                    }
+                };
+                match new_joint {
+                    None => {
+                        b.add_frame(&j.name, parent_ctx, placement, FrameKind::Joint);
+                        (child, parent_ctx, placement)
+                    }
+                    Some((jt, limits)) => {
+                        let id = b.add_joint(&j.name, parent_ctx, jt, placement, limits, Inertia::zero())?;
+                        if let Some(d) = &j.dynamics {
+                            b.set_joint_dynamics(id, d.damping, d.friction);
+                        }
+                        b.add_frame(&j.name, Some(id), Se3::identity(), FrameKind::Joint);
+                        (child, Some(id), Se3::identity())
+                    }
+                }
+            }
+        };
+        let link = &robot.links[l];
+        let frame = b.add_frame(&link.name, ctx, x, FrameKind::Link);
+        b.add_inertia(ctx, x.act_inertia(&link_inertia(link)?));
+        for c in &link.collision {
+            let cp = pose(&format!("link '{}' collision", link.name), &c.origin)?;
+            b.add_collision(Collision {
+                link: link.name.clone(),
+                frame,
+                parent: ctx,
+                placement: x.compose(&cp),
+                shape: shape(&link.name, &c.geometry)?,
+            });
+        }
+        // Push children in reverse so that they pop in document order.
+        for &ck in children[l].iter().rev() {
+            stack.push((Some(ck), ctx, x));
+        }
+    }
+    b.build()
+}
