@@ -1,0 +1,1 @@
+//! The Reactive Controller Framework (in progress).
