@@ -15,7 +15,14 @@ use nalgebra::{DVector, Vector3, Vector6};
 /// one external spatial force per joint body, expressed in that joint's local frame (see
 /// [`crate::world_force_to_local`]). Writes `data.ddq` and returns it; also leaves the body
 /// twists `data.v`, accelerations `data.a` (without gravity) and placements up to date.
-pub fn aba<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], tau: &[f64], fext: Option<&[Force]>) -> Result<&'d DVector<f64>> {
+pub fn aba<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    v: &[f64],
+    tau: &[f64],
+    fext: Option<&[Force]>,
+) -> Result<&'d DVector<f64>> {
     check_len("q", model.nq, q.len())?;
     check_len("v", model.nv, v.len())?;
     check_len("tau", model.nv, tau.len())?;
@@ -117,7 +124,12 @@ pub fn aba<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], tau: &[f
 
 /// Converts a force `force_world` [N] acting at the world point `point_world` [m] into the local
 /// spatial force of joint `joint`'s body (the form [`aba`] takes). Needs `world_x_joint`.
-pub fn world_force_to_local(data: &Data, joint: usize, force_world: &Vector3<f64>, point_world: &Vector3<f64>) -> Force {
+pub fn world_force_to_local(
+    data: &Data,
+    joint: usize,
+    force_world: &Vector3<f64>,
+    point_world: &Vector3<f64>,
+) -> Force {
     let wf = Force { lin: *force_world, ang: point_world.cross(force_world) };
     data.world_x_joint[joint].inv_act_force(&wf)
 }

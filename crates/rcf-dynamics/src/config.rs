@@ -65,7 +65,10 @@ pub fn integrate(model: &Model, q: &[f64], v: &[f64], q_out: &mut [f64]) -> Resu
         let (iq, iv) = (j.idx_q, j.idx_v);
         match j.jtype {
             JointType::FreeFlyer => {
-                let m = Motion { lin: Vector3::new(v[iv], v[iv + 1], v[iv + 2]), ang: Vector3::new(v[iv + 3], v[iv + 4], v[iv + 5]) };
+                let m = Motion {
+                    lin: Vector3::new(v[iv], v[iv + 1], v[iv + 2]),
+                    ang: Vector3::new(v[iv + 3], v[iv + 4], v[iv + 5]),
+                };
                 let x = free_flyer_pose(&q[iq..iq + 7]).compose(&exp6(&m));
                 // Renormalise from the rotation (keeps the quaternion continuous with the input's sign).
                 let mut quat = UnitQuaternion::from_matrix(&x.rot);

@@ -53,7 +53,9 @@ pub enum DynamicsError {
         name: String,
     },
     /// A link is the child of more than one joint.
-    #[error("link '{link}' is the child of several joints ('{first}' and '{second}'): a tree needs one parent per link")]
+    #[error(
+        "link '{link}' is the child of several joints ('{first}' and '{second}'): a tree needs one parent per link"
+    )]
     MultipleParents {
         /// The link.
         link: String,

@@ -35,7 +35,13 @@ pub(crate) fn fill_joint_jacobians(model: &Model, data: &mut Data) {
 /// The 6 × nv Jacobian of a frame (rows `[lin; ang]`) in `rf`, written into `out`. Needs
 /// [`compute_joint_jacobians`]. Columns of joints that do not move the frame are zero.
 /// `J v` is the frame's twist in `rf` (see [`crate::frame_velocity`]).
-pub fn frame_jacobian(model: &Model, data: &Data, frame: FrameId, rf: ReferenceFrame, out: &mut DMatrix<f64>) -> Result<()> {
+pub fn frame_jacobian(
+    model: &Model,
+    data: &Data,
+    frame: FrameId,
+    rf: ReferenceFrame,
+    out: &mut DMatrix<f64>,
+) -> Result<()> {
     check_len("frame Jacobian rows", 6, out.nrows())?;
     check_len("frame Jacobian columns (nv)", model.nv, out.ncols())?;
     out.fill(0.0);

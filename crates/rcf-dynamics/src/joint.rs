@@ -69,10 +69,7 @@ impl JointType {
     #[inline]
     pub fn motion(&self, v: &[f64]) -> Motion {
         match self {
-            JointType::FreeFlyer => Motion {
-                lin: Vector3::new(v[0], v[1], v[2]),
-                ang: Vector3::new(v[3], v[4], v[5]),
-            },
+            JointType::FreeFlyer => Motion { lin: Vector3::new(v[0], v[1], v[2]), ang: Vector3::new(v[3], v[4], v[5]) },
             JointType::Revolute { axis } => Motion { lin: Vector3::zeros(), ang: axis * v[0] },
             JointType::Prismatic { axis } => Motion { lin: axis * v[0], ang: Vector3::zeros() },
         }

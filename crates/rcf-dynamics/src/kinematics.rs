@@ -72,7 +72,9 @@ pub fn forward_kinematics_acc(model: &Model, data: &mut Data, q: &[f64], v: &[f6
         let j = &model.joints[i];
         let sa = j.jtype.motion(&a[j.idx_v..j.idx_v + j.nv()]);
         data.a[i] = match j.parent {
-            Some(p) => data.parent_x_joint[i].inv_act_motion(&data.a[p]) + sa + data.v[i].cross_motion(&data.joint_motion[i]),
+            Some(p) => {
+                data.parent_x_joint[i].inv_act_motion(&data.a[p]) + sa + data.v[i].cross_motion(&data.joint_motion[i])
+            }
             None => sa + data.v[i].cross_motion(&data.joint_motion[i]),
         };
     }

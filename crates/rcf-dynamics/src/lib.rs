@@ -44,8 +44,9 @@ pub use error::{DynamicsError, Result};
 pub use jacobian::{compute_joint_jacobians, frame_jacobian};
 pub use joint::JointType;
 pub use kinematics::{
-    forward_kinematics, forward_kinematics_acc, forward_kinematics_vel, frame_acceleration, frame_classical_acceleration,
-    frame_jacobian_drift, frame_placement, frame_position, frame_velocity, update_frame_placements, ReferenceFrame,
+    forward_kinematics, forward_kinematics_acc, forward_kinematics_vel, frame_acceleration,
+    frame_classical_acceleration, frame_jacobian_drift, frame_placement, frame_position, frame_velocity,
+    update_frame_placements, ReferenceFrame,
 };
 pub use model::{Collision, Frame, FrameId, FrameKind, Joint, JointId, JointLimits, Model, ModelBuilder, Shape};
 pub use rnea::{generalized_gravity, nonlinear_effects, rnea};

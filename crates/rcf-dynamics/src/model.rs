@@ -32,12 +32,7 @@ pub struct JointLimits {
 impl JointLimits {
     /// No limits at all.
     pub fn unbounded() -> Self {
-        Self {
-            lower: f64::NEG_INFINITY,
-            upper: f64::INFINITY,
-            velocity: f64::INFINITY,
-            effort: f64::INFINITY,
-        }
+        Self { lower: f64::NEG_INFINITY, upper: f64::INFINITY, velocity: f64::INFINITY, effort: f64::INFINITY }
     }
 }
 
@@ -344,7 +339,12 @@ impl ModelBuilder {
             }
             check_se3(&format!("joint '{}'", j.name), &j.placement)?;
             let l = &j.limits;
-            for (field, val) in [("lower limit", l.lower), ("upper limit", l.upper), ("velocity limit", l.velocity), ("effort limit", l.effort)] {
+            for (field, val) in [
+                ("lower limit", l.lower),
+                ("upper limit", l.upper),
+                ("velocity limit", l.velocity),
+                ("effort limit", l.effort),
+            ] {
                 if val.is_nan() {
                     return Err(DynamicsError::NonFinite { element: format!("joint '{}'", j.name), field, value: val });
                 }
@@ -413,7 +413,10 @@ impl ModelBuilder {
                 tr += joints[k].inertia.inertia_com.trace();
             }
             if m <= 0.0 && tr <= 0.0 {
-                return Err(DynamicsError::NonPositiveMass { link: format!("subtree of joint '{}'", joints[i].name), mass: m });
+                return Err(DynamicsError::NonPositiveMass {
+                    link: format!("subtree of joint '{}'", joints[i].name),
+                    mass: m,
+                });
             }
         }
         for f in &self.frames {

@@ -10,7 +10,13 @@ use nalgebra::Vector3;
 /// Inverse dynamics `τ = M(q) a + C(q, v) v + g(q)`: the generalised forces (for a floating base,
 /// the first six entries are the base wrench `[f; n]` in the base frame) that produce the
 /// generalised accelerations `a`. Writes `data.tau` and returns it.
-pub fn rnea<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], a: &[f64]) -> Result<&'d nalgebra::DVector<f64>> {
+pub fn rnea<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+) -> Result<&'d nalgebra::DVector<f64>> {
     check_len("q", model.nq, q.len())?;
     check_len("v", model.nv, v.len())?;
     check_len("a", model.nv, a.len())?;
@@ -19,7 +25,12 @@ pub fn rnea<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], a: &[f6
 }
 
 /// Nonlinear effects `C(q, v) v + g(q)` (= RNEA with `a = 0`). Writes `data.nle`.
-pub fn nonlinear_effects<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64]) -> Result<&'d nalgebra::DVector<f64>> {
+pub fn nonlinear_effects<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    v: &[f64],
+) -> Result<&'d nalgebra::DVector<f64>> {
     check_len("q", model.nq, q.len())?;
     check_len("v", model.nv, v.len())?;
     rnea_impl(model, data, q, Some(v), None, true);
@@ -36,7 +47,14 @@ pub fn generalized_gravity<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> 
 }
 
 /// The shared recursion. `None` stands for a zero vector.
-pub(crate) fn rnea_impl(model: &Model, data: &mut Data, q: &[f64], v: Option<&[f64]>, a: Option<&[f64]>, gravity: bool) {
+pub(crate) fn rnea_impl(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    v: Option<&[f64]>,
+    a: Option<&[f64]>,
+    gravity: bool,
+) {
     let a_world = Motion { lin: if gravity { -model.gravity } else { Vector3::zeros() }, ang: Vector3::zeros() };
     // Forward pass: placements, twists, accelerations (with the gravity offset), body forces.
     for i in 0..model.njoints() {

@@ -52,10 +52,7 @@ macro_rules! spatial_vector_ops {
             /// Builds a vector from six numbers `[lin; ang]`.
             #[inline]
             pub fn from_vector6(x: &Vector6<f64>) -> Self {
-                Self {
-                    lin: Vector3::new(x[0], x[1], x[2]),
-                    ang: Vector3::new(x[3], x[4], x[5]),
-                }
+                Self { lin: Vector3::new(x[0], x[1], x[2]), ang: Vector3::new(x[3], x[4], x[5]) }
             }
             /// The six numbers `[lin; ang]`.
             #[inline]
@@ -124,18 +121,12 @@ impl Motion {
     /// Motion cross product `self ×ₘ m` (the derivative of `m` in a frame moving with `self`).
     #[inline]
     pub fn cross_motion(&self, m: &Motion) -> Motion {
-        Motion {
-            lin: self.ang.cross(&m.lin) + self.lin.cross(&m.ang),
-            ang: self.ang.cross(&m.ang),
-        }
+        Motion { lin: self.ang.cross(&m.lin) + self.lin.cross(&m.ang), ang: self.ang.cross(&m.ang) }
     }
     /// Force cross product `self ×* f`.
     #[inline]
     pub fn cross_force(&self, f: &Force) -> Force {
-        Force {
-            lin: self.ang.cross(&f.lin),
-            ang: self.ang.cross(&f.ang) + self.lin.cross(&f.lin),
-        }
+        Force { lin: self.ang.cross(&f.lin), ang: self.ang.cross(&f.ang) + self.lin.cross(&f.lin) }
     }
     /// Power pairing `mᵀ f` (the same number in every frame).
     #[inline]
@@ -220,10 +211,7 @@ impl Se3 {
     /// Motion from `a` to `b` coordinates.
     #[inline]
     pub fn inv_act_motion(&self, m: &Motion) -> Motion {
-        Motion {
-            lin: self.rot.tr_mul(&(m.lin - self.trans.cross(&m.ang))),
-            ang: self.rot.tr_mul(&m.ang),
-        }
+        Motion { lin: self.rot.tr_mul(&(m.lin - self.trans.cross(&m.ang))), ang: self.rot.tr_mul(&m.ang) }
     }
     /// Force from `b` to `a` coordinates.
     #[inline]
@@ -234,10 +222,7 @@ impl Se3 {
     /// Force from `a` to `b` coordinates.
     #[inline]
     pub fn inv_act_force(&self, f: &Force) -> Force {
-        Force {
-            lin: self.rot.tr_mul(&f.lin),
-            ang: self.rot.tr_mul(&(f.ang - self.trans.cross(&f.lin))),
-        }
+        Force { lin: self.rot.tr_mul(&f.lin), ang: self.rot.tr_mul(&(f.ang - self.trans.cross(&f.lin))) }
     }
     /// Spatial inertia from `b` to `a` coordinates.
     #[inline]
@@ -340,11 +325,7 @@ impl Add for Inertia {
     fn add(self, o: Inertia) -> Inertia {
         let mass = self.mass + o.mass;
         if mass <= 0.0 {
-            return Inertia {
-                mass,
-                com: Vector3::zeros(),
-                inertia_com: self.inertia_com + o.inertia_com,
-            };
+            return Inertia { mass, com: Vector3::zeros(), inertia_com: self.inertia_com + o.inertia_com };
         }
         let com = (self.com * self.mass + o.com * o.mass) / mass;
         let inertia_com = self.inertia_com

@@ -48,11 +48,16 @@ fn diagnose(text: &str, parser_message: &str) -> DynamicsError {
         Ok(d) => d,
         Err(e) => {
             let p = e.pos();
-            return DynamicsError::UrdfParse { message: e.to_string(), location: Some(format!("line {}, column {}", p.row, p.col)) };
+            return DynamicsError::UrdfParse {
+                message: e.to_string(),
+                location: Some(format!("line {}, column {}", p.row, p.col)),
+            };
         }
     };
     const KNOWN: [&str; 7] = ["revolute", "continuous", "prismatic", "fixed", "floating", "planar", "spherical"];
-    for node in doc.descendants().filter(|n| n.has_tag_name("joint") && n.parent().is_some_and(|p| p.has_tag_name("robot"))) {
+    for node in
+        doc.descendants().filter(|n| n.has_tag_name("joint") && n.parent().is_some_and(|p| p.has_tag_name("robot")))
+    {
         let name = node.attribute("name").unwrap_or("<unnamed>").to_string();
         let line = doc.text_pos_at(node.range().start).row;
         match node.attribute("type") {
@@ -60,7 +65,10 @@ fn diagnose(text: &str, parser_message: &str) -> DynamicsError {
                 return DynamicsError::UnknownJointType { joint: name, found: t.to_string(), line: Some(line) };
             }
             None => {
-                return DynamicsError::UrdfParse { message: format!("joint '{name}' has no type attribute"), location: Some(format!("line {line}")) };
+                return DynamicsError::UrdfParse {
+                    message: format!("joint '{name}' has no type attribute"),
+                    location: Some(format!("line {line}")),
+                };
             }
             _ => {}
         }
@@ -111,11 +119,15 @@ fn shape(link: &str, g: &urdf_rs::Geometry) -> Result<Shape> {
     };
     Ok(match g {
         urdf_rs::Geometry::Sphere { radius } => Shape::Sphere { radius: pos("radius", *radius)? },
-        urdf_rs::Geometry::Box { size } => Shape::Box {
-            size: Vector3::new(pos("size", size.0[0])?, pos("size", size.0[1])?, pos("size", size.0[2])?),
-        },
-        urdf_rs::Geometry::Cylinder { radius, length } => Shape::Cylinder { radius: pos("radius", *radius)?, length: pos("length", *length)? },
-        urdf_rs::Geometry::Capsule { radius, length } => Shape::Capsule { radius: pos("radius", *radius)?, length: pos("length", *length)? },
+        urdf_rs::Geometry::Box { size } => {
+            Shape::Box { size: Vector3::new(pos("size", size.0[0])?, pos("size", size.0[1])?, pos("size", size.0[2])?) }
+        }
+        urdf_rs::Geometry::Cylinder { radius, length } => {
+            Shape::Cylinder { radius: pos("radius", *radius)?, length: pos("length", *length)? }
+        }
+        urdf_rs::Geometry::Capsule { radius, length } => {
+            Shape::Capsule { radius: pos("radius", *radius)?, length: pos("length", *length)? }
+        }
         urdf_rs::Geometry::Mesh { filename, .. } => Shape::Mesh { filename: filename.clone() },
     })
 }
@@ -137,12 +149,16 @@ fn build(robot: &urdf_rs::Robot, root: RootJoint) -> Result<Model> {
         if seen_joint.insert(j.name.as_str(), ()).is_some() {
             return Err(DynamicsError::DuplicateName { kind: "joint", name: j.name.clone() });
         }
-        let p = *link_index
-            .get(j.parent.link.as_str())
-            .ok_or_else(|| DynamicsError::MissingLink { joint: j.name.clone(), link: j.parent.link.clone(), role: "parent" })?;
-        let c = *link_index
-            .get(j.child.link.as_str())
-            .ok_or_else(|| DynamicsError::MissingLink { joint: j.name.clone(), link: j.child.link.clone(), role: "child" })?;
+        let p = *link_index.get(j.parent.link.as_str()).ok_or_else(|| DynamicsError::MissingLink {
+            joint: j.name.clone(),
+            link: j.parent.link.clone(),
+            role: "parent",
+        })?;
+        let c = *link_index.get(j.child.link.as_str()).ok_or_else(|| DynamicsError::MissingLink {
+            joint: j.name.clone(),
+            link: j.child.link.clone(),
+            role: "child",
+        })?;
         if let Some(prev) = parent_joint[c] {
             return Err(DynamicsError::MultipleParents {
                 link: j.child.link.clone(),
@@ -158,7 +174,9 @@ fn build(robot: &urdf_rs::Robot, root: RootJoint) -> Result<Model> {
         return Err(DynamicsError::KinematicLoop { link: robot.links[0].name.clone() });
     }
     if roots.len() > 1 {
-        return Err(DynamicsError::MultipleRoots { roots: roots.iter().map(|&l| robot.links[l].name.clone()).collect() });
+        return Err(DynamicsError::MultipleRoots {
+            roots: roots.iter().map(|&l| robot.links[l].name.clone()).collect(),
+        });
     }
     // Every link must be reachable from the root; unreachable links sit on a loop.
     let mut reached = vec![false; robot.links.len()];
@@ -200,21 +218,35 @@ fn build(robot: &urdf_rs::Robot, root: RootJoint) -> Result<Model> {
                 let placement = parent_x.compose(&origin);
                 let axis = Vector3::from(j.axis.xyz.0);
                 let lim = &j.limit;
-                for (field, v) in [("limit lower", lim.lower), ("limit upper", lim.upper), ("limit velocity", lim.velocity), ("limit effort", lim.effort)] {
+                for (field, v) in [
+                    ("limit lower", lim.lower),
+                    ("limit upper", lim.upper),
+                    ("limit velocity", lim.velocity),
+                    ("limit effort", lim.effort),
+                ] {
                     if !v.is_finite() {
-                        return Err(DynamicsError::NonFinite { element: format!("joint '{}'", j.name), field, value: v });
+                        return Err(DynamicsError::NonFinite {
+                            element: format!("joint '{}'", j.name),
+                            field,
+                            value: v,
+                        });
                     }
                 }
-                let limits = JointLimits { lower: lim.lower, upper: lim.upper, velocity: lim.velocity, effort: lim.effort };
+                let limits =
+                    JointLimits { lower: lim.lower, upper: lim.upper, velocity: lim.velocity, effort: lim.effort };
                 let new_joint = match j.joint_type {
                     urdf_rs::JointType::Fixed => None,
                     urdf_rs::JointType::Revolute => Some((JointType::Revolute { axis }, limits)),
-                    urdf_rs::JointType::Continuous => {
-                        Some((JointType::Revolute { axis }, JointLimits { lower: f64::NEG_INFINITY, upper: f64::INFINITY, ..limits }))
-                    }
+                    urdf_rs::JointType::Continuous => Some((
+                        JointType::Revolute { axis },
+                        JointLimits { lower: f64::NEG_INFINITY, upper: f64::INFINITY, ..limits },
+                    )),
                     urdf_rs::JointType::Prismatic => Some((JointType::Prismatic { axis }, limits)),
                     ref other => {
-                        return Err(DynamicsError::UnsupportedJointType { joint: j.name.clone(), kind: format!("{other:?}").to_lowercase() })
+                        return Err(DynamicsError::UnsupportedJointType {
+                            joint: j.name.clone(),
+                            kind: format!("{other:?}").to_lowercase(),
+                        })
                     }
                 };
                 match new_joint {

@@ -38,11 +38,9 @@ impl Terrain {
     /// Signed distance, normal and closest point for a world point `p`. Allocation-free.
     pub fn query(&self, p: &Vector3<f64>) -> SurfaceQuery {
         match self {
-            Terrain::Flat { height } => SurfaceQuery {
-                distance: p.z - height,
-                normal: Vector3::z(),
-                point: Vector3::new(p.x, p.y, *height),
-            },
+            Terrain::Flat { height } => {
+                SurfaceQuery { distance: p.z - height, normal: Vector3::z(), point: Vector3::new(p.x, p.y, *height) }
+            }
         }
     }
 
