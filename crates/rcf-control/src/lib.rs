@@ -1,1 +1,7 @@
-//! The Reactive Controller Framework (in progress).
+//! # rcf-control
+//!
+//! The Reactive Controller Framework (Barasuol et al., ICRA 2013), laid out as the paper's Fig. 2.
+//! It sees only what a real robot measures.
+#![warn(missing_docs)]
+
+pub mod leg_ik;
