@@ -4,4 +4,6 @@
 //! It sees only what a real robot measures.
 #![warn(missing_docs)]
 
+pub mod cpg;
 pub mod leg_ik;
+pub mod output_filter;

@@ -1,0 +1,123 @@
+//! The touchdown-adaptive output filters of Sec. III-A, Eqs. (7)–(9), in the horizontal frame.
+//!
+//! During swing the filter output tracks the oscillator's primitive; once the primitive drops
+//! below the step depth `z_td` the output moves with the stance velocity `−V` instead, which cuts
+//! the ellipse at `z_td` (the paper's Fig. 4, right).
+
+use nalgebra::Vector3;
+
+/// How `z_td` is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StepDepthMode {
+    /// `z_td = 0`: the paper's non-adaptive mode (the ellipse is always cut at its origin height).
+    Fixed,
+    /// `z_td` is set at each detected touchdown (the paper's adaptive mode).
+    Adaptive,
+}
+
+/// Filter parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FilterParams {
+    /// Tracking gain `K_c` of Eq. (7) [1/s] (default 60).
+    pub k_c: f64,
+    /// Sigmoid sharpness `b_f` of Eqs. (8)–(9), on `(z̄_p − z_td)/H_s` (default 50).
+    pub b_f: f64,
+    /// Clamp of each component of `Ẋ_f` [m/s] (the lab used 10).
+    pub max_rate: f64,
+    /// Fixed or adaptive step depth.
+    pub mode: StepDepthMode,
+}
+
+impl Default for FilterParams {
+    fn default() -> Self {
+        Self { k_c: 60.0, b_f: 50.0, max_rate: 10.0, mode: StepDepthMode::Adaptive }
+    }
+}
+
+/// One leg's filter state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LegFilter {
+    /// `X_f` [m], horizontal frame, relative to the ellipse origin.
+    pub pos: Vector3<f64>,
+    /// `Ẋ_f` [m/s].
+    pub vel: Vector3<f64>,
+    /// `Ẍ_f` [m/s²] (finite difference of `Ẋ_f` over the tick).
+    pub acc: Vector3<f64>,
+    /// Step depth `z_td` [m] relative to the ellipse origin.
+    pub z_td: f64,
+    /// A touchdown has been accepted in the current step cycle.
+    pub touched_down: bool,
+}
+
+impl LegFilter {
+    /// A filter at `pos` with `z_td = 0`.
+    pub fn new(pos: Vector3<f64>) -> Self {
+        Self { pos, vel: Vector3::zeros(), acc: Vector3::zeros(), z_td: 0.0, touched_down: false }
+    }
+}
+
+/// Eq. (8): `σ_f1 = 1 / (1 + e^{−b_f (z̄_p − z_td)/H_s})`. (The paper prints Eq. (8) twice and writes
+/// `z_id` in Eq. (9): typos for the same `z̄_p − z_td`.)
+#[inline]
+pub fn sigma_f1(b_f: f64, z_p: f64, z_td: f64, h_s: f64) -> f64 {
+    1.0 / (1.0 + (-b_f * (z_p - z_td) / h_s).exp())
+}
+/// Eq. (9): `σ_f2 = 1 / (1 + e^{+b_f (z̄_p − z_td)/H_s})`.
+#[inline]
+pub fn sigma_f2(b_f: f64, z_p: f64, z_td: f64, h_s: f64) -> f64 {
+    1.0 / (1.0 + (b_f * (z_p - z_td) / h_s).exp())
+}
+
+impl LegFilter {
+    /// Advances the filter by `dt` given the primitive `x_p`, its rate `xd_p` (relative to the
+    /// ellipse origin), the step height `h_s` and the stance velocity `v` of the trunk over the
+    /// ground (horizontal frame; the feet move with `−V`).
+    pub fn step(
+        &mut self,
+        p: &FilterParams,
+        dt: f64,
+        x_p: &Vector3<f64>,
+        xd_p: &Vector3<f64>,
+        h_s: f64,
+        v: &Vector3<f64>,
+    ) {
+        let z_td = match p.mode {
+            StepDepthMode::Fixed => 0.0,
+            StepDepthMode::Adaptive => self.z_td,
+        };
+        let s1 = sigma_f1(p.b_f, x_p.z, z_td, h_s);
+        let s2 = sigma_f2(p.b_f, x_p.z, z_td, h_s);
+        // Eq. (7): Ẋ_f = (Ẋ_p + K_c (X_p − X_f)) σ_f1 − V σ_f2.
+        let mut xd = (xd_p + (x_p - self.pos) * p.k_c) * s1 - v * s2;
+        xd = xd.map(|c| c.clamp(-p.max_rate, p.max_rate));
+        self.acc = (xd - self.vel) / dt;
+        self.vel = xd;
+        self.pos += xd * dt;
+    }
+
+    /// Adaptive step depth (lab practice, see the implementation notes): called every tick with
+    /// the primitive height `z_p`, its rate `zd_p`, `h_s`, and whether a touchdown is detected.
+    /// A touchdown in the descending half of the swing sets `z_td` to the current primitive height
+    /// (the stance starts where the ground was found); the oscillator's lift-off (rising through
+    /// `z_td`) resets `z_td` below the ellipse so the next swing can reach down into a hole; if the
+    /// primitive reaches the bottom of the ellipse without a contact, the stance starts there.
+    pub fn adapt(&mut self, z_p: f64, zd_p: f64, h_s: f64, touchdown: bool) {
+        if self.touched_down {
+            // In stance: lift-off when the primitive rises back above z_td.
+            if zd_p > 0.0 && z_p > self.z_td {
+                self.touched_down = false;
+                self.z_td = -2.0 * h_s;
+            }
+            return;
+        }
+        let descending = zd_p < 0.0;
+        if touchdown && descending && z_p < 0.5 * h_s {
+            self.z_td = z_p;
+            self.touched_down = true;
+        } else if !descending && z_p < 0.0 {
+            // Past the bottom of the ellipse with no contact: stance from here.
+            self.z_td = z_p;
+            self.touched_down = true;
+        }
+    }
+}
