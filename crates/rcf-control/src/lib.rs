@@ -5,5 +5,6 @@
 #![warn(missing_docs)]
 
 pub mod cpg;
+pub mod kinematic_adjustment;
 pub mod leg_ik;
 pub mod output_filter;
