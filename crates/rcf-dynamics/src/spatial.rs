@@ -9,7 +9,7 @@
 //! - A transform `a_x_b: Se3` maps coordinates of frame `b` to frame `a`:
 //!   `p_a = rot * p_b + trans` (Featherstone's `^A X_B` in its Plücker form).
 
-use nalgebra::{Matrix3, Matrix6, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix6, Rotation3, UnitQuaternion, Vector3, Vector6};
 use std::ops::{Add, AddAssign, Mul, Neg, Sub, SubAssign};
 
 /// Skew-symmetric matrix `[v]×` such that `[v]× w = v × w`.
@@ -381,9 +381,12 @@ pub fn exp3(w: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::identity() + k * a + k * k * b
 }
 
-/// Logarithm of SO(3): the rotation vector of `r`.
+/// Logarithm of SO(3): the rotation vector of `r` (a rotation matrix), with full relative
+/// accuracy at small angles.
 pub fn log3(r: &Matrix3<f64>) -> Vector3<f64> {
-    UnitQuaternion::from_matrix(r).scaled_axis()
+    // Shepperd's closed form (not `UnitQuaternion::from_matrix`, whose iteration stops on an
+    // absolute step of ε and so loses relative accuracy as the angle goes to zero: 2e-7 at 1e-9 rad).
+    UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*r)).scaled_axis()
 }
 
 /// Exponential map of SE(3): the displacement after moving for unit time with the constant

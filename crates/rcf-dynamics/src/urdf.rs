@@ -30,7 +30,20 @@ pub fn model_from_urdf_str(text: &str, root: RootJoint) -> Result<Model> {
         Ok(r) => r,
         Err(e) => return Err(diagnose(text, &e.to_string())),
     };
+    // urdf-rs reads any root element as a robot: check that it is <robot>.
+    if let Some(e) = roxmltree::Document::parse(text).ok().and_then(|doc| not_a_robot(&doc)) {
+        return Err(e);
+    }
     build(&robot, root)
+}
+
+/// The error for a document whose root element is not `<robot>`, if it is not.
+fn not_a_robot(doc: &roxmltree::Document) -> Option<DynamicsError> {
+    let root = doc.root_element();
+    (!root.has_tag_name("robot")).then(|| DynamicsError::UrdfParse {
+        message: format!("the root element is <{}>, expected <robot>", root.tag_name().name()),
+        location: Some(format!("line {}", doc.text_pos_at(root.range().start).row)),
+    })
 }
 
 /// Builds a model from a URDF file.
@@ -81,11 +94,8 @@ fn diagnose(text: &str, parser_message: &str) -> DynamicsError {
             }
         }
     }
-    if !doc.root_element().has_tag_name("robot") {
-        return DynamicsError::UrdfParse {
-            message: format!("the root element is <{}>, expected <robot>", doc.root_element().tag_name().name()),
-            location: Some("line 1".into()),
-        };
+    if let Some(e) = not_a_robot(&doc) {
+        return e;
     }
     DynamicsError::UrdfParse { message: parser_message.to_string(), location: None }
 }
