@@ -13,7 +13,7 @@ use thiserror::Error;
 /// Leg order of the paper (coupling matrix, capture points): 1 = LF, 2 = RF, 3 = LH, 4 = RH.
 pub const LEGS: [&str; 4] = ["LF", "RF", "LH", "RH"];
 
-/// A gait: the coupling matrix ℂ of Eq. (3) (Righetti & Ijspeert 2008, the paper's ref. [21]).
+/// A gait: the coupling matrix ℂ of Eq. (3) (Righetti & Ijspeert 2008, the paper's ref. \[21\]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Gait {
     /// Diagonal pairs (LF+RH, RF+LH) in phase, the pairs in anti-phase.
@@ -72,23 +72,23 @@ impl Gait {
 pub struct CpgParams {
     /// Gait (coupling matrix).
     pub gait: Gait,
-    /// Step length `L_s` [m] (≥ 0; 0 = stepping in place).
+    /// Step length `L_s` \[m\] (≥ 0; 0 = stepping in place).
     pub step_length: f64,
-    /// Step height `H_s` per leg [m] (> 0).
+    /// Step height `H_s` per leg \[m\] (> 0).
     pub step_height: [f64; 4],
     /// Duty factor `D_f` ∈ (0, 1).
     pub duty_factor: f64,
-    /// Step frequency [Hz] (> 0). Eq. (4)'s `π V_f / L_s` is `π f / D_f`; see [`CpgParams::from_speed`].
+    /// Step frequency \[Hz\] (> 0). Eq. (4)'s `π V_f / L_s` is `π f / D_f`; see [`CpgParams::from_speed`].
     pub step_frequency_hz: f64,
-    /// Convergence gain `α` of Eq. (1) [1/s] (lab default 40).
+    /// Convergence gain `α` of Eq. (1) \[1/s\] (lab default 40).
     pub alpha: f64,
-    /// Convergence gain `β` of Eq. (2) [1/s] (used with the stable sign, see the DEVIATION).
+    /// Convergence gain `β` of Eq. (2) \[1/s\] (used with the stable sign, see the DEVIATION).
     pub beta: f64,
-    /// Convergence gain `γ` of Eq. (3) [1/s] (lab default 40).
+    /// Convergence gain `γ` of Eq. (3) \[1/s\] (lab default 40).
     pub gamma: f64,
     /// Sigmoid sharpness `b_p` of Eqs. (5)–(6), on `z̄ / H_s` (default 50).
     pub b_p: f64,
-    /// Coupling gain multiplying ℂ [1/s] (default 0.5).
+    /// Coupling gain multiplying ℂ \[1/s\] (default 0.5).
     pub coupling_gain: f64,
 }
 
@@ -140,11 +140,11 @@ impl CpgParams {
         Ok(())
     }
 
-    /// Stance angular rate `π f / D_f` = Eq. (4)'s `π V_f / L_s` [rad/s].
+    /// Stance angular rate `π f / D_f` = Eq. (4)'s `π V_f / L_s` \[rad/s\].
     pub fn omega_stance(&self) -> f64 {
         std::f64::consts::PI * self.step_frequency_hz / self.duty_factor
     }
-    /// Swing angular rate `π f / (1 − D_f)` = Eq. (4)'s `π V_f / L_s · D_f / (1 − D_f)` [rad/s].
+    /// Swing angular rate `π f / (1 − D_f)` = Eq. (4)'s `π V_f / L_s · D_f / (1 − D_f)` \[rad/s\].
     pub fn omega_swing(&self) -> f64 {
         std::f64::consts::PI * self.step_frequency_hz / (1.0 - self.duty_factor)
     }
@@ -161,14 +161,14 @@ pub fn sigma_2(b: f64, zn: f64) -> f64 {
     1.0 / (1.0 + (b * zn).exp())
 }
 
-/// The oscillators' state: normalised `u = 2x̄/L_s`, `w = z̄/H_s`, and `ȳ` [m], per leg.
+/// The oscillators' state: normalised `u = 2x̄/L_s`, `w = z̄/H_s`, and `ȳ` \[m\], per leg.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct CpgState {
     /// `2 x̄ / L_s` per leg.
     pub u: [f64; 4],
     /// `z̄ / H_s` per leg.
     pub w: [f64; 4],
-    /// `ȳ` per leg [m].
+    /// `ȳ` per leg \[m\].
     pub y: [f64; 4],
 }
 
@@ -190,7 +190,7 @@ impl CpgState {
     }
 }
 
-/// Time derivative of the oscillator network. `dy_c` are the capture-point offsets `Δy_c` [m].
+/// Time derivative of the oscillator network. `dy_c` are the capture-point offsets `Δy_c` \[m\].
 pub fn derivative(p: &CpgParams, s: &CpgState, dy_c: &[f64; 4]) -> CpgState {
     let c = p.gait.coupling();
     let (ws, wf) = (p.omega_stance(), p.omega_swing());
@@ -242,7 +242,7 @@ impl Cpg {
         self.params = p;
         Ok(())
     }
-    /// Advances by `dt` [s] with RK4 sub-steps.
+    /// Advances by `dt` \[s\] with RK4 sub-steps.
     pub fn step(&mut self, dt: f64, dy_c: &[f64; 4]) {
         let h = dt / self.substeps as f64;
         let p = &self.params;
@@ -261,7 +261,7 @@ impl Cpg {
             self.state = n;
         }
     }
-    /// Leg `i`'s primitive relative to its ellipse origin: `(x̄, ȳ, z̄)` [m] and its rate.
+    /// Leg `i`'s primitive relative to its ellipse origin: `(x̄, ȳ, z̄)` \[m\] and its rate.
     pub fn primitive(&self, i: usize, dy_c: &[f64; 4]) -> ([f64; 3], [f64; 3]) {
         let p = &self.params;
         let d = derivative(p, &self.state, dy_c);
@@ -272,7 +272,7 @@ impl Cpg {
     pub fn in_swing(&self, i: usize) -> bool {
         self.state.w[i] > 0.0
     }
-    /// Phase of leg `i` on its limit cycle [rad], 0 at lift-off (u = −1, w = 0), π/2 at the top.
+    /// Phase of leg `i` on its limit cycle \[rad\], 0 at lift-off (u = −1, w = 0), π/2 at the top.
     pub fn phase(&self, i: usize) -> f64 {
         let (u, w) = (self.state.u[i], self.state.w[i]);
         // At lift-off the foot is at the back (u = −1) and rises; the cycle runs clockwise in (u, w).

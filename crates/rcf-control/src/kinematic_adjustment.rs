@@ -10,17 +10,17 @@ use nalgebra::{Matrix3, Vector3};
 /// Roll/pitch attitude and rates used by the adjustment.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Attitude {
-    /// Roll φ [rad].
+    /// Roll φ \[rad\].
     pub roll: f64,
-    /// Pitch θ [rad].
+    /// Pitch θ \[rad\].
     pub pitch: f64,
-    /// Roll rate φ̇ [rad/s].
+    /// Roll rate φ̇ \[rad/s\].
     pub roll_rate: f64,
-    /// Pitch rate θ̇ [rad/s].
+    /// Pitch rate θ̇ \[rad/s\].
     pub pitch_rate: f64,
-    /// Roll acceleration φ̈ [rad/s²] (zero when not estimated).
+    /// Roll acceleration φ̈ \[rad/s²\] (zero when not estimated).
     pub roll_acc: f64,
-    /// Pitch acceleration θ̈ [rad/s²].
+    /// Pitch acceleration θ̈ \[rad/s²\].
     pub pitch_acc: f64,
 }
 
@@ -43,7 +43,7 @@ fn ry(a: f64) -> [Matrix3<f64>; 3] {
     ]
 }
 
-/// `R_b^h` and its first two time derivatives for attitude `a` scaled by `k` ∈ [0, 1].
+/// `R_b^h` and its first two time derivatives for attitude `a` scaled by `k` ∈ \[0, 1\].
 pub fn rotation_and_rates(a: &Attitude, k: f64) -> [Matrix3<f64>; 3] {
     let (phi, th) = (k * a.roll, k * a.pitch);
     let (dphi, dth) = (k * a.roll_rate, k * a.pitch_rate);

@@ -27,15 +27,15 @@ pub enum LegError {
 /// The dimensions and signs of one leg, in the trunk (base) frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LegGeometry {
-    /// HAA joint origin in the base frame [m].
+    /// HAA joint origin in the base frame \[m\].
     pub hip: Vector3<f64>,
     /// +1 when the HAA joint rotates about +x of the base, −1 when about −x.
     pub haa_sign: f64,
-    /// Distance from the HAA axis to the HFE axis, along the leg [m].
+    /// Distance from the HAA axis to the HFE axis, along the leg \[m\].
     pub hfe_offset: f64,
-    /// HFE → KFE [m].
+    /// HFE → KFE \[m\].
     pub thigh: f64,
-    /// KFE → foot centre [m].
+    /// KFE → foot centre \[m\].
     pub shank: f64,
     /// Sign of the knee angle (−1 front, +1 hind on HyQ).
     pub knee_sign: f64,
@@ -43,14 +43,14 @@ pub struct LegGeometry {
     pub idx_v: usize,
     /// Configuration index of the HAA joint in `q`.
     pub idx_q: usize,
-    /// Joint position limits [rad], (lower, upper) for HAA, HFE, KFE.
+    /// Joint position limits \[rad\], (lower, upper) for HAA, HFE, KFE.
     pub limits: [(f64, f64); 3],
 }
 
 /// Result of [`LegGeometry::inverse`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IkSolution {
-    /// HAA, HFE, KFE [rad].
+    /// HAA, HFE, KFE \[rad\].
     pub q: [f64; 3],
     /// The target was out of the leg's reach and was clamped to the workspace.
     pub clamped_reach: bool,

@@ -18,11 +18,11 @@ pub enum StepDepthMode {
 /// Filter parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FilterParams {
-    /// Tracking gain `K_c` of Eq. (7) [1/s] (default 60).
+    /// Tracking gain `K_c` of Eq. (7) \[1/s\] (default 60).
     pub k_c: f64,
     /// Sigmoid sharpness `b_f` of Eqs. (8)–(9), on `(z̄_p − z_td)/H_s` (default 50).
     pub b_f: f64,
-    /// Clamp of each component of `Ẋ_f` [m/s] (the lab used 10).
+    /// Clamp of each component of `Ẋ_f` \[m/s\] (the lab used 10).
     pub max_rate: f64,
     /// Fixed or adaptive step depth.
     pub mode: StepDepthMode,
@@ -37,13 +37,13 @@ impl Default for FilterParams {
 /// One leg's filter state.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LegFilter {
-    /// `X_f` [m], horizontal frame, relative to the ellipse origin.
+    /// `X_f` \[m\], horizontal frame, relative to the ellipse origin.
     pub pos: Vector3<f64>,
-    /// `Ẋ_f` [m/s].
+    /// `Ẋ_f` \[m/s\].
     pub vel: Vector3<f64>,
-    /// `Ẍ_f` [m/s²] (finite difference of `Ẋ_f` over the tick).
+    /// `Ẍ_f` \[m/s²\] (finite difference of `Ẋ_f` over the tick).
     pub acc: Vector3<f64>,
-    /// Step depth `z_td` [m] relative to the ellipse origin.
+    /// Step depth `z_td` \[m\] relative to the ellipse origin.
     pub z_td: f64,
     /// A touchdown has been accepted in the current step cycle.
     pub touched_down: bool,

@@ -122,7 +122,7 @@ pub fn aba<'d>(
     Ok(&data.ddq)
 }
 
-/// Converts a force `force_world` [N] acting at the world point `point_world` [m] into the local
+/// Converts a force `force_world` \[N\] acting at the world point `point_world` \[m\] into the local
 /// spatial force of joint `joint`'s body (the form [`aba`] takes). Needs `world_x_joint`.
 pub fn world_force_to_local(
     data: &Data,

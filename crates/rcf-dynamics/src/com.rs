@@ -8,7 +8,7 @@ use crate::model::Model;
 use crate::spatial::Force;
 use nalgebra::Vector3;
 
-/// Whole-body centre of mass in the world [m]. Runs forward kinematics; writes `data.com`,
+/// Whole-body centre of mass in the world \[m\]. Runs forward kinematics; writes `data.com`,
 /// `data.subtree_mass` and `data.subtree_com` (world frame).
 pub fn center_of_mass(model: &Model, data: &mut Data, q: &[f64]) -> Result<Vector3<f64>> {
     forward_kinematics(model, data, q)?;
@@ -69,12 +69,12 @@ pub fn jacobian_center_of_mass(model: &Model, data: &mut Data, q: &[f64]) -> Res
     Ok(())
 }
 
-/// Kinetic energy `½ vᵀ M v` [J] from the body twists (after [`crate::forward_kinematics_vel`]).
+/// Kinetic energy `½ vᵀ M v` \[J\] from the body twists (after [`crate::forward_kinematics_vel`]).
 pub fn kinetic_energy(model: &Model, data: &Data) -> f64 {
     model.joints.iter().enumerate().map(|(i, j)| j.inertia.kinetic_energy(&data.v[i])).sum()
 }
 
-/// Potential energy in gravity `−Σ m_i gᵀ c_i` [J] (after [`forward_kinematics`]).
+/// Potential energy in gravity `−Σ m_i gᵀ c_i` \[J\] (after [`forward_kinematics`]).
 pub fn potential_energy(model: &Model, data: &Data) -> f64 {
     let mut e = -model.world_inertia.mass * model.gravity.dot(&model.world_inertia.com);
     for (i, j) in model.joints.iter().enumerate() {
@@ -85,7 +85,7 @@ pub fn potential_energy(model: &Model, data: &Data) -> f64 {
 }
 
 /// Spatial momentum of the whole tree in world coordinates, about the world origin
-/// (`lin` = linear momentum [kg·m/s], `ang` = angular momentum about the origin [kg·m²/s]).
+/// (`lin` = linear momentum \[kg·m/s\], `ang` = angular momentum about the origin \[kg·m²/s\]).
 /// Needs the body twists (after [`crate::forward_kinematics_vel`]).
 pub fn spatial_momentum_world(model: &Model, data: &Data) -> Force {
     let mut h = Force::zero();

@@ -71,7 +71,7 @@ pub fn integrate(model: &Model, q: &[f64], v: &[f64], q_out: &mut [f64]) -> Resu
                 };
                 let x = free_flyer_pose(&q[iq..iq + 7]).compose(&exp6(&m));
                 // Renormalise from the rotation (keeps the quaternion continuous with the input's sign).
-                let mut quat = UnitQuaternion::from_matrix(&x.rot);
+                let mut quat = UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(x.rot));
                 let q_in = Quaternion::new(q[iq + 6], q[iq + 3], q[iq + 4], q[iq + 5]);
                 if quat.coords.dot(&q_in.coords) < 0.0 {
                     quat = UnitQuaternion::new_unchecked(-quat.into_inner());

@@ -9,25 +9,25 @@ use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
 /// `i` are expressed in joint `i`'s frame unless the name says otherwise.
 #[derive(Debug, Clone)]
 pub struct Data {
-    /// `parent_x_joint[i]` = `placement_i * M_j(q_i)`: joint `i`'s frame in its parent's. Written
+    /// `parent_x_joint\[i\]` = `placement_i * M_j(q_i)`: joint `i`'s frame in its parent's. Written
     /// by every algorithm that takes `q`.
     pub parent_x_joint: Vec<Se3>,
-    /// `world_x_joint[i]`: joint `i`'s frame in the world. [`crate::forward_kinematics`],
-    /// [`crate::compute_joint_jacobians`], [`crate::crba`], [`crate::aba`], [`crate::center_of_mass`].
+    /// `world_x_joint\[i\]`: joint `i`'s frame in the world. [`crate::forward_kinematics`],
+    /// [`crate::compute_joint_jacobians`], [`crate::crba()`], [`crate::aba()`], [`crate::center_of_mass`].
     pub world_x_joint: Vec<Se3>,
-    /// `world_x_frame[f]`: frame `f` in the world. [`crate::update_frame_placements`].
+    /// `world_x_frame\[f\]`: frame `f` in the world. [`crate::update_frame_placements`].
     pub world_x_frame: Vec<Se3>,
-    /// `v[i]`: twist of body `i`, local frame. Forward kinematics with velocities, RNEA, ABA.
+    /// `v\[i\]`: twist of body `i`, local frame. Forward kinematics with velocities, RNEA, ABA.
     pub v: Vec<Motion>,
-    /// `S_i q̇_i`: joint `i`'s own contribution to `v[i]`, local frame.
+    /// `S_i q̇_i`: joint `i`'s own contribution to `v\[i\]`, local frame.
     pub joint_motion: Vec<Motion>,
-    /// `a[i]`: spatial acceleration of body `i`, local frame, without gravity.
-    /// [`crate::forward_kinematics_acc`], [`crate::aba`].
+    /// `a\[i\]`: spatial acceleration of body `i`, local frame, without gravity.
+    /// [`crate::forward_kinematics_acc`], [`crate::aba()`].
     pub a: Vec<Motion>,
-    /// `a_gf[i]`: spatial acceleration of body `i` plus the gravity offset (`a − g`), local frame.
+    /// `a_gf\[i\]`: spatial acceleration of body `i` plus the gravity offset (`a − g`), local frame.
     /// RNEA, ABA.
     pub a_gf: Vec<Motion>,
-    /// `f[i]`: spatial force transmitted by joint `i` to its body (RNEA), local frame.
+    /// `f\[i\]`: spatial force transmitted by joint `i` to its body (RNEA), local frame.
     pub f: Vec<Force>,
     /// `τ` (nv): RNEA output.
     pub tau: DVector<f64>,
@@ -56,11 +56,11 @@ pub struct Data {
     pub u: Vec<f64>,
     /// Velocity-product acceleration `c = v × S q̇` (ABA).
     pub c: Vec<Motion>,
-    /// Mass of each subtree [kg] ([`crate::center_of_mass`]).
+    /// Mass of each subtree \[kg\] ([`crate::center_of_mass`]).
     pub subtree_mass: Vec<f64>,
-    /// Centre of mass of each subtree, world frame [m] ([`crate::center_of_mass`]).
+    /// Centre of mass of each subtree, world frame \[m\] ([`crate::center_of_mass`]).
     pub subtree_com: Vec<Vector3<f64>>,
-    /// Whole-body centre of mass, world frame [m] ([`crate::center_of_mass`]).
+    /// Whole-body centre of mass, world frame \[m\] ([`crate::center_of_mass`]).
     pub com: Vector3<f64>,
     /// Jacobian of the centre of mass (3 × nv), world frame ([`crate::jacobian_center_of_mass`]).
     pub jacobian_com: DMatrix<f64>,

@@ -94,7 +94,7 @@ pub enum DynamicsError {
         element: String,
         /// "definite" or "semi-definite".
         what: &'static str,
-        /// Eigenvalues of the inertia about the centre of mass [kg·m²].
+        /// Eigenvalues of the inertia about the centre of mass \[kg·m²\].
         eigenvalues: [f64; 3],
     },
     /// A number that must be finite is not.

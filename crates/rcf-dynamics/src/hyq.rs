@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 pub const HYQ_URDF: &str = include_str!("../../../models/hyq/hyq.urdf");
 /// The reference poses of HyQ (from `hyq.srdf`), TOML.
 pub const HYQ_POSES: &str = include_str!("../../../models/hyq/standing.toml");
-/// Radius of HyQ's foot spheres [m].
+/// Radius of HyQ's foot spheres \[m\].
 pub const FOOT_RADIUS: f64 = 0.02175;
 /// HyQ's foot frames in the paper's leg order (1 = LF, 2 = RF, 3 = LH, 4 = RH).
 pub const FOOT_FRAMES: [&str; 4] = ["lf_foot", "rf_foot", "lh_foot", "rh_foot"];

@@ -11,15 +11,15 @@ use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 /// Which joint, with its axis where it has one.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum JointType {
-    /// Six-DoF floating base: `q = [x, y, z, qx, qy, qz, qw]` (position in the parent frame and a
-    /// unit Hamilton quaternion, scalar last), `v = [v_lin, ω]` in the **local** body frame.
+    /// Six-DoF floating base: `q = \[x, y, z, qx, qy, qz, qw\]` (position in the parent frame and a
+    /// unit Hamilton quaternion, scalar last), `v = \[v_lin, ω\]` in the **local** body frame.
     FreeFlyer,
-    /// One rotational DoF about a unit `axis` of the joint frame [rad].
+    /// One rotational DoF about a unit `axis` of the joint frame \[rad\].
     Revolute {
         /// Unit axis in the joint frame.
         axis: Vector3<f64>,
     },
-    /// One translational DoF along a unit `axis` of the joint frame [m].
+    /// One translational DoF along a unit `axis` of the joint frame \[m\].
     Prismatic {
         /// Unit axis in the joint frame.
         axis: Vector3<f64>,

@@ -19,13 +19,13 @@ pub type FrameId = usize;
 /// Position, velocity and effort limits of a one-DoF joint (SI units; ±∞ when unbounded).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointLimits {
-    /// Lower position limit [rad or m].
+    /// Lower position limit \[rad or m\].
     pub lower: f64,
-    /// Upper position limit [rad or m].
+    /// Upper position limit \[rad or m\].
     pub upper: f64,
-    /// Velocity limit, magnitude [rad/s or m/s].
+    /// Velocity limit, magnitude \[rad/s or m/s\].
     pub velocity: f64,
-    /// Effort limit, magnitude [N·m or N].
+    /// Effort limit, magnitude \[N·m or N\].
     pub effort: f64,
 }
 
@@ -53,10 +53,10 @@ pub struct Joint {
     pub idx_v: usize,
     /// Limits (one-DoF joints; unbounded for a free-flyer).
     pub limits: JointLimits,
-    /// Viscous damping coefficient [N·m·s/rad or N·s/m] (kept from the URDF; the algorithms
+    /// Viscous damping coefficient \[N·m·s/rad or N·s/m\] (kept from the URDF; the algorithms
     /// here do not apply it, the simulator may).
     pub damping: f64,
-    /// Coulomb friction [N·m or N] (kept from the URDF).
+    /// Coulomb friction \[N·m or N\] (kept from the URDF).
     pub friction: f64,
     /// Inertia of the body this joint moves, in the joint frame (all lumped links).
     pub inertia: Inertia,
@@ -102,28 +102,28 @@ pub struct Frame {
 /// Collision shape primitives (from URDF `<collision>`).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Shape {
-    /// Sphere of `radius` [m] centred at the origin.
+    /// Sphere of `radius` \[m\] centred at the origin.
     Sphere {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
     },
-    /// Box of full side lengths `size` [m], centred.
+    /// Box of full side lengths `size` \[m\], centred.
     Box {
-        /// Side lengths along x, y, z [m].
+        /// Side lengths along x, y, z \[m\].
         size: Vector3<f64>,
     },
-    /// Cylinder along z, centred, of `radius` and `length` [m].
+    /// Cylinder along z, centred, of `radius` and `length` \[m\].
     Cylinder {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
-        /// Length [m].
+        /// Length \[m\].
         length: f64,
     },
     /// Capsule along z (cylinder `length` plus hemispherical ends of `radius`).
     Capsule {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
-        /// Length of the cylindrical part [m].
+        /// Length of the cylindrical part \[m\].
         length: f64,
     },
     /// A mesh file (kept by name; not used for contact here).
@@ -164,7 +164,7 @@ pub struct Model {
     pub nq: usize,
     /// Velocity size.
     pub nv: usize,
-    /// Gravity, world frame [m/s²] (default `[0, 0, -9.81]`).
+    /// Gravity, world frame \[m/s²\] (default `[0, 0, -9.81]`).
     pub gravity: Vector3<f64>,
     /// For each joint, its ancestors and itself, root first.
     pub supports: Vec<Vec<JointId>>,
@@ -191,7 +191,7 @@ impl Model {
             .position(|j| j.name == name)
             .ok_or_else(|| DynamicsError::UnknownName { kind: "joint", name: name.to_string() })
     }
-    /// Total mass of the moving bodies and of the links welded to the world [kg].
+    /// Total mass of the moving bodies and of the links welded to the world \[kg\].
     pub fn total_mass(&self) -> f64 {
         self.joints.iter().map(|j| j.inertia.mass).sum::<f64>() + self.world_inertia.mass
     }

@@ -21,18 +21,18 @@ pub fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
 /// A spatial motion vector (twist or spatial acceleration).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Motion {
-    /// Linear part: velocity of the point at the frame's origin [m/s] (or m/s² for accelerations).
+    /// Linear part: velocity of the point at the frame's origin \[m/s\] (or m/s² for accelerations).
     pub lin: Vector3<f64>,
-    /// Angular part: angular velocity [rad/s] (or rad/s²).
+    /// Angular part: angular velocity \[rad/s\] (or rad/s²).
     pub ang: Vector3<f64>,
 }
 
 /// A spatial force vector (wrench).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Force {
-    /// Linear part: force [N].
+    /// Linear part: force \[N\].
     pub lin: Vector3<f64>,
-    /// Angular part: moment about the frame's origin [N·m].
+    /// Angular part: moment about the frame's origin \[N·m\].
     pub ang: Vector3<f64>,
 }
 
@@ -140,7 +140,7 @@ impl Motion {
 pub struct Se3 {
     /// Rotation matrix taking `b` coordinates to `a` coordinates.
     pub rot: Matrix3<f64>,
-    /// Position of `b`'s origin in `a` coordinates [m].
+    /// Position of `b`'s origin in `a` coordinates \[m\].
     pub trans: Vector3<f64>,
 }
 
@@ -243,7 +243,7 @@ impl Se3 {
     }
     /// Rotation as a unit quaternion.
     pub fn quaternion(&self) -> UnitQuaternion<f64> {
-        UnitQuaternion::from_matrix(&self.rot)
+        UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(self.rot))
     }
     /// Largest absolute entry of `self - other` (rotation and translation together).
     pub fn distance_amax(&self, other: &Se3) -> f64 {
@@ -263,11 +263,11 @@ impl Mul for Se3 {
 /// all in the body's frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Inertia {
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: f64,
-    /// Centre of mass in the body frame [m].
+    /// Centre of mass in the body frame \[m\].
     pub com: Vector3<f64>,
-    /// Rotational inertia about the centre of mass, body-frame axes [kg·m²] (symmetric).
+    /// Rotational inertia about the centre of mass, body-frame axes \[kg·m²\] (symmetric).
     pub inertia_com: Matrix3<f64>,
 }
 
@@ -302,7 +302,7 @@ impl Inertia {
     pub fn inertia_origin(&self) -> Matrix3<f64> {
         self.inertia_com + point_inertia(&self.com) * self.mass
     }
-    /// Kinetic energy `½ vᵀ I v` [J].
+    /// Kinetic energy `½ vᵀ I v` \[J\].
     #[inline]
     pub fn kinetic_energy(&self, v: &Motion) -> f64 {
         0.5 * v.dot(&self.mul_motion(v))
