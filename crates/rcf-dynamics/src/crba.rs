@@ -8,17 +8,13 @@ use crate::spatial::Force;
 use nalgebra::DMatrix;
 
 /// Joint-space inertia matrix `M(q)` (full symmetric, nv × nv). Writes `data.mass_matrix`,
-/// `data.ycrb`, `data.parent_x_joint` and `data.world_x_joint`.
+/// `data.ycrb` and `data.parent_x_joint`.
 pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMatrix<f64>> {
     check_len("q", model.nq, q.len())?;
     let n = model.njoints();
     for i in 0..n {
         let x = joint_transform(model, i, q);
         data.parent_x_joint[i] = x;
-        data.world_x_joint[i] = match model.joints[i].parent {
-            Some(p) => data.world_x_joint[p].compose(&x),
-            None => x,
-        };
         data.ycrb[i] = model.joints[i].inertia;
     }
     let m = &mut data.mass_matrix;

@@ -21,13 +21,8 @@ pub(crate) fn fill_joint_jacobians(model: &Model, data: &mut Data) {
         let x = data.world_x_joint[i];
         for k in 0..j.nv() {
             let m = x.act_motion(&j.jtype.subspace_column(k));
-            let c = j.idx_v + k;
-            data.jacobian[(0, c)] = m.lin.x;
-            data.jacobian[(1, c)] = m.lin.y;
-            data.jacobian[(2, c)] = m.lin.z;
-            data.jacobian[(3, c)] = m.ang.x;
-            data.jacobian[(4, c)] = m.ang.y;
-            data.jacobian[(5, c)] = m.ang.z;
+            let col = &mut data.jacobian.as_mut_slice()[6 * (j.idx_v + k)..6 * (j.idx_v + k) + 6];
+            col.copy_from_slice(&[m.lin.x, m.lin.y, m.lin.z, m.ang.x, m.ang.y, m.ang.z]);
         }
     }
 }
@@ -48,12 +43,15 @@ pub fn frame_jacobian(
     let Some(jf) = model.frames[frame].parent else { return Ok(()) };
     let wf = frame_placement(model, data, frame);
     let p = wf.trans;
+    // Column-major 6 × nv storage: column c is the slice [6c, 6c + 6).
+    let src = data.jacobian.as_slice();
     for &ji in &model.supports[jf] {
         let j = &model.joints[ji];
         for k in 0..j.nv() {
             let c = j.idx_v + k;
-            let mut lin = nalgebra::Vector3::new(data.jacobian[(0, c)], data.jacobian[(1, c)], data.jacobian[(2, c)]);
-            let mut ang = nalgebra::Vector3::new(data.jacobian[(3, c)], data.jacobian[(4, c)], data.jacobian[(5, c)]);
+            let s = &src[6 * c..6 * c + 6];
+            let mut lin = nalgebra::Vector3::new(s[0], s[1], s[2]);
+            let mut ang = nalgebra::Vector3::new(s[3], s[4], s[5]);
             match rf {
                 ReferenceFrame::World => {}
                 ReferenceFrame::LocalWorldAligned => lin += ang.cross(&p),
@@ -62,12 +60,7 @@ pub fn frame_jacobian(
                     ang = wf.rot.tr_mul(&ang);
                 }
             }
-            out[(0, c)] = lin.x;
-            out[(1, c)] = lin.y;
-            out[(2, c)] = lin.z;
-            out[(3, c)] = ang.x;
-            out[(4, c)] = ang.y;
-            out[(5, c)] = ang.z;
+            out.as_mut_slice()[6 * c..6 * c + 6].copy_from_slice(&[lin.x, lin.y, lin.z, ang.x, ang.y, ang.z]);
         }
     }
     Ok(())

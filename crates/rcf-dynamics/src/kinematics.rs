@@ -26,9 +26,32 @@ pub(crate) fn check_len(what: &'static str, expected: usize, found: usize) -> Re
 }
 
 /// Joint `i`'s frame in its parent: `placement_i * M_j(q_i)`.
+///
+/// Revolute joints about a coordinate axis (every HyQ joint) take a fast path: the placement's
+/// columns are rotated in place (12 multiplications instead of Rodrigues' formula and a 3×3
+/// product).
 #[inline]
 pub(crate) fn joint_transform(model: &Model, i: usize, q: &[f64]) -> Se3 {
     let j = &model.joints[i];
+    if let crate::joint::JointType::Revolute { axis } = j.jtype {
+        let p = &j.placement.rot;
+        let (c0, c1, c2) = (p.column(0).into_owned(), p.column(1).into_owned(), p.column(2).into_owned());
+        let cols = if axis.x == 0.0 && axis.y == 0.0 {
+            let (s, c) = (q[j.idx_q] * axis.z).sin_cos();
+            Some([c0 * c + c1 * s, c1 * c - c0 * s, c2])
+        } else if axis.y == 0.0 && axis.z == 0.0 {
+            let (s, c) = (q[j.idx_q] * axis.x).sin_cos();
+            Some([c0, c1 * c + c2 * s, c2 * c - c1 * s])
+        } else if axis.x == 0.0 && axis.z == 0.0 {
+            let (s, c) = (q[j.idx_q] * axis.y).sin_cos();
+            Some([c0 * c - c2 * s, c1, c0 * s + c2 * c])
+        } else {
+            None
+        };
+        if let Some([a, b, c]) = cols {
+            return Se3 { rot: nalgebra::Matrix3::from_columns(&[a, b, c]), trans: j.placement.trans };
+        }
+    }
     let mj = j.jtype.transform(&q[j.idx_q..j.idx_q + j.nq()]);
     j.placement.compose(&mj)
 }
@@ -172,4 +195,30 @@ pub fn frame_jacobian_drift(model: &Model, data: &Data, frame: FrameId, rf: Refe
 #[inline]
 pub fn frame_position(model: &Model, data: &Data, frame: FrameId) -> Vector3<f64> {
     frame_placement(model, data, frame).trans
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::joint::JointType;
+    use crate::model::{JointLimits, ModelBuilder};
+    use crate::spatial::Inertia;
+    use nalgebra::{Matrix3, Vector3};
+
+    /// The axis-aligned fast path of `joint_transform` equals the generic Rodrigues path.
+    #[test]
+    fn axis_aligned_fast_path_equals_rodrigues() {
+        let place = Se3::from_xyz_rpy([0.1, -0.2, 0.3], [0.4, -0.5, 0.6]);
+        for axis in [Vector3::x(), Vector3::y(), Vector3::z(), -Vector3::x(), -Vector3::y(), -Vector3::z()] {
+            let mut b = ModelBuilder::new("one");
+            let body = Inertia::new(1.0, Vector3::new(0.1, 0.0, 0.0), Matrix3::identity() * 0.01);
+            b.add_joint("j", None, JointType::Revolute { axis }, place, JointLimits::unbounded(), body).unwrap();
+            let m = b.build().unwrap();
+            for q in [0.0, 0.7, -2.3] {
+                let fast = joint_transform(&m, 0, &[q]);
+                let slow = place.compose(&JointType::Revolute { axis }.transform(&[q]));
+                assert!(fast.distance_amax(&slow) < 1e-15, "{axis:?} {q}");
+            }
+        }
+    }
 }
