@@ -91,7 +91,7 @@ mod tests {
             ..a
         };
         let xt = |t: f64| x + xd * t;
-        let (p0, v0, acc0) = horizontal_to_base(&a, 1.0, &x, &xd, &xdd);
+        let (_, v0, acc0) = horizontal_to_base(&a, 1.0, &x, &xd, &xdd);
         let (pp, vp, _) = horizontal_to_base(&at(h), 1.0, &xt(h), &xd, &xdd);
         let (pm, vm, _) = horizontal_to_base(&at(-h), 1.0, &xt(-h), &xd, &xdd);
         assert!(((pp - pm) / (2.0 * h) - v0).amax() < 1e-8);

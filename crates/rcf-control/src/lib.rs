@@ -4,7 +4,10 @@
 //! It sees only what a real robot measures.
 #![warn(missing_docs)]
 
+pub mod controller;
 pub mod cpg;
+pub mod inverse_dynamics;
 pub mod kinematic_adjustment;
 pub mod leg_ik;
 pub mod output_filter;
+pub mod touchdown;

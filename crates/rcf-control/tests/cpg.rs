@@ -35,8 +35,7 @@ fn liftoffs(ws: &[[f64; 4]], i: usize) -> Vec<f64> {
 #[test]
 fn normalised_form_is_eqs_1_and_3() {
     // Eqs. (1) and (3) written literally in x̄, z̄, for random states and per-leg step heights.
-    let mut p = CpgParams::default();
-    p.step_height = [0.08, 0.1, 0.06, 0.12];
+    let p = CpgParams { step_height: [0.08, 0.1, 0.06, 0.12], ..Default::default() };
     let s = CpgState { u: [0.3, -0.7, 0.9, -0.1], w: [0.5, 0.2, -0.4, -0.9], y: [0.0; 4] };
     let d = derivative(&p, &s, &[0.0; 4]);
     let c = p.gait.coupling();
@@ -86,8 +85,7 @@ fn trot_locks_diagonal_pairs_at_the_commanded_frequency_and_duty_factor() {
 #[test]
 fn pace_and_bound_lock_their_pairs() {
     for (gait, pairs) in [(Gait::Pace, [(0, 2), (1, 3)]), (Gait::Bound, [(0, 1), (2, 3)])] {
-        let mut p = CpgParams::default();
-        p.gait = gait;
+        let p = CpgParams { gait, ..Default::default() };
         let mut cpg = Cpg::new(p).unwrap();
         // Seed: pair members together, pairs opposite.
         cpg.state = CpgState::default();
@@ -112,9 +110,7 @@ fn pace_and_bound_lock_their_pairs() {
 
 #[test]
 fn stepping_in_place_is_well_defined() {
-    let mut p = CpgParams::default();
-    p.step_length = 0.0;
-    p.step_frequency_hz = 1.6;
+    let p = CpgParams { step_length: 0.0, step_frequency_hz: 1.6, ..Default::default() };
     let mut cpg = Cpg::new(p).unwrap();
     for _ in 0..3000 {
         cpg.step(DT, &[0.0; 4]);

@@ -1,0 +1,95 @@
+//! Floating-base inverse dynamics with contacts, for the joint controller's feed-forward
+//! (Sec. III-C; the paper cites Mistry et al. 2010).
+//!
+//! The equation of motion with stance-foot forces `λ` (world frame, one 3-vector per stance foot):
+//! `M q̈ + h = Sᵀ τ + J_cᵀ λ`. Splitting its rows into the six base rows (b) and the joint rows (j):
+//! `J_c,bᵀ λ = (M q̈ + h)_b` and `τ = (M q̈ + h)_j − J_c,jᵀ λ`.
+//!
+//! Mistry's orthogonal decomposition removes `λ` by projecting onto the null space of `J_cᵀ`; with
+//! two stance feet (a trot) the base rows fix `λ` uniquely and every contact-consistent method gives
+//! the same torques. With three or four stance feet `λ` has a null space (internal forces):
+//! the pseudo-inverse of the orthogonal decomposition then picks the minimum-norm `τ`, which can
+//! ask for large tangential internal forces that friction cannot supply (Righetti et al. 2013).
+//! DEVIATION (documented in docs/paper-map.md): we pick the minimum-norm contact forces instead,
+//! `min_λ  w ‖J_c,bᵀ λ − b_b‖² + ‖λ‖²` with a large `w`, then `τ = b_j − J_c,jᵀ λ`. With fewer than
+//! two stance feet the base rows are met in the least-squares sense (what a robot can do).
+//! Solved by a fixed-size QR (nothing allocates).
+
+use nalgebra::{SMatrix, SVector};
+
+/// Weight of the base rows (dimensionless, relative to the joint rows).
+pub const BASE_WEIGHT: f64 = 1e10;
+
+/// Contact-consistent joint torques.
+///
+/// - `b`: `M q̈_des + h` (nv = 18: base wrench rows 0–5, joint rows 6–17), e.g. from RNEA;
+/// - `jc`: rows of the stance-foot Jacobians: `jc[k]` is the 3 × 18 linear Jacobian
+///   (LocalWorldAligned) of stance foot `k`; only the first `n_stance` are used;
+/// - returns the 12 joint torques and the contact forces `λ` (world frame, zero for unused slots).
+pub fn contact_consistent_torques(
+    b: &SVector<f64, 18>,
+    jc: &[SMatrix<f64, 3, 18>; 4],
+    n_stance: usize,
+) -> (SVector<f64, 12>, SVector<f64, 12>) {
+    let n = n_stance.min(4);
+    // A (18 × 12): the columns of J_cᵀ for the stance feet, zero elsewhere.
+    let mut a = SMatrix::<f64, 18, 12>::zeros();
+    for k in 0..n {
+        let jt = jc[k].transpose();
+        a.fixed_view_mut::<18, 3>(0, 3 * k).copy_from(&jt);
+    }
+    // Stacked least squares, solved by QR: rows 0–5 √w·(base rows of J_cᵀ), rows 6–17 the
+    // identity on λ (minimum-norm contact forces; on unused slots it pins λ to zero).
+    let sw = BASE_WEIGHT.sqrt();
+    let mut m = SMatrix::<f64, 18, 12>::zeros();
+    let mut rhs = SVector::<f64, 18>::zeros();
+    for r in 0..6 {
+        for c in 0..12 {
+            m[(r, c)] = sw * a[(r, c)];
+        }
+        rhs[r] = sw * b[r];
+    }
+    for c in 0..12 {
+        m[(6 + c, c)] = 1.0;
+    }
+    let qr = m.qr();
+    let qtb = qr.q().transpose() * rhs;
+    let lambda = qr.r().solve_upper_triangular(&qtb).unwrap_or_else(SVector::<f64, 12>::zeros);
+    let full = a * lambda;
+    let mut tau = SVector::<f64, 12>::zeros();
+    for r in 0..12 {
+        tau[r] = b[6 + r] - full[6 + r];
+    }
+    (tau, lambda)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn two_feet_satisfy_the_base_rows_exactly() {
+        // A random-ish but well-conditioned two-foot Jacobian.
+        let mut jc = [SMatrix::<f64, 3, 18>::zeros(); 4];
+        for k in 0..2 {
+            for r in 0..3 {
+                for c in 0..18 {
+                    jc[k][(r, c)] =
+                        ((r * 7 + c * 3 + k * 11) % 13) as f64 / 13.0 - 0.4 + if c == r { 1.0 } else { 0.0 };
+                }
+            }
+        }
+        let b = SVector::<f64, 18>::from_fn(|r, _| (r as f64 * 0.37).sin() * 100.0);
+        let (tau, lambda) = contact_consistent_torques(&b, &jc, 2);
+        // Reconstruct Sᵀτ + J_cᵀλ and compare with b.
+        let mut res = b;
+        for k in 0..2 {
+            let f = SVector::<f64, 3>::new(lambda[3 * k], lambda[3 * k + 1], lambda[3 * k + 2]);
+            res -= jc[k].transpose() * f;
+        }
+        for r in 0..12 {
+            res[6 + r] -= tau[r];
+        }
+        assert!(res.amax() < 1e-6 * b.amax(), "residual {res:?}");
+    }
+}

@@ -1,0 +1,40 @@
+//! Touchdown detection from joint torques (Sec. III-A: "the foot touchdown event is recognized").
+//!
+//! The force the ground exerts on foot `i` is estimated from the leg's measured joint torques
+//! minus the torques the leg needs for its own motion: with `τ = b_j − J_c,jᵀ λ` (see
+//! [`crate::inverse_dynamics`]), `λ_i = −(J_i,legᵀ)⁻¹ (τ_meas − b_leg)`, where `J_i,leg` is the
+//! 3 × 3 block of the foot's Jacobian on the leg's own joints and `b_leg` the leg's rows of
+//! `M q̈ + h` (from RNEA).
+
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+
+/// Touchdown detection parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TouchdownParams {
+    /// Vertical force threshold [N] (notes: ≈ 50 N).
+    pub force_threshold: f64,
+}
+
+impl Default for TouchdownParams {
+    fn default() -> Self {
+        Self { force_threshold: 50.0 }
+    }
+}
+
+/// Estimated ground force on foot `leg` (world frame) [N]. `j_foot` is the foot's 3 × 18 linear
+/// Jacobian (LocalWorldAligned), `b` the RNEA output `M q̈ + h`, `tau_meas` the 12 measured torques.
+pub fn foot_force_from_torques(
+    j_foot: &SMatrix<f64, 3, 18>,
+    b: &SVector<f64, 18>,
+    tau_meas: &[f64; 12],
+    leg: usize,
+) -> Vector3<f64> {
+    let c0 = 6 + 3 * leg;
+    let jl: Matrix3<f64> = j_foot.fixed_view::<3, 3>(0, c0).into_owned();
+    let r =
+        Vector3::new(tau_meas[3 * leg] - b[c0], tau_meas[3 * leg + 1] - b[c0 + 1], tau_meas[3 * leg + 2] - b[c0 + 2]);
+    match jl.transpose().try_inverse() {
+        Some(inv) => -(inv * r),
+        None => Vector3::zeros(),
+    }
+}
