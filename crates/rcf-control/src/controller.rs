@@ -173,11 +173,6 @@ pub struct ControllerParams {
     pub kd_stance: f64,
     /// Inverse-dynamics feed-forward on/off.
     pub inverse_dynamics: bool,
-    /// Stiffness of the trunk-levelling term in the inverse dynamics' desired base angular
-    /// acceleration [1/s²] (0 = off).
-    pub attitude_kp: f64,
-    /// Its damping [1/s].
-    pub attitude_kd: f64,
     /// Duration of the stand-up motion [s].
     pub stand_up_time: f64,
     /// Touchdown detection.
@@ -199,8 +194,6 @@ impl Default for ControllerParams {
             kp_stance: 300.0,
             kd_stance: 10.0,
             inverse_dynamics: true,
-            attitude_kp: 0.0,
-            attitude_kd: 0.0,
             stand_up_time: 1.5,
             touchdown: TouchdownParams::default(),
         }
@@ -510,11 +503,7 @@ impl Controller {
         self.v[..3].copy_from_slice(&[0.0; 3]);
         self.v[3..6].copy_from_slice(meas.imu.angular_velocity.as_slice());
         self.v[6..].copy_from_slice(&meas.joint_velocity);
-        // Desired base acceleration: zero, plus (optionally) an attitude PD that levels the trunk.
-        let ka = self.params.attitude_kp;
-        let kd = self.params.attitude_kd;
-        let w = meas.imu.angular_velocity;
-        self.a[..6].copy_from_slice(&[0.0, 0.0, 0.0, -ka * att.roll - kd * w.x, -ka * att.pitch - kd * w.y, -kd * w.z]);
+        self.a[..6].copy_from_slice(&[0.0; 6]);
         self.a[6..].copy_from_slice(&qdd_des);
         let ok = dy::rnea(&self.model, &mut self.data, q, &self.v, &self.a).is_ok()
             && dy::compute_joint_jacobians(&self.model, &mut self.data, q).is_ok();

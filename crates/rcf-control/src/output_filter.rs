@@ -45,14 +45,16 @@ pub struct LegFilter {
     pub acc: Vector3<f64>,
     /// Step depth `z_td` \[m\] relative to the ellipse origin.
     pub z_td: f64,
-    /// A touchdown has been accepted in the current step cycle.
+    /// A touchdown has been accepted in the current step cycle (the leg is in stance).
     pub touched_down: bool,
+    /// The current swing has passed its highest point.
+    pub descending: bool,
 }
 
 impl LegFilter {
     /// A filter at `pos` with `z_td = 0`.
     pub fn new(pos: Vector3<f64>) -> Self {
-        Self { pos, vel: Vector3::zeros(), acc: Vector3::zeros(), z_td: 0.0, touched_down: false }
+        Self { pos, vel: Vector3::zeros(), acc: Vector3::zeros(), z_td: 0.0, touched_down: false, descending: false }
     }
 }
 
@@ -95,27 +97,32 @@ impl LegFilter {
         self.pos += xd * dt;
     }
 
-    /// Adaptive step depth (lab practice, see the implementation notes): called every tick with
+    /// Adaptive step depth (lab practice, see the implementation notes), called every tick with
     /// the primitive height `z_p`, its rate `zd_p`, `h_s`, and whether a touchdown is detected.
-    /// A touchdown in the descending half of the swing sets `z_td` to the current primitive height
-    /// (the stance starts where the ground was found); the oscillator's lift-off (rising through
-    /// `z_td`) resets `z_td` below the ellipse so the next swing can reach down into a hole; if the
-    /// primitive reaches the bottom of the ellipse without a contact, the stance starts there.
+    ///
+    /// A small state machine: in stance, lift-off happens when the primitive rises back above
+    /// `z_td`; `z_td` is then reset below the ellipse (`−2 H_s`) so that the swing can reach down
+    /// into a hole. Once the swing has passed its top (the primitive descends), a detected
+    /// touchdown sets `z_td` to the current primitive height (the stance starts where the ground
+    /// was found); if the primitive reaches the bottom of the ellipse without a contact, the stance
+    /// starts there.
     pub fn adapt(&mut self, z_p: f64, zd_p: f64, h_s: f64, touchdown: bool) {
         if self.touched_down {
-            // In stance: lift-off when the primitive rises back above z_td.
             if zd_p > 0.0 && z_p > self.z_td {
                 self.touched_down = false;
+                self.descending = false;
                 self.z_td = -2.0 * h_s;
             }
             return;
         }
-        let descending = zd_p < 0.0;
-        if touchdown && descending && z_p < 0.5 * h_s {
-            self.z_td = z_p;
-            self.touched_down = true;
-        } else if !descending && z_p < 0.0 {
-            // Past the bottom of the ellipse with no contact: stance from here.
+        if zd_p < 0.0 {
+            self.descending = true;
+        }
+        if !self.descending {
+            return;
+        }
+        let bottom_reached = zd_p >= 0.0;
+        if (touchdown && z_p < 0.5 * h_s) || bottom_reached {
             self.z_td = z_p;
             self.touched_down = true;
         }
