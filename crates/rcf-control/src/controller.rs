@@ -14,6 +14,7 @@ use crate::kinematic_adjustment::{horizontal_to_base, Attitude};
 use crate::leg_ik::{hyq_legs, LegError, LegGeometry};
 use crate::output_filter::{FilterParams, LegFilter, StepDepthMode};
 use crate::touchdown::{foot_force_from_torques, TouchdownParams};
+use crate::trunk::{leg_odometry, stance_jacobian, trunk_torques, TrunkParams};
 use nalgebra::{DMatrix, SMatrix, SVector, UnitQuaternion, Vector3};
 use rcf_dynamics::{self as dy, Model, ReferenceFrame};
 use thiserror::Error;
@@ -26,22 +27,22 @@ pub const NJ: usize = 12;
 pub struct Imu {
     /// Orientation of the trunk in the world (gravity-aligned, yaw arbitrary).
     pub orientation: UnitQuaternion<f64>,
-    /// Angular velocity, trunk frame [rad/s].
+    /// Angular velocity, trunk frame \[rad/s\].
     pub angular_velocity: Vector3<f64>,
-    /// Specific force (acceleration minus gravity), trunk frame [m/s²].
+    /// Specific force (acceleration minus gravity), trunk frame \[m/s²\].
     pub linear_acceleration: Vector3<f64>,
 }
 
 /// One tick of sensor data.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Measurement {
-    /// Robot clock [s].
+    /// Robot clock \[s\].
     pub time: f64,
-    /// Joint positions [rad], leg order LF, RF, LH, RH; HAA, HFE, KFE each.
+    /// Joint positions \[rad\], leg order LF, RF, LH, RH; HAA, HFE, KFE each.
     pub joint_position: [f64; NJ],
-    /// Joint velocities [rad/s].
+    /// Joint velocities \[rad/s\].
     pub joint_velocity: [f64; NJ],
-    /// Measured joint torques [N·m].
+    /// Measured joint torques \[N·m\].
     pub joint_torque: [f64; NJ],
     /// The trunk IMU.
     pub imu: Imu,
@@ -63,17 +64,17 @@ pub struct Command {
     pub walk: bool,
     /// Gait.
     pub gait: Gait,
-    /// Step height `H_s` [m].
+    /// Step height `H_s` \[m\].
     pub step_height: f64,
     /// Duty factor `D_f` ∈ (0, 1).
     pub duty_factor: f64,
-    /// Step frequency [Hz].
+    /// Step frequency \[Hz\].
     pub step_frequency_hz: f64,
-    /// Forward velocity `V_f` [m/s] (horizontal frame x).
+    /// Forward velocity `V_f` \[m/s\] (horizontal frame x).
     pub forward_velocity: f64,
-    /// Lateral velocity [m/s] (horizontal frame y).
+    /// Lateral velocity \[m/s\] (horizontal frame y).
     pub lateral_velocity: f64,
-    /// Yaw rate [rad/s].
+    /// Yaw rate \[rad/s\].
     pub yaw_rate: f64,
 }
 
@@ -149,13 +150,13 @@ pub enum Fault {
 /// Controller parameters (SI units). Defaults in [`ControllerParams::default`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ControllerParams {
-    /// Control period [s] (default 1 ms).
+    /// Control period \[s\] (default 1 ms).
     pub dt: f64,
-    /// Ellipse-origin height below the trunk origin, `z_p0` [m] (default 0.58, the standing height).
+    /// Ellipse-origin height below the trunk origin, `z_p0` \[m\] (default 0.58, the standing height).
     pub stance_height: f64,
-    /// Lateral position of the ellipse origins from the trunk's centre line [m] (default 0.33).
+    /// Lateral position of the ellipse origins from the trunk's centre line \[m\] (default 0.33).
     pub stance_width: f64,
-    /// Longitudinal position of the ellipse origins [m] (default 0.3735, under the hips).
+    /// Longitudinal position of the ellipse origins \[m\] (default 0.3735, under the hips).
     pub stance_length: f64,
     /// Output filter.
     pub filter: FilterParams,
@@ -163,20 +164,25 @@ pub struct ControllerParams {
     pub kinematic_adjustment: bool,
     /// Scale of the compensated angles (1 = full, the paper's figures).
     pub kinematic_adjustment_gain: f64,
-    /// Joint PD stiffness in swing [N·m/rad].
+    /// Joint PD stiffness in swing \[N·m/rad\].
     pub kp_swing: f64,
-    /// Joint PD damping in swing [N·m·s/rad].
+    /// Joint PD damping in swing \[N·m·s/rad\].
     pub kd_swing: f64,
-    /// Joint PD stiffness in stance [N·m/rad].
+    /// Joint PD stiffness in stance \[N·m/rad\].
     pub kp_stance: f64,
-    /// Joint PD damping in stance [N·m·s/rad].
+    /// Joint PD damping in stance \[N·m·s/rad\].
     pub kd_stance: f64,
     /// Inverse-dynamics feed-forward on/off.
     pub inverse_dynamics: bool,
-    /// Duration of the stand-up motion [s].
+    /// Duration of the stand-up motion \[s\].
     pub stand_up_time: f64,
     /// Touchdown detection.
     pub touchdown: TouchdownParams,
+    /// The null-space trunk controller (Sec. IV-A).
+    pub trunk: TrunkParams,
+    /// Use the leg-odometry velocity (Eq. 30) as the base velocity of the inverse dynamics
+    /// (otherwise zero).
+    pub id_uses_velocity_estimate: bool,
 }
 
 impl Default for ControllerParams {
@@ -196,6 +202,8 @@ impl Default for ControllerParams {
             inverse_dynamics: true,
             stand_up_time: 1.5,
             touchdown: TouchdownParams::default(),
+            trunk: TrunkParams::default(),
+            id_uses_velocity_estimate: false,
         }
     }
 }
@@ -209,7 +217,7 @@ pub struct ControllerState {
     pub filters: [LegFilter; 4],
     /// Status.
     pub status: Status,
-    /// Time at which the current status began [s].
+    /// Time at which the current status began \[s\].
     pub status_since: f64,
     /// Foot positions (base frame) when standing up began.
     pub stand_start: [Vector3<f64>; 4],
@@ -219,18 +227,24 @@ pub struct ControllerState {
     pub stance: [bool; 4],
     /// Touchdown detected this tick, per leg.
     pub touchdown: [bool; 4],
-    /// Estimated vertical foot force [N], per leg.
+    /// Estimated vertical foot force \[N\], per leg.
     pub foot_force_z: [f64; 4],
+    /// The trunk's translational velocity in the horizontal frame from leg odometry (Eq. 30)
+    /// \[m/s\]; held when no leg is in stance.
+    pub base_velocity_h: Vector3<f64>,
+    /// The trunk controller produced torques this tick (false: off, fewer than two stance legs,
+    /// or a singular J_H).
+    pub trunk_active: bool,
 }
 
 /// The output of one tick.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Output {
-    /// Joint torque commands [N·m] (saturated at the model's effort limits).
+    /// Joint torque commands \[N·m\] (saturated at the model's effort limits).
     pub tau: [f64; NJ],
-    /// Desired joint positions [rad].
+    /// Desired joint positions \[rad\].
     pub q_des: [f64; NJ],
-    /// Desired joint velocities [rad/s].
+    /// Desired joint velocities \[rad/s\].
     pub qd_des: [f64; NJ],
     /// Status after this tick.
     pub status: Status,
@@ -327,6 +341,8 @@ impl Controller {
                 stance: [true; 4],
                 touchdown: [false; 4],
                 foot_force_z: [0.0; 4],
+                base_velocity_h: Vector3::zeros(),
+                trunk_active: false,
             },
             q: vec![0.0; nq],
             v: vec![0.0; nv],
@@ -396,7 +412,7 @@ impl Controller {
             roll_acc: 0.0,
             pitch_acc: 0.0,
         };
-        let _yaw_rate = (sr * w.y + cr * w.z) / cp;
+        let yaw_rate = (sr * w.y + cr * w.z) / cp;
 
         // Status transitions.
         let t_in = meas.time - self.state.status_since;
@@ -491,16 +507,46 @@ impl Controller {
             }
         }
 
+        // State estimation, Eq. (30): leg odometry over the stance legs.
+        let phi = Vector3::new(att.roll, att.pitch, 0.0);
+        let phi_dot = Vector3::new(att.roll_rate, att.pitch_rate, yaw_rate);
+        if let Some(v) =
+            leg_odometry(&self.legs, &meas.joint_position, &meas.joint_velocity, &phi, &phi_dot, &self.state.stance)
+        {
+            self.state.base_velocity_h = v;
+        }
+
+        // Trunk controller, Eqs. (10)–(17): Υ_des from a PD on roll and pitch (desired zero).
+        let mut tau_tc = [0.0; NJ];
+        self.state.trunk_active = false;
+        if self.params.trunk.enabled && self.state.status != Status::StandingUp {
+            let tp = &self.params.trunk;
+            let (jh, rows) = stance_jacobian(&self.legs, &meas.joint_position, &phi, &self.state.stance);
+            let mut ups = SVector::<f64, 18>::zeros();
+            ups[15] = -tp.kp_roll * att.roll - tp.kd_roll * att.roll_rate;
+            ups[16] = -tp.kp_pitch * att.pitch - tp.kd_pitch * att.pitch_rate;
+            if let Some(t) = trunk_torques(&jh, rows, &ups, tp) {
+                tau_tc.copy_from_slice(t.as_slice());
+                self.state.trunk_active = true;
+            }
+        }
+
         // Inverse dynamics feed-forward (Sec. III-C) and touchdown detection, in the controller's
         // own model: base orientation from the IMU, base at the origin, base linear velocity zero
-        // (not measured yet: the leg-odometry estimate of Sec. IV-C comes with motion control).
+        // from the leg-odometry estimate (Eq. 30).
         let mut ff = [0.0; NJ];
         let q = &mut self.q;
         q[..3].copy_from_slice(&[0.0, 0.0, 0.0]);
         let c = meas.imu.orientation.coords;
         q[3..7].copy_from_slice(&[c[0], c[1], c[2], c[3]]);
         q[7..].copy_from_slice(&meas.joint_position);
-        self.v[..3].copy_from_slice(&[0.0; 3]);
+        // Base linear velocity in the base frame from the horizontal-frame estimate.
+        let v_local = if self.params.id_uses_velocity_estimate {
+            crate::trunk::rotation_and_partials(att.roll, att.pitch, 0.0)[0].transpose() * self.state.base_velocity_h
+        } else {
+            Vector3::zeros()
+        };
+        self.v[..3].copy_from_slice(v_local.as_slice());
         self.v[3..6].copy_from_slice(meas.imu.angular_velocity.as_slice());
         self.v[6..].copy_from_slice(&meas.joint_velocity);
         self.a[..6].copy_from_slice(&[0.0; 6]);
@@ -556,6 +602,7 @@ impl Controller {
             for c in 0..3 {
                 let k = 3 * i + c;
                 let t = ff[k]
+                    + tau_tc[k]
                     + kp * (out.q_des[k] - meas.joint_position[k])
                     + kd * (out.qd_des[k] - meas.joint_velocity[k]);
                 out.tau[k] = t.clamp(-self.effort[k], self.effort[k]);

@@ -23,7 +23,7 @@ pub const BASE_WEIGHT: f64 = 1e10;
 /// Contact-consistent joint torques.
 ///
 /// - `b`: `M q̈_des + h` (nv = 18: base wrench rows 0–5, joint rows 6–17), e.g. from RNEA;
-/// - `jc`: rows of the stance-foot Jacobians: `jc[k]` is the 3 × 18 linear Jacobian
+/// - `jc`: rows of the stance-foot Jacobians: `jc\[k\]` is the 3 × 18 linear Jacobian
 ///   (LocalWorldAligned) of stance foot `k`; only the first `n_stance` are used;
 /// - returns the 12 joint torques and the contact forces `λ` (world frame, zero for unused slots).
 pub fn contact_consistent_torques(

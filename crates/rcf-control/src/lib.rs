@@ -11,3 +11,4 @@ pub mod kinematic_adjustment;
 pub mod leg_ik;
 pub mod output_filter;
 pub mod touchdown;
+pub mod trunk;

@@ -11,7 +11,7 @@ use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 /// Touchdown detection parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TouchdownParams {
-    /// Vertical force threshold [N] (notes: ≈ 50 N).
+    /// Vertical force threshold \[N\] (notes: ≈ 50 N).
     pub force_threshold: f64,
 }
 
@@ -21,7 +21,7 @@ impl Default for TouchdownParams {
     }
 }
 
-/// Estimated ground force on foot `leg` (world frame) [N]. `j_foot` is the foot's 3 × 18 linear
+/// Estimated ground force on foot `leg` (world frame) \[N\]. `j_foot` is the foot's 3 × 18 linear
 /// Jacobian (LocalWorldAligned), `b` the RNEA output `M q̈ + h`, `tau_meas` the 12 measured torques.
 pub fn foot_force_from_torques(
     j_foot: &SMatrix<f64, 3, 18>,

@@ -1,0 +1,271 @@
+//! Motion control, Sec. IV-A and IV-C: the stance-foot Jacobian in a fixed horizontal frame
+//! (Eqs. 10–15), the null-space trunk controller (Eqs. 16–17) and the leg-odometry velocity
+//! estimate (Eq. 30).
+//!
+//! Coordinates `q̇_h = \[q̇ of all 12 joints, Ẋ_b^h (3), Φ̇_b (3)\]` (18). The paper stacks only the
+//! stance legs' joints; here the swing legs' columns are present but zero and only stance rows
+//! are filled, which is the same projection (zero columns give zero rows of `J_H⁺`), with a fixed
+//! size and no allocation.
+
+use crate::leg_ik::LegGeometry;
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+
+/// `R_b^h(Φ)` = R_z(ψ) R_y(θ) R_x(φ) and its partial derivatives with respect to φ, θ, ψ.
+pub fn rotation_and_partials(phi: f64, theta: f64, psi: f64) -> [Matrix3<f64>; 4] {
+    let (sf, cf) = phi.sin_cos();
+    let (st, ct) = theta.sin_cos();
+    let (sp, cp) = psi.sin_cos();
+    let rx = Matrix3::new(1.0, 0.0, 0.0, 0.0, cf, -sf, 0.0, sf, cf);
+    let ry = Matrix3::new(ct, 0.0, st, 0.0, 1.0, 0.0, -st, 0.0, ct);
+    let rz = Matrix3::new(cp, -sp, 0.0, sp, cp, 0.0, 0.0, 0.0, 1.0);
+    let drx = Matrix3::new(0.0, 0.0, 0.0, 0.0, -sf, -cf, 0.0, cf, -sf);
+    let dry = Matrix3::new(-st, 0.0, ct, 0.0, 0.0, 0.0, -ct, 0.0, -st);
+    let drz = Matrix3::new(-sp, -cp, 0.0, cp, -sp, 0.0, 0.0, 0.0, 0.0);
+    [rz * ry * rx, rz * ry * drx, rz * dry * rx, drz * ry * rx]
+}
+
+/// The stacked stance Jacobian `J_H` of Eq. (15) (rows: 3 per stance leg, packed first; unused
+/// rows zero) and the number of rows used.
+pub fn stance_jacobian(
+    legs: &[LegGeometry; 4],
+    q: &[f64; 12],
+    phi: &Vector3<f64>,
+    stance: &[bool; 4],
+) -> (SMatrix<f64, 12, 18>, usize) {
+    let [r, dr_phi, dr_theta, dr_psi] = rotation_and_partials(phi.x, phi.y, phi.z);
+    let mut j = SMatrix::<f64, 12, 18>::zeros();
+    let mut row = 0;
+    for i in 0..4 {
+        if !stance[i] {
+            continue;
+        }
+        let ql = [q[3 * i], q[3 * i + 1], q[3 * i + 2]];
+        let xb = legs[i].forward(&ql);
+        let jb = legs[i].jacobian(&ql);
+        // Eq. (13): J_h,i = [R_b^h J_b,i   I   M(Φ_b, q_r,i)], M = ∂R/∂Φ · X_f^b column by column.
+        j.fixed_view_mut::<3, 3>(row, 3 * i).copy_from(&(r * jb));
+        j.fixed_view_mut::<3, 3>(row, 12).copy_from(&Matrix3::identity());
+        let m = Matrix3::from_columns(&[dr_phi * xb, dr_theta * xb, dr_psi * xb]);
+        j.fixed_view_mut::<3, 3>(row, 15).copy_from(&m);
+        row += 3;
+    }
+    (j, row)
+}
+
+/// Trunk-controller parameters (SI units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrunkParams {
+    /// On/off.
+    pub enabled: bool,
+    /// Roll stiffness of Υ_des \[N·m/rad\] (default 300; the notes: real robot 2000, simulation about half).
+    pub kp_roll: f64,
+    /// Roll damping \[N·m·s/rad\].
+    pub kd_roll: f64,
+    /// Pitch stiffness \[N·m/rad\].
+    pub kp_pitch: f64,
+    /// Pitch damping \[N·m·s/rad\].
+    pub kd_pitch: f64,
+    /// `W⁻¹` on the six base coordinates (1 on the joints): a small weight on the base minimises
+    /// the floating-base forces (notes: 1000).
+    pub base_weight_inv: f64,
+    /// Damping added to `J W⁻¹ Jᵀ` before inversion (notes: 1e-4).
+    pub damping: f64,
+}
+
+impl Default for TrunkParams {
+    fn default() -> Self {
+        // The notes give 2000 / 200 on the real robot and about half in simulation; in our
+        // closed loop 1000 / 100 made the trot diverge within a second (roll grows from the first
+        // two-leg stance), 300 / 30 trots stably (measured in crates/rcf-lab/tests/closed_loop.rs).
+        Self {
+            enabled: true,
+            kp_roll: 300.0,
+            kd_roll: 30.0,
+            kp_pitch: 300.0,
+            kd_pitch: 30.0,
+            base_weight_inv: 1000.0,
+            damping: 1e-4,
+        }
+    }
+}
+
+/// The right generalised inverse of Eq. (17), `J⁺ = W⁻¹ Jᵀ (J W⁻¹ Jᵀ + δ I)⁻¹` (18 × 12; the
+/// columns beyond `rows` are zero). `None` when `J W⁻¹ Jᵀ` cannot be factorised.
+pub fn right_inverse(j: &SMatrix<f64, 12, 18>, rows: usize, p: &TrunkParams) -> Option<SMatrix<f64, 18, 12>> {
+    let mut winv = SVector::<f64, 18>::repeat(1.0);
+    for k in 12..18 {
+        winv[k] = p.base_weight_inv;
+    }
+    let jw = SMatrix::<f64, 12, 18>::from_fn(|r, c| j[(r, c)] * winv[c]);
+    let mut a = jw * j.transpose();
+    for k in 0..12 {
+        a[(k, k)] += if k < rows { p.damping } else { 1.0 };
+    }
+    let inv = a.cholesky()?.inverse();
+    let mut jp = jw.transpose() * inv;
+    for r in 0..18 {
+        for c in rows..12 {
+            jp[(r, c)] = 0.0;
+        }
+    }
+    Some(jp)
+}
+
+/// Eq. (16): `τ_tc = S (I − J_Hᵀ J_H⁺ᵀ) Υ_des` — joint torques from a desired generalised force
+/// `upsilon` (18: joints, base force, base Euler torques). Zero with fewer than two stance legs or
+/// a singular `J_H` (the caller records the fallback).
+pub fn trunk_torques(
+    j: &SMatrix<f64, 12, 18>,
+    rows: usize,
+    upsilon: &SVector<f64, 18>,
+    p: &TrunkParams,
+) -> Option<SVector<f64, 12>> {
+    if rows < 6 {
+        return None;
+    }
+    let jp = right_inverse(j, rows, p)?;
+    // (I − Jᵀ J⁺ᵀ) Υ = Υ − Jᵀ (J⁺ᵀ Υ).
+    let proj = upsilon - j.transpose() * (jp.transpose() * upsilon);
+    let tau = SVector::<f64, 12>::from_fn(|r, _| proj[r]);
+    tau.iter().all(|x| x.is_finite()).then_some(tau)
+}
+
+/// Eq. (30): the trunk's translational velocity in the horizontal frame from leg odometry,
+/// `Ẋ_b = −(R J_b q̇ + M Φ̇)` for each stance leg (feet assumed still), averaged over the stance legs.
+/// `None` with no stance leg.
+pub fn leg_odometry(
+    legs: &[LegGeometry; 4],
+    q: &[f64; 12],
+    qd: &[f64; 12],
+    phi: &Vector3<f64>,
+    phi_dot: &Vector3<f64>,
+    stance: &[bool; 4],
+) -> Option<Vector3<f64>> {
+    let (j, rows) = stance_jacobian(legs, q, phi, stance);
+    if rows == 0 {
+        return None;
+    }
+    let mut sum = Vector3::zeros();
+    for k in 0..rows / 3 {
+        let mut v = Vector3::zeros();
+        for r in 0..3 {
+            let jr = j.row(3 * k + r);
+            let mut acc = 0.0;
+            for c in 0..12 {
+                acc += jr[c] * qd[c];
+            }
+            for c in 0..3 {
+                acc += jr[15 + c] * phi_dot[c];
+            }
+            v[r] = -acc;
+        }
+        sum += v;
+    }
+    Some(sum / (rows / 3) as f64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::leg_ik::hyq_legs;
+
+    fn setup() -> ([LegGeometry; 4], [f64; 12]) {
+        let model = rcf_dynamics::hyq::model();
+        let legs = hyq_legs(&model).unwrap();
+        let q = [-0.2, 0.75, -1.5, -0.1, 0.8, -1.4, -0.2, -0.75, 1.5, -0.25, -0.7, 1.6];
+        (legs, q)
+    }
+
+    /// Eq. (10) by finite differences: X_f^h = X_b^h + R(Φ) k(q).
+    #[test]
+    fn stance_jacobian_equals_finite_differences_of_eq_10() {
+        let (legs, q) = setup();
+        let phi = Vector3::new(0.05, -0.08, 0.0);
+        let stance = [true, false, false, true];
+        let (j, rows) = stance_jacobian(&legs, &q, &phi, &stance);
+        assert_eq!(rows, 6);
+        let feet = |q: &[f64; 12], xb: &Vector3<f64>, ph: &Vector3<f64>| {
+            let r = rotation_and_partials(ph.x, ph.y, ph.z)[0];
+            let mut out = [0.0; 6];
+            for (k, &i) in [0usize, 3].iter().enumerate() {
+                let x = xb + r * legs[i].forward(&[q[3 * i], q[3 * i + 1], q[3 * i + 2]]);
+                out[3 * k..3 * k + 3].copy_from_slice(x.as_slice());
+            }
+            out
+        };
+        let h = 1e-6;
+        for c in 0..18 {
+            let (mut qp, mut qm) = (q, q);
+            let (mut xp, mut xm) = (Vector3::zeros(), Vector3::zeros());
+            let (mut pp, mut pm) = (phi, phi);
+            if c < 12 {
+                qp[c] += h;
+                qm[c] -= h;
+            } else if c < 15 {
+                xp[c - 12] += h;
+                xm[c - 12] -= h;
+            } else {
+                pp[c - 15] += h;
+                pm[c - 15] -= h;
+            }
+            let (fp, fm) = (feet(&qp, &xp, &pp), feet(&qm, &xm, &pm));
+            for r in 0..6 {
+                let fd = (fp[r] - fm[r]) / (2.0 * h);
+                assert!((fd - j[(r, c)]).abs() < 1e-8, "({r},{c}): {fd} vs {}", j[(r, c)]);
+            }
+        }
+    }
+
+    #[test]
+    fn right_inverse_is_a_right_inverse_and_the_projection_removes_contact_forces() {
+        let (legs, q) = setup();
+        let phi = Vector3::new(0.02, 0.03, 0.0);
+        for stance in [[true, false, false, true], [true, true, true, true], [false, true, true, false]] {
+            let (j, rows) = stance_jacobian(&legs, &q, &phi, &stance);
+            let p = TrunkParams { damping: 0.0, ..Default::default() };
+            let jp = right_inverse(&j, rows, &p).unwrap();
+            let jjp = j * jp;
+            for r in 0..rows {
+                for c in 0..rows {
+                    let e = if r == c { 1.0 } else { 0.0 };
+                    assert!((jjp[(r, c)] - e).abs() < 1e-9, "{stance:?} J J+ ({r},{c}) = {}", jjp[(r, c)]);
+                }
+            }
+            // (I − Jᵀ J⁺ᵀ) Jᵀ f = 0 for any stance-foot force f: the projection passes no contact force.
+            let f = SVector::<f64, 12>::from_fn(|r, _| if r < rows { (r as f64 * 1.3).cos() * 50.0 } else { 0.0 });
+            let up = j.transpose() * f;
+            let proj = up - j.transpose() * (jp.transpose() * up);
+            assert!(proj.amax() < 1e-8 * up.amax(), "{stance:?}: {}", proj.amax());
+        }
+    }
+
+    #[test]
+    fn too_few_stance_legs_give_no_torque() {
+        let (legs, q) = setup();
+        let (j, rows) = stance_jacobian(&legs, &q, &Vector3::zeros(), &[true, false, false, false]);
+        assert!(trunk_torques(&j, rows, &SVector::<f64, 18>::repeat(1.0), &TrunkParams::default()).is_none());
+    }
+
+    #[test]
+    fn leg_odometry_recovers_a_trunk_velocity() {
+        // Feet still in the horizontal frame while the trunk moves at v: joint rates from J_b⁻¹.
+        let (legs, q) = setup();
+        let phi = Vector3::new(0.03, -0.02, 0.0);
+        let phi_dot = Vector3::new(0.2, -0.1, 0.0);
+        let v = Vector3::new(0.3, -0.15, 0.05);
+        let stance = [true, true, true, true];
+        let r = rotation_and_partials(phi.x, phi.y, phi.z);
+        let mut qd = [0.0; 12];
+        for i in 0..4 {
+            let ql = [q[3 * i], q[3 * i + 1], q[3 * i + 2]];
+            let xb = legs[i].forward(&ql);
+            let m = Matrix3::from_columns(&[r[1] * xb, r[2] * xb, r[3] * xb]);
+            // 0 = v + R J q̇ + M Φ̇  →  q̇ = −(R J)⁻¹ (v + M Φ̇).
+            let rj = r[0] * legs[i].jacobian(&ql);
+            let qdl = -(rj.try_inverse().unwrap() * (v + m * phi_dot));
+            qd[3 * i..3 * i + 3].copy_from_slice(qdl.as_slice());
+        }
+        let est = leg_odometry(&legs, &q, &qd, &phi, &phi_dot, &stance).unwrap();
+        assert!((est - v).amax() < 1e-12, "{est:?}");
+    }
+}
