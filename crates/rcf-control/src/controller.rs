@@ -13,6 +13,7 @@ use crate::inverse_dynamics::contact_consistent_torques;
 use crate::kinematic_adjustment::{horizontal_to_base, Attitude};
 use crate::leg_ik::{hyq_legs, LegError, LegGeometry};
 use crate::output_filter::{FilterParams, LegFilter, StepDepthMode};
+use crate::push_recovery::{capture_offsets, PushRecoveryParams};
 use crate::touchdown::{foot_force_from_torques, TouchdownParams};
 use crate::trunk::{leg_odometry, stance_jacobian, trunk_torques, TrunkParams};
 use nalgebra::{DMatrix, SMatrix, SVector, UnitQuaternion, Vector3};
@@ -180,6 +181,13 @@ pub struct ControllerParams {
     pub touchdown: TouchdownParams,
     /// The null-space trunk controller (Sec. IV-A).
     pub trunk: TrunkParams,
+    /// Capture-point push recovery (Sec. IV-B). `yaw_lever` is overwritten from the model.
+    pub push_recovery: PushRecoveryParams,
+    /// A leg enters the odometry this long after its touchdown, once the impact has died out
+    /// \[s\] (default 0.04).
+    pub odometry_settle_time: f64,
+    /// Time constant of the low-pass filter on the leg-odometry velocity \[s\] (default 0.05).
+    pub velocity_filter_tau: f64,
     /// Use the leg-odometry velocity (Eq. 30) as the base velocity of the inverse dynamics
     /// (otherwise zero).
     pub id_uses_velocity_estimate: bool,
@@ -203,7 +211,10 @@ impl Default for ControllerParams {
             stand_up_time: 1.5,
             touchdown: TouchdownParams::default(),
             trunk: TrunkParams::default(),
+            push_recovery: PushRecoveryParams::default(),
             id_uses_velocity_estimate: false,
+            velocity_filter_tau: 0.05,
+            odometry_settle_time: 0.04,
         }
     }
 }
@@ -232,6 +243,10 @@ pub struct ControllerState {
     /// The trunk's translational velocity in the horizontal frame from leg odometry (Eq. 30)
     /// \[m/s\]; held when no leg is in stance.
     pub base_velocity_h: Vector3<f64>,
+    /// Time since each leg's stance began \[s\].
+    pub stance_time: [f64; 4],
+    /// Capture-point offsets fed to the CPG (Eq. 2) [m], per leg; updated only while the leg swings.
+    pub capture_offsets: [f64; 4],
     /// The trunk controller produced torques this tick (false: off, fewer than two stance legs,
     /// or a singular J_H).
     pub trunk_active: bool,
@@ -315,6 +330,18 @@ impl Controller {
             model.frame_id("lh_foot").map_err(|e| LegError::Geometry { leg: "lh".into(), message: e.to_string() })?,
             model.frame_id("rh_foot").map_err(|e| LegError::Geometry { leg: "rh".into(), message: e.to_string() })?,
         ];
+        let mut params = params;
+        // I_bz / (m_b r) of Eqs. (28)–(29): the whole robot's yaw inertia about the base's vertical
+        // axis in the nominal standing pose (CRBA), its mass, and r = half the hip distance.
+        let mut q_stand = dy::neutral(&model);
+        for (i, leg) in legs.iter().enumerate() {
+            let sol = leg.inverse(&Self::origins_of(&params)[i]);
+            q_stand[leg.idx_q..leg.idx_q + 3].copy_from_slice(&sol.q);
+        }
+        let mut d0 = dy::Data::new(&model);
+        if let Ok(m) = dy::crba(&model, &mut d0, &q_stand) {
+            params.push_recovery.yaw_lever = m[(5, 5)] / (model.total_mass() * params.stance_length);
+        }
         let command = Command::default();
         let cpg = Cpg::new(cpg_params(&command, 0.0))?;
         let data = dy::Data::new(&model);
@@ -342,6 +369,8 @@ impl Controller {
                 touchdown: [false; 4],
                 foot_force_z: [0.0; 4],
                 base_velocity_h: Vector3::zeros(),
+                capture_offsets: [0.0; 4],
+                stance_time: [0.0; 4],
                 trunk_active: false,
             },
             q: vec![0.0; nq],
@@ -437,9 +466,25 @@ impl Controller {
         let mut xd_h = [Vector3::zeros(); 4];
         let mut xdd_h = [Vector3::zeros(); 4];
         let walking = self.state.status == Status::Walking;
+        // Push recovery, Eqs. (28)–(29): new offsets only for the swing legs (stance legs keep
+        // theirs, so a planted foot is not dragged sideways).
+        if walking && self.params.push_recovery.enabled {
+            let z0 = [-self.params.stance_height; 4];
+            let v = &self.state.base_velocity_h;
+            let d = capture_offsets(v.y, yaw_rate, &z0, self.model.gravity.norm(), &self.params.push_recovery);
+            for i in 0..4 {
+                if !self.state.stance[i] {
+                    self.state.capture_offsets[i] = d[i];
+                }
+            }
+        } else {
+            self.state.capture_offsets = [0.0; 4];
+        }
         let mut swing_leg = [false; 4];
+        // Legs well inside their stance (σ_f2 > 0.99), away from touchdown and lift-off.
+        let mut deep_stance = [true; 4];
         if walking {
-            let dy_c = [0.0; 4];
+            let dy_c = self.state.capture_offsets;
             self.state.cpg.step(dt, &dy_c);
             let p = *self.state.cpg.params();
             let d = derivative(&p, &self.state.cpg.state, &dy_c);
@@ -462,6 +507,8 @@ impl Controller {
                 f.step(&self.params.filter, dt, &xp, &xdp, c.step_height, &vi);
                 let z_td = if self.params.filter.mode == StepDepthMode::Fixed { 0.0 } else { f.z_td };
                 swing_leg[i] = xp.z > z_td;
+                deep_stance[i] =
+                    crate::output_filter::sigma_f2(self.params.filter.b_f, xp.z, z_td, c.step_height) > 0.99;
                 x_h[i] = o + f.pos;
                 xd_h[i] = f.vel;
                 xdd_h[i] = f.acc;
@@ -476,6 +523,9 @@ impl Controller {
                 x_h[i] = a0 + (origins[i] - a0) * h;
                 xd_h[i] = (origins[i] - a0) * hd;
             }
+        }
+        for i in 0..4 {
+            self.state.stance_time[i] = if swing_leg[i] { 0.0 } else { self.state.stance_time[i] + dt };
         }
         self.state.stance = [!swing_leg[0], !swing_leg[1], !swing_leg[2], !swing_leg[3]];
 
@@ -507,13 +557,25 @@ impl Controller {
             }
         }
 
-        // State estimation, Eq. (30): leg odometry over the stance legs.
+        // State estimation, Eq. (30): leg odometry over the stance legs that carry load (estimated
+        // vertical foot force above the touchdown threshold on the previous tick) and are well
+        // inside their stance: a foot near touchdown or lift-off is still moving, and its joint
+        // rates would be read as trunk motion.
+        let mut odometry_legs = [false; 4];
+        for i in 0..4 {
+            odometry_legs[i] = deep_stance[i]
+                && self.state.stance_time[i] >= self.params.odometry_settle_time
+                && self.state.foot_force_z[i] > self.params.touchdown.force_threshold;
+        }
         let phi = Vector3::new(att.roll, att.pitch, 0.0);
         let phi_dot = Vector3::new(att.roll_rate, att.pitch_rate, yaw_rate);
         if let Some(v) =
-            leg_odometry(&self.legs, &meas.joint_position, &meas.joint_velocity, &phi, &phi_dot, &self.state.stance)
+            leg_odometry(&self.legs, &meas.joint_position, &meas.joint_velocity, &phi, &phi_dot, &odometry_legs)
         {
-            self.state.base_velocity_h = v;
+            // The raw odometry jumps at every touchdown (impacts, a new stance set): a first-order
+            // low-pass with time constant `velocity_filter_tau` smooths it.
+            let a = dt / (self.params.velocity_filter_tau + dt);
+            self.state.base_velocity_h += (v - self.state.base_velocity_h) * a;
         }
 
         // Trunk controller, Eqs. (10)–(17): Υ_des from a PD on roll and pitch (desired zero).

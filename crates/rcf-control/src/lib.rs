@@ -10,5 +10,6 @@ pub mod inverse_dynamics;
 pub mod kinematic_adjustment;
 pub mod leg_ik;
 pub mod output_filter;
+pub mod push_recovery;
 pub mod touchdown;
 pub mod trunk;
