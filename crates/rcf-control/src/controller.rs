@@ -245,7 +245,7 @@ pub struct ControllerState {
     pub base_velocity_h: Vector3<f64>,
     /// Time since each leg's stance began \[s\].
     pub stance_time: [f64; 4],
-    /// Capture-point offsets fed to the CPG (Eq. 2) [m], per leg; updated only while the leg swings.
+    /// Capture-point offsets fed to the CPG (Eq. 2) \[m\], per leg; updated only while the leg swings.
     pub capture_offsets: [f64; 4],
     /// The trunk controller produced torques this tick (false: off, fewer than two stance legs,
     /// or a singular J_H).

@@ -11,10 +11,10 @@
 pub struct PushRecoveryParams {
     /// On/off.
     pub enabled: bool,
-    /// `I_bz / (m_b r)` [m]: the trunk's yaw inertia over mass times the hip lever arm (computed
+    /// `I_bz / (m_b r)` \[m\]: the trunk's yaw inertia over mass times the hip lever arm (computed
     /// from the model by the controller; the notes estimate ≈ 0.3 m for HyQ).
     pub yaw_lever: f64,
-    /// Largest lateral offset [m] (the lab used ±0.25 m).
+    /// Largest lateral offset \[m\] (the lab used ±0.25 m).
     pub max_offset: f64,
 }
 
@@ -27,9 +27,9 @@ impl Default for PushRecoveryParams {
     }
 }
 
-/// Eqs. (28)–(29): the capture-point offsets `Δy_c` [m] of the four legs (paper order LF, RF, LH,
-/// RH) for lateral velocity `vy` [m/s] and yaw rate `yaw_rate` [rad/s] in the horizontal frame,
-/// ellipse-origin heights `z0` [m] (negative) and gravity `g` [m/s²]. Clamped to ±`max_offset`.
+/// Eqs. (28)–(29): the capture-point offsets `Δy_c` \[m\] of the four legs (paper order LF, RF, LH,
+/// RH) for lateral velocity `vy` \[m/s\] and yaw rate `yaw_rate` \[rad/s\] in the horizontal frame,
+/// ellipse-origin heights `z0` \[m\] (negative) and gravity `g` \[m/s²\]. Clamped to ±`max_offset`.
 pub fn capture_offsets(vy: f64, yaw_rate: f64, z0: &[f64; 4], g: f64, p: &PushRecoveryParams) -> [f64; 4] {
     let mut out = [0.0; 4];
     for j in 0..4 {
