@@ -159,6 +159,12 @@ pub struct ControllerParams {
     pub stance_width: f64,
     /// Longitudinal position of the ellipse origins \[m\] (default 0.3735, under the hips).
     pub stance_length: f64,
+    /// Horizontal offset of the centre of the four ellipse origins from the trunk origin \[m\].
+    /// NaN (the default) means: computed by [`Controller::new`] as the
+    /// horizontal position of the robot's centre of mass in the nominal stance, so that both
+    /// diagonal support lines of a trot pass under the CoM (HyQ's CoM is 3.9 cm ahead of and
+    /// 1.5 cm left of the trunk origin; uncentred, gravity rocks the trunk about each diagonal).
+    pub stance_offset: [f64; 2],
     /// Output filter.
     pub filter: FilterParams,
     /// Kinematic adjustment on/off.
@@ -183,6 +189,8 @@ pub struct ControllerParams {
     pub trunk: TrunkParams,
     /// Capture-point push recovery (Sec. IV-B). `yaw_lever` is overwritten from the model.
     pub push_recovery: PushRecoveryParams,
+    /// Largest rate of change of the velocity command \[m/s² and rad/s²\] (default 0.5).
+    pub max_acceleration: f64,
     /// A leg enters the odometry this long after its touchdown, once the impact has died out
     /// \[s\] (default 0.04).
     pub odometry_settle_time: f64,
@@ -200,8 +208,9 @@ impl Default for ControllerParams {
             stance_height: 0.58,
             stance_width: 0.33,
             stance_length: 0.3735,
+            stance_offset: [f64::NAN, f64::NAN],
             filter: FilterParams::default(),
-            kinematic_adjustment: false,
+            kinematic_adjustment: true,
             kinematic_adjustment_gain: 1.0,
             kp_swing: 250.0,
             kd_swing: 8.0,
@@ -215,6 +224,7 @@ impl Default for ControllerParams {
             id_uses_velocity_estimate: false,
             velocity_filter_tau: 0.05,
             odometry_settle_time: 0.04,
+            max_acceleration: 0.5,
         }
     }
 }
@@ -245,6 +255,9 @@ pub struct ControllerState {
     pub base_velocity_h: Vector3<f64>,
     /// Time since each leg's stance began \[s\].
     pub stance_time: [f64; 4],
+    /// The velocity command in force (forward, lateral \[m/s\], yaw rate \[rad/s\]), ramped toward
+    /// the user's command at `max_acceleration`.
+    pub velocity_command: Vector3<f64>,
     /// Capture-point offsets fed to the CPG (Eq. 2) \[m\], per leg; updated only while the leg swings.
     pub capture_offsets: [f64; 4],
     /// The trunk controller produced torques this tick (false: off, fewer than two stance legs,
@@ -339,6 +352,20 @@ impl Controller {
             q_stand[leg.idx_q..leg.idx_q + 3].copy_from_slice(&sol.q);
         }
         let mut d0 = dy::Data::new(&model);
+        if params.stance_offset.iter().any(|x| x.is_nan()) {
+            params.stance_offset = [0.0, 0.0];
+            for (i, leg) in legs.iter().enumerate() {
+                let sol = leg.inverse(&Self::origins_of(&params)[i]);
+                q_stand[leg.idx_q..leg.idx_q + 3].copy_from_slice(&sol.q);
+            }
+            if let Ok(c) = dy::center_of_mass(&model, &mut d0, &q_stand) {
+                params.stance_offset = [c.x, c.y];
+            }
+            for (i, leg) in legs.iter().enumerate() {
+                let sol = leg.inverse(&Self::origins_of(&params)[i]);
+                q_stand[leg.idx_q..leg.idx_q + 3].copy_from_slice(&sol.q);
+            }
+        }
         if let Ok(m) = dy::crba(&model, &mut d0, &q_stand) {
             params.push_recovery.yaw_lever = m[(5, 5)] / (model.total_mass() * params.stance_length);
         }
@@ -370,6 +397,7 @@ impl Controller {
                 foot_force_z: [0.0; 4],
                 base_velocity_h: Vector3::zeros(),
                 capture_offsets: [0.0; 4],
+                velocity_command: Vector3::zeros(),
                 stance_time: [0.0; 4],
                 trunk_active: false,
             },
@@ -384,7 +412,13 @@ impl Controller {
 
     fn origins_of(p: &ControllerParams) -> [Vector3<f64>; 4] {
         let (x, y, z) = (p.stance_length, p.stance_width, -p.stance_height);
-        [Vector3::new(x, y, z), Vector3::new(x, -y, z), Vector3::new(-x, y, z), Vector3::new(-x, -y, z)]
+        let (cx, cy) = (p.stance_offset[0], p.stance_offset[1]);
+        [
+            Vector3::new(cx + x, cy + y, z),
+            Vector3::new(cx + x, cy - y, z),
+            Vector3::new(cx - x, cy + y, z),
+            Vector3::new(cx - x, cy - y, z),
+        ]
     }
 
     /// The parameters.
@@ -448,14 +482,17 @@ impl Controller {
         match self.state.status {
             Status::StandingUp if t_in >= self.params.stand_up_time => self.set_status(Status::Standing, meas.time),
             Status::Standing if self.command.walk => {
-                self.state.cpg.state = crate::cpg::CpgState::seed();
+                self.state.cpg.start_on_cycle(dt, 3.0);
                 for f in &mut self.state.filters {
                     *f = LegFilter::new(Vector3::zeros());
                     f.touched_down = true;
                 }
                 self.set_status(Status::Walking, meas.time)
             }
-            Status::Walking if !self.command.walk => self.set_status(Status::Standing, meas.time),
+            Status::Walking if !self.command.walk => {
+                self.state.velocity_command = Vector3::zeros();
+                self.set_status(Status::Standing, meas.time)
+            }
             Status::Fault(_) if fault.is_none() => self.set_status(Status::Standing, meas.time),
             _ => {}
         }
@@ -488,12 +525,19 @@ impl Controller {
             self.state.cpg.step(dt, &dy_c);
             let p = *self.state.cpg.params();
             let d = derivative(&p, &self.state.cpg.state, &dy_c);
-            let c = &self.command;
+            // The commanded velocity is approached at a bounded acceleration (a step command would
+            // ask the feet for a jump in stance velocity).
+            let c = self.command;
+            let target = Vector3::new(c.forward_velocity, c.lateral_velocity, c.yaw_rate);
+            let max_dv = self.params.max_acceleration * dt;
+            let dv = (target - self.state.velocity_command).map(|x| x.clamp(-max_dv, max_dv));
+            self.state.velocity_command += dv;
+            let (vx, vy, wz) =
+                (self.state.velocity_command.x, self.state.velocity_command.y, self.state.velocity_command.z);
             for i in 0..4 {
                 let o = origins[i];
                 // Stance velocity for omni-directional motion (notes): V_i = [V_x − ψ̇ y_i, V_y + ψ̇ x_i, 0].
-                let vi =
-                    Vector3::new(c.forward_velocity - c.yaw_rate * o.y, c.lateral_velocity + c.yaw_rate * o.x, 0.0);
+                let vi = Vector3::new(vx - wz * o.y, vy + wz * o.x, 0.0);
                 let speed = vi.norm();
                 let dir = if speed > 1e-9 { vi / speed } else { Vector3::x() };
                 let l_i = speed * c.duty_factor / c.step_frequency_hz;
@@ -587,6 +631,20 @@ impl Controller {
             let mut ups = SVector::<f64, 18>::zeros();
             ups[15] = -tp.kp_roll * att.roll - tp.kd_roll * att.roll_rate;
             ups[16] = -tp.kp_pitch * att.pitch - tp.kd_pitch * att.pitch_rate;
+            // Optional height term (notes): a vertical base force toward the nominal height of the
+            // trunk above its stance feet (measured by the legs' kinematics in the horizontal frame).
+            if tp.kp_height > 0.0 && rows >= 6 {
+                let r = crate::trunk::rotation_and_partials(att.roll, att.pitch, 0.0)[0];
+                let (mut h, mut n) = (0.0, 0.0);
+                for i in 0..4 {
+                    if self.state.stance[i] {
+                        h -= (r * self.legs[i].forward(&leg_q(&meas.joint_position, i))).z;
+                        n += 1.0;
+                    }
+                }
+                h /= n;
+                ups[14] = tp.kp_height * (self.params.stance_height - h) - tp.kd_height * self.state.base_velocity_h.z;
+            }
             if let Some(t) = trunk_torques(&jh, rows, &ups, tp) {
                 tau_tc.copy_from_slice(t.as_slice());
                 self.state.trunk_active = true;

@@ -268,6 +268,31 @@ impl Cpg {
         let (hl, hs) = (0.5 * p.step_length, p.step_height[i]);
         ([self.state.u[i] * hl, self.state.y[i], self.state.w[i] * hs], [d.u[i] * hl, d.y[i], d.w[i] * hs])
     }
+    /// Puts the network on its locked limit cycle: integrates it from the small seed (offline:
+    /// the oscillators do not depend on the robot) for at least `settle` seconds, then on until
+    /// leg 1 (LF) reaches its touchdown point (phase π), so that a gait starts with one set of legs
+    /// planted and the other about to lift off, instead of spiralling out from zero amplitude
+    /// with every leg undecided between swing and stance. Bounded; allocation-free.
+    pub fn start_on_cycle(&mut self, dt: f64, settle: f64) {
+        self.state = CpgState::seed();
+        let zero = [0.0; 4];
+        let n_settle = (settle / dt).ceil() as usize;
+        for _ in 0..n_settle {
+            self.step(dt, &zero);
+        }
+        let period = 1.0 / self.params.step_frequency_hz;
+        let n_max = (2.0 * period / dt).ceil() as usize;
+        let mut last = self.phase(0);
+        for _ in 0..n_max {
+            self.step(dt, &zero);
+            let ph = self.phase(0);
+            if last < std::f64::consts::PI && ph >= std::f64::consts::PI {
+                break;
+            }
+            last = ph;
+        }
+    }
+
     /// True while leg `i`'s oscillator is in its swing half (`z̄ > 0`).
     pub fn in_swing(&self, i: usize) -> bool {
         self.state.w[i] > 0.0

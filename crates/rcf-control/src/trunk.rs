@@ -65,6 +65,11 @@ pub struct TrunkParams {
     pub kp_pitch: f64,
     /// Pitch damping \[N·m·s/rad\].
     pub kd_pitch: f64,
+    /// Stiffness of the optional trunk-height term of Υ_des (vertical base force) \[N/m\]
+    /// (0 = off, the paper's roll/pitch-only controller).
+    pub kp_height: f64,
+    /// Its damping \[N·s/m\].
+    pub kd_height: f64,
     /// `W⁻¹` on the six base coordinates (1 on the joints): a small weight on the base minimises
     /// the floating-base forces (notes: 1000).
     pub base_weight_inv: f64,
@@ -74,15 +79,19 @@ pub struct TrunkParams {
 
 impl Default for TrunkParams {
     fn default() -> Self {
-        // The notes give 2000 / 200 on the real robot and about half in simulation; in our
-        // closed loop 1000 / 100 made the trot diverge within a second (roll grows from the first
-        // two-leg stance), 300 / 30 trots stably (measured in crates/rcf-lab/tests/closed_loop.rs).
+        // Roll/pitch: the notes give 2000 / 200 on the real robot and about half in simulation.
+        // In our closed loop (crates/rcf-lab/examples/gain_sweep.rs, 18 s per motion, kinematic
+        // adjustment on, the stance centred under the CoM) 600 / 60 trots in place, forward,
+        // sideways and turning with the least roll. Height: the notes' 10000 / 800 (real robot)
+        // halved for simulation.
         Self {
             enabled: true,
-            kp_roll: 300.0,
-            kd_roll: 30.0,
-            kp_pitch: 300.0,
-            kd_pitch: 30.0,
+            kp_roll: 600.0,
+            kd_roll: 60.0,
+            kp_pitch: 600.0,
+            kd_pitch: 60.0,
+            kp_height: 5000.0,
+            kd_height: 400.0,
             base_weight_inv: 1000.0,
             damping: 1e-4,
         }

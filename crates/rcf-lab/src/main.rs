@@ -5,7 +5,7 @@ use clap::{Parser, Subcommand};
 use rcf_dynamics::{self as dy, Model, RootJoint};
 use std::path::PathBuf;
 
-mod model_report;
+use rcf_lab::model_report;
 
 #[derive(Parser)]
 #[command(
@@ -28,6 +28,34 @@ enum Command {
         /// Weld the URDF's root link to the world instead of adding a free-flyer base.
         #[arg(long)]
         fixed_base: bool,
+    },
+    /// Closed loop on flat ground: HyQ stands up, then walks with the given command; prints the
+    /// measured speed, attitude, duty factor and step frequency (ground truth).
+    Walk {
+        /// Gait: trot, walk, pace or bound.
+        #[arg(long, default_value = "trot")]
+        gait: String,
+        /// Forward velocity (m/s).
+        #[arg(long, default_value_t = 0.35)]
+        vx: f64,
+        /// Lateral velocity (m/s).
+        #[arg(long, default_value_t = 0.0)]
+        vy: f64,
+        /// Yaw rate (rad/s).
+        #[arg(long, default_value_t = 0.0)]
+        yaw_rate: f64,
+        /// Step frequency (Hz).
+        #[arg(long, default_value_t = 0.35 * 0.55 / 0.12)]
+        frequency: f64,
+        /// Duty factor.
+        #[arg(long, default_value_t = 0.55)]
+        duty_factor: f64,
+        /// Step height (m).
+        #[arg(long, default_value_t = 0.08)]
+        step_height: f64,
+        /// Seconds of walking.
+        #[arg(long, default_value_t = 20.0)]
+        duration: f64,
     },
 }
 
@@ -56,6 +84,38 @@ fn run() -> Result<()> {
                 }
             };
             print!("{}", model_report::report(&model, &q, pose_name)?);
+        }
+        Command::Walk { gait, vx, vy, yaw_rate, frequency, duty_factor, step_height, duration } => {
+            use rcf_control::controller::{Command as Cmd, ControllerParams};
+            let gait = rcf_control::cpg::Gait::from_name(&gait)?;
+            let cmd = Cmd {
+                walk: true,
+                gait,
+                step_height,
+                duty_factor,
+                step_frequency_hz: frequency,
+                forward_velocity: vx,
+                lateral_velocity: vy,
+                yaw_rate,
+            };
+            let mut cl = rcf_lab::closed_loop::hyq_on_flat_ground(ControllerParams::default());
+            let stand = cl.run_and_measure(0.5, 2.0)?;
+            println!("standing up 2 s: height {:.4} m, fell {}", stand.mean_height, stand.fell);
+            cl.controller.set_command(cmd)?;
+            let t0 = std::time::Instant::now();
+            let m = cl.run_and_measure(4.0, 2.0 + duration)?;
+            let wall = t0.elapsed().as_secs_f64();
+            println!("walking {duration} s ({gait:?}), measured from t = 4 s:");
+            println!("  fell:             {}", m.fell);
+            println!(
+                "  speed:            forward {:.3} m/s, lateral {:.3} m/s, yaw {:.3} rad/s",
+                m.mean_forward_speed, m.mean_lateral_speed, m.mean_yaw_rate
+            );
+            println!("  max |roll|/|pitch|: {:.2} / {:.2} deg", m.max_roll.to_degrees(), m.max_pitch.to_degrees());
+            println!("  duty factor:      {:.3} (commanded {duty_factor})", m.duty_factor);
+            println!("  step frequency:   {:.3} Hz (commanded {frequency:.3})", m.step_frequency_hz);
+            println!("  base height:      {:.4} ± {:.4} m", m.mean_height, m.height_std);
+            println!("  wall time:        {wall:.2} s ({:.0}x real time)", duration / wall);
         }
     }
     Ok(())

@@ -1,0 +1,178 @@
+//! The closed loop: the controller sees only the simulator's sensor readings; ground truth goes
+//! to the metrics.
+
+use rcf_control::controller::{Controller, ControllerParams, Imu, Measurement, Output, NJ};
+use rcf_sim::{SensorReadings, World};
+
+/// Converts the simulator's sensor readings into the controller's measurement.
+pub fn measurement(s: &SensorReadings) -> Measurement {
+    let mut m = Measurement {
+        time: s.time,
+        joint_position: [0.0; NJ],
+        joint_velocity: [0.0; NJ],
+        joint_torque: [0.0; NJ],
+        imu: Imu {
+            orientation: s.imu.orientation,
+            angular_velocity: s.imu.angular_velocity,
+            linear_acceleration: s.imu.linear_acceleration,
+        },
+    };
+    m.joint_position.copy_from_slice(&s.joint_position[..NJ]);
+    m.joint_velocity.copy_from_slice(&s.joint_velocity[..NJ]);
+    m.joint_torque.copy_from_slice(&s.joint_torque[..NJ]);
+    m
+}
+
+/// A controller and a world stepped together at the world's rate.
+pub struct ClosedLoop {
+    /// The simulated robot.
+    pub world: World,
+    /// The controller.
+    pub controller: Controller,
+    /// The last controller output.
+    pub last: Option<Output>,
+}
+
+impl ClosedLoop {
+    /// Pairs a world and a controller whose period equals the world's time step.
+    pub fn new(world: World, params: ControllerParams) -> Result<Self, rcf_control::controller::ControlError> {
+        let controller = Controller::new(world.model().clone(), ControllerParams { dt: world.dt(), ..params })?;
+        Ok(Self { world, controller, last: None })
+    }
+
+    /// One control tick and one simulation step.
+    pub fn step(&mut self) -> Result<Output, rcf_sim::SimError> {
+        let m = measurement(self.world.sensors());
+        let out = self.controller.step(&m);
+        self.world.step(&out.tau)?;
+        self.last = Some(out);
+        Ok(out)
+    }
+}
+
+/// What a walking run measured (ground truth, metrics only).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WalkMetrics {
+    /// The trunk fell (height below 0.35 m, |roll| or |pitch| above 45°, or the trunk touched).
+    pub fell: bool,
+    /// Simulated seconds measured (after the settling time).
+    pub duration: f64,
+    /// Mean forward speed along the start heading \[m/s\].
+    pub mean_forward_speed: f64,
+    /// Mean lateral speed \[m/s\].
+    pub mean_lateral_speed: f64,
+    /// Mean yaw rate \[rad/s\].
+    pub mean_yaw_rate: f64,
+    /// Largest |roll| and |pitch| \[rad\].
+    pub max_roll: f64,
+    /// Largest |pitch| \[rad\].
+    pub max_pitch: f64,
+    /// Fraction of time each foot touched the ground, averaged over the feet.
+    pub duty_factor: f64,
+    /// Touchdowns per foot per second \[Hz\].
+    pub step_frequency_hz: f64,
+    /// Mean and spread of the base height \[m\].
+    pub mean_height: f64,
+    /// Standard deviation of the base height \[m\].
+    pub height_std: f64,
+}
+
+/// The embedded HyQ standing on flat ground (foot spheres just touching), with a controller.
+pub fn hyq_on_flat_ground(params: ControllerParams) -> ClosedLoop {
+    hyq_on_flat_ground_with(params, rcf_sim::SimConfig::default())
+}
+
+/// [`hyq_on_flat_ground`] with a given simulator configuration.
+pub fn hyq_on_flat_ground_with(params: ControllerParams, config: rcf_sim::SimConfig) -> ClosedLoop {
+    let model = rcf_dynamics::hyq::model();
+    let mut q = rcf_dynamics::hyq::standing(&model);
+    // The SRDF pose puts the foot-sphere centres on z = 0; lift by the radius so the spheres
+    // rest on the ground (less the ~1 mm static penetration).
+    q[2] += rcf_dynamics::hyq::FOOT_RADIUS - 0.0025;
+    let v = vec![0.0; model.nv];
+    let mut world = World::new(model, rcf_sim::Terrain::default(), config).expect("valid world");
+    world.set_state(&q, &v).expect("valid state");
+    ClosedLoop::new(world, params).expect("valid controller")
+}
+
+fn yaw_of(q: &nalgebra::UnitQuaternion<f64>) -> f64 {
+    q.euler_angles().2
+}
+
+impl ClosedLoop {
+    /// Runs until simulated time `t_end`, measuring from `t_measure` on.
+    pub fn run_and_measure(&mut self, t_measure: f64, t_end: f64) -> Result<WalkMetrics, rcf_sim::SimError> {
+        let feet: Vec<usize> =
+            ["lf_foot", "rf_foot", "lh_foot", "rh_foot"].iter().filter_map(|f| self.world.contact_index(f)).collect();
+        let mut touching = [true; 4];
+        let mut air_time = [0.0f64; 4];
+        let (mut touch_time, mut touchdowns) = ([0.0f64; 4], [0usize; 4]);
+        let (mut n, mut h_sum, mut h_sq) = (0usize, 0.0, 0.0);
+        let (mut max_roll, mut max_pitch) = (0.0f64, 0.0f64);
+        let mut fell = false;
+        let mut start: Option<(nalgebra::Vector3<f64>, f64, f64)> = None;
+        let mut yaw_unwrapped = 0.0;
+        let mut last_yaw = yaw_of(&self.world.truth().base_orientation);
+        let dt = self.world.dt();
+        while self.world.time() < t_end - 1e-12 {
+            self.step()?;
+            let t = self.world.truth();
+            let yaw = yaw_of(&t.base_orientation);
+            let mut dyaw = yaw - last_yaw;
+            if dyaw > std::f64::consts::PI {
+                dyaw -= std::f64::consts::TAU;
+            } else if dyaw < -std::f64::consts::PI {
+                dyaw += std::f64::consts::TAU;
+            }
+            yaw_unwrapped += dyaw;
+            last_yaw = yaw;
+            let (roll, pitch, _) = t.base_orientation.euler_angles();
+            if t.base_position.z < 0.35 || roll.abs() > 0.785 || pitch.abs() > 0.785 {
+                fell = true;
+            }
+            if self.world.time() < t_measure {
+                continue;
+            }
+            if start.is_none() {
+                start = Some((t.base_position, yaw_unwrapped, self.world.time()));
+            }
+            max_roll = max_roll.max(roll.abs());
+            max_pitch = max_pitch.max(pitch.abs());
+            n += 1;
+            h_sum += t.base_position.z;
+            h_sq += t.base_position.z * t.base_position.z;
+            for (k, &ci) in feet.iter().enumerate() {
+                let c = t.contacts[ci].touching;
+                if c {
+                    touch_time[k] += dt;
+                }
+                // A step is a touchdown after at least 20 ms in the air: the 1 ms contact
+                // flickers of an impact are not steps.
+                if c && !touching[k] && air_time[k] >= 0.02 {
+                    touchdowns[k] += 1;
+                }
+                air_time[k] = if c { 0.0 } else { air_time[k] + dt };
+                touching[k] = c;
+            }
+        }
+        let t = self.world.truth();
+        let (p0, yaw0, t0) = start.unwrap_or((t.base_position, yaw_unwrapped, self.world.time()));
+        let duration = (self.world.time() - t0).max(dt);
+        let d = t.base_position - p0;
+        let (s0, c0) = yaw0.sin_cos();
+        let mean_h = h_sum / n.max(1) as f64;
+        Ok(WalkMetrics {
+            fell,
+            duration,
+            mean_forward_speed: (d.x * c0 + d.y * s0) / duration,
+            mean_lateral_speed: (-d.x * s0 + d.y * c0) / duration,
+            mean_yaw_rate: (yaw_unwrapped - yaw0) / duration,
+            max_roll,
+            max_pitch,
+            duty_factor: touch_time.iter().sum::<f64>() / (4.0 * duration),
+            step_frequency_hz: touchdowns.iter().sum::<usize>() as f64 / (4.0 * duration),
+            mean_height: mean_h,
+            height_std: (h_sq / n.max(1) as f64 - mean_h * mean_h).max(0.0).sqrt(),
+        })
+    }
+}

@@ -1,0 +1,104 @@
+//! Behaviour of the whole loop (controller ↔ simulated HyQ) on flat ground. The controller sees
+//! only sensor readings; the metrics come from ground truth.
+
+use rcf_control::controller::{Command, ControllerParams};
+use rcf_control::cpg::Gait;
+use rcf_lab::closed_loop::{hyq_on_flat_ground, WalkMetrics};
+
+const STAND_UP: f64 = 2.0;
+
+fn walk(command: Command, walk_for: f64, measure_after: f64) -> WalkMetrics {
+    let mut cl = hyq_on_flat_ground(ControllerParams::default());
+    cl.run_and_measure(STAND_UP, STAND_UP).unwrap();
+    cl.controller.set_command(command).unwrap();
+    let m = cl.run_and_measure(STAND_UP + measure_after, STAND_UP + walk_for).unwrap();
+    eprintln!("{command:?}\n  -> {m:?}");
+    m
+}
+
+#[test]
+fn stands_still_for_5_s() {
+    let mut cl = hyq_on_flat_ground(ControllerParams::default());
+    let m = cl.run_and_measure(STAND_UP, STAND_UP + 5.0).unwrap();
+    eprintln!("stand: {m:?}");
+    assert!(!m.fell);
+    // Steady: the base height varies by well under a millimetre, attitude under 0.5° (the CoM is
+    // 1.5 cm off the centre line, so the trunk is level but not exactly).
+    assert!(m.height_std < 1e-3, "height std {}", m.height_std);
+    assert!(m.max_roll.to_degrees() < 0.5 && m.max_pitch.to_degrees() < 0.5, "{m:?}");
+    assert!(m.mean_forward_speed.abs() < 1e-3 && m.mean_lateral_speed.abs() < 1e-3);
+}
+
+#[test]
+fn trots_in_place_for_10_s() {
+    let m = walk(Command { walk: true, ..Command::default() }, 10.0, 1.0);
+    assert!(!m.fell, "{m:?}");
+}
+
+/// The forward trot: 0.35 m/s, L_s 0.12 m (so f = V_f D_f / L_s = 1.604 Hz), H_s 0.08 m,
+/// D_f 0.55, 20 s.
+#[test]
+fn trots_forward_at_0_35_m_per_s() {
+    let c = Command { walk: true, forward_velocity: 0.35, ..Command::default() };
+    let m = walk(c, 20.0, 2.0);
+    assert!(!m.fell, "{m:?}");
+    // Within 15 % of the command (the threshold).
+    assert!((m.mean_forward_speed - 0.35).abs() / 0.35 < 0.15, "speed {}", m.mean_forward_speed);
+    // Step frequency and duty factor within 10 % of the commanded ones (from the feet's contact
+    // flags: a touch counts from the first contact, so the measured duty factor is the real one).
+    assert!(
+        (m.step_frequency_hz - c.step_frequency_hz).abs() / c.step_frequency_hz < 0.10,
+        "f {}",
+        m.step_frequency_hz
+    );
+    assert!((m.duty_factor - c.duty_factor).abs() / c.duty_factor < 0.10, "D_f {}", m.duty_factor);
+    // Trunk roll and pitch within ±5°.
+    assert!(
+        m.max_roll.to_degrees() < 5.0 && m.max_pitch.to_degrees() < 5.0,
+        "roll {} pitch {}",
+        m.max_roll.to_degrees(),
+        m.max_pitch.to_degrees()
+    );
+}
+
+#[test]
+fn turns_on_the_spot() {
+    let c = Command { walk: true, yaw_rate: 0.3, ..Command::default() };
+    let m = walk(c, 10.0, 2.0);
+    assert!(!m.fell, "{m:?}");
+    // Turning the commanded way at a rate within a third of the command.
+    assert!(m.mean_yaw_rate > 0.2 && m.mean_yaw_rate < 0.4, "yaw rate {}", m.mean_yaw_rate);
+}
+
+#[test]
+fn walks_sideways() {
+    let c = Command { walk: true, lateral_velocity: 0.15, ..Command::default() };
+    let m = walk(c, 10.0, 2.0);
+    assert!(!m.fell, "{m:?}");
+    assert!(m.mean_lateral_speed > 0.1, "lateral speed {}", m.mean_lateral_speed);
+}
+
+#[test]
+fn pace_and_bound_run_in_place() {
+    for gait in [Gait::Pace, Gait::Bound] {
+        let m = walk(Command { walk: true, gait, ..Command::default() }, 5.0, 1.0);
+        assert!(!m.fell, "{gait:?}: {m:?}");
+    }
+}
+
+/// The walk network (the notes' coupling matrix, gain 0.5) locks to a pattern near LF 3.15,
+/// RF 5.10, LH 4.99, RH 2.60 rad — not clean quarter phases — and walks at D_f 0.65, 1.2 Hz.
+#[test]
+fn walk_gait_walks() {
+    let c = Command {
+        walk: true,
+        gait: Gait::Walk,
+        duty_factor: 0.65,
+        step_frequency_hz: 1.2,
+        forward_velocity: 0.15,
+        ..Command::default()
+    };
+    let m = walk(c, 10.0, 2.0);
+    assert!(!m.fell, "{m:?}");
+    assert!((m.mean_forward_speed - 0.15).abs() < 0.05, "{m:?}");
+}
