@@ -11,14 +11,11 @@
 //! the pseudo-inverse of the orthogonal decomposition then picks the minimum-norm `τ`, which can
 //! ask for large tangential internal forces that friction cannot supply (Righetti et al. 2013).
 //! DEVIATION (documented in docs/paper-map.md): we pick the minimum-norm contact forces instead,
-//! `min_λ  w ‖J_c,bᵀ λ − b_b‖² + ‖λ‖²` with a large `w`, then `τ = b_j − J_c,jᵀ λ`. With fewer than
-//! two stance feet the base rows are met in the least-squares sense (what a robot can do).
-//! Solved by a fixed-size QR (nothing allocates).
+//! `min ‖λ‖²` subject to `J_c,bᵀ λ = b_b`, then `τ = b_j − J_c,jᵀ λ`. With fewer than two stance
+//! feet the base rows are met in the least-squares sense (what a robot can do). A 6 × 6 Cholesky
+//! solve on fixed-size matrices: nothing allocates.
 
 use nalgebra::{SMatrix, SVector};
-
-/// Weight of the base rows (dimensionless, relative to the joint rows).
-pub const BASE_WEIGHT: f64 = 1e10;
 
 /// Contact-consistent joint torques.
 ///
@@ -38,23 +35,22 @@ pub fn contact_consistent_torques(
         let jt = jc[k].transpose();
         a.fixed_view_mut::<18, 3>(0, 3 * k).copy_from(&jt);
     }
-    // Stacked least squares, solved by QR: rows 0–5 √w·(base rows of J_cᵀ), rows 6–17 the
-    // identity on λ (minimum-norm contact forces; on unused slots it pins λ to zero).
-    let sw = BASE_WEIGHT.sqrt();
-    let mut m = SMatrix::<f64, 18, 12>::zeros();
-    let mut rhs = SVector::<f64, 18>::zeros();
+    // Minimum-norm λ with the base rows exact: λ = Cᵀ (C Cᵀ)⁻¹ b_b, C = J_c,bᵀ (6 × 3n) — the
+    // limit w → ∞ of the weighted problem above, by a 6 × 6 Cholesky solve. With fewer than two
+    // stance feet C Cᵀ is singular; then the base rows are met in the least-squares sense,
+    // λ = (Cᵀ C + ε I)⁻¹ Cᵀ b_b, which reduces to the same 6 × 6 system with ε I added.
+    let c = a.fixed_view::<6, 12>(0, 0).into_owned();
+    let bb = SVector::<f64, 6>::from_fn(|r, _| b[r]);
+    let mut cct = c * c.transpose();
+    let scale = cct.diagonal().amax().max(1e-12);
+    let eps = if n >= 2 { 1e-12 * scale } else { 1e-6 * scale };
     for r in 0..6 {
-        for c in 0..12 {
-            m[(r, c)] = sw * a[(r, c)];
-        }
-        rhs[r] = sw * b[r];
+        cct[(r, r)] += eps;
     }
-    for c in 0..12 {
-        m[(6 + c, c)] = 1.0;
-    }
-    let qr = m.qr();
-    let qtb = qr.q().transpose() * rhs;
-    let lambda = qr.r().solve_upper_triangular(&qtb).unwrap_or_else(SVector::<f64, 12>::zeros);
+    let lambda = match cct.cholesky() {
+        Some(ch) => c.transpose() * ch.solve(&bb),
+        None => SVector::<f64, 12>::zeros(),
+    };
     let full = a * lambda;
     let mut tau = SVector::<f64, 12>::zeros();
     for r in 0..12 {

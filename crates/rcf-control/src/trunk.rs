@@ -132,9 +132,22 @@ pub fn trunk_torques(
     if rows < 6 {
         return None;
     }
-    let jp = right_inverse(j, rows, p)?;
-    // (I − Jᵀ J⁺ᵀ) Υ = Υ − Jᵀ (J⁺ᵀ Υ).
-    let proj = upsilon - j.transpose() * (jp.transpose() * upsilon);
+    // (I − Jᵀ J⁺ᵀ) Υ = Υ − Jᵀ (J⁺ᵀ Υ), and J⁺ᵀ Υ = A⁻¹ J W⁻¹ Υ with A = J W⁻¹ Jᵀ + δ I symmetric:
+    // one Cholesky solve instead of forming J⁺ (same result as `right_inverse`, tested).
+    let mut winv_up = *upsilon;
+    for k in 12..18 {
+        winv_up[k] *= p.base_weight_inv;
+    }
+    let jw = SMatrix::<f64, 12, 18>::from_fn(|r, c| j[(r, c)] * if c < 12 { 1.0 } else { p.base_weight_inv });
+    let mut a = jw * j.transpose();
+    for k in 0..12 {
+        a[(k, k)] += if k < rows { p.damping } else { 1.0 };
+    }
+    let mut y = a.cholesky()?.solve(&(j * winv_up));
+    for k in rows..12 {
+        y[k] = 0.0;
+    }
+    let proj = upsilon - j.transpose() * y;
     let tau = SVector::<f64, 12>::from_fn(|r, _| proj[r]);
     tau.iter().all(|x| x.is_finite()).then_some(tau)
 }
@@ -245,6 +258,20 @@ mod tests {
             let up = j.transpose() * f;
             let proj = up - j.transpose() * (jp.transpose() * up);
             assert!(proj.amax() < 1e-8 * up.amax(), "{stance:?}: {}", proj.amax());
+        }
+    }
+
+    #[test]
+    fn trunk_torques_equal_the_explicit_projection() {
+        let (legs, q) = setup();
+        let (j, rows) = stance_jacobian(&legs, &q, &Vector3::new(0.03, -0.02, 0.0), &[true, false, false, true]);
+        let p = TrunkParams::default();
+        let ups = SVector::<f64, 18>::from_fn(|r, _| (r as f64 * 0.7).sin() * 30.0);
+        let tau = trunk_torques(&j, rows, &ups, &p).unwrap();
+        let jp = right_inverse(&j, rows, &p).unwrap();
+        let proj = ups - j.transpose() * (jp.transpose() * ups);
+        for k in 0..12 {
+            assert!((tau[k] - proj[k]).abs() < 1e-9 * ups.amax(), "{k}: {} vs {}", tau[k], proj[k]);
         }
     }
 
