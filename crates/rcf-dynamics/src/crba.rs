@@ -4,7 +4,7 @@ use crate::data::Data;
 use crate::error::Result;
 use crate::kinematics::{check_len, joint_transform};
 use crate::model::Model;
-use crate::spatial::Force;
+use crate::spatial::{Force, InertiaOrigin};
 use nalgebra::DMatrix;
 
 /// Joint-space inertia matrix `M(q)` (full symmetric, nv × nv). Writes `data.mass_matrix`,
@@ -15,7 +15,7 @@ pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMat
     for i in 0..n {
         let x = joint_transform(model, i, q);
         data.parent_x_joint[i] = x;
-        data.ycrb[i] = model.joints[i].inertia;
+        data.ycrb[i] = InertiaOrigin::from(&model.joints[i].inertia);
     }
     let m = &mut data.mass_matrix;
     for i in (0..n).rev() {
@@ -43,7 +43,7 @@ pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMat
             }
         }
         if let Some(p) = ji.parent {
-            let yp = data.parent_x_joint[i].act_inertia(&yi);
+            let yp = yi.act(&data.parent_x_joint[i]);
             data.ycrb[p] += yp;
         }
     }

@@ -1,7 +1,7 @@
 //! `Data`: every buffer the algorithms write, sized once by [`Data::new`] and never resized.
 
 use crate::model::Model;
-use crate::spatial::{Force, Inertia, Motion, Se3};
+use crate::spatial::{Force, InertiaOrigin, Motion, Se3};
 use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
 
 /// Preallocated workspace of the algorithms for one [`Model`]. The algorithms are free functions
@@ -43,7 +43,7 @@ pub struct Data {
     /// the point at the world origin): [`crate::compute_joint_jacobians`].
     pub jacobian: DMatrix<f64>,
     /// Composite rigid-body inertia of each subtree, local frame (CRBA).
-    pub ycrb: Vec<Inertia>,
+    pub ycrb: Vec<InertiaOrigin>,
     /// Articulated-body inertia, local frame, `[lin; ang]` ordering (ABA).
     pub yaba: Vec<Matrix6<f64>>,
     /// Articulated bias force, local frame (ABA).
@@ -88,7 +88,7 @@ impl Data {
             ddq: DVector::zeros(nv),
             mass_matrix: DMatrix::zeros(nv, nv),
             jacobian: DMatrix::zeros(6, nv),
-            ycrb: vec![Inertia::zero(); n],
+            ycrb: vec![InertiaOrigin::default(); n],
             yaba: vec![Matrix6::zeros(); n],
             pa: vec![Force::zero(); n],
             u_col: vec![Vector6::zeros(); n],

@@ -39,7 +39,7 @@ pub fn frame_jacobian(
 ) -> Result<()> {
     check_len("frame Jacobian rows", 6, out.nrows())?;
     check_len("frame Jacobian columns (nv)", model.nv, out.ncols())?;
-    out.fill(0.0);
+    out.as_mut_slice().fill(0.0);
     let Some(jf) = model.frames[frame].parent else { return Ok(()) };
     let wf = frame_placement(model, data, frame);
     let p = wf.trans;

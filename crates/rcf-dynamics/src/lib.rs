@@ -50,5 +50,5 @@ pub use kinematics::{
 };
 pub use model::{Collision, Frame, FrameId, FrameKind, Joint, JointId, JointLimits, Model, ModelBuilder, Shape};
 pub use rnea::{generalized_gravity, nonlinear_effects, rnea};
-pub use spatial::{Force, Inertia, Motion, Se3};
+pub use spatial::{Force, Inertia, InertiaOrigin, Motion, Se3};
 pub use urdf::{model_from_urdf_file, model_from_urdf_str, RootJoint};

@@ -420,3 +420,70 @@ pub fn log6(x: &Se3) -> Motion {
     let vinv = Matrix3::identity() - k * 0.5 + k * k * d;
     Motion { lin: vinv * x.trans, ang: w }
 }
+
+/// Spatial inertia in "origin form": mass, first moment `h = m c` and rotational inertia about
+/// the frame's origin. Sums of bodies are plain sums in this form, which makes it the cheap
+/// representation for composite inertias (CRBA).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InertiaOrigin {
+    /// Mass \[kg\].
+    pub mass: f64,
+    /// First moment of mass `h = m c` \[kg·m\].
+    pub first_moment: Vector3<f64>,
+    /// Rotational inertia about the frame origin \[kg·m²\].
+    pub inertia_origin: Matrix3<f64>,
+}
+
+impl Default for InertiaOrigin {
+    fn default() -> Self {
+        Self { mass: 0.0, first_moment: Vector3::zeros(), inertia_origin: Matrix3::zeros() }
+    }
+}
+
+impl From<&Inertia> for InertiaOrigin {
+    fn from(i: &Inertia) -> Self {
+        Self { mass: i.mass, first_moment: i.com * i.mass, inertia_origin: i.inertia_origin() }
+    }
+}
+
+impl InertiaOrigin {
+    /// Centre of mass \[m\] (the origin for zero mass).
+    pub fn com(&self) -> Vector3<f64> {
+        if self.mass > 0.0 {
+            self.first_moment / self.mass
+        } else {
+            Vector3::zeros()
+        }
+    }
+    /// Momentum `I v`: `f = m v − h × ω`, `n = I_O ω + h × v`.
+    #[inline]
+    pub fn mul_motion(&self, v: &Motion) -> Force {
+        Force {
+            lin: v.lin * self.mass - self.first_moment.cross(&v.ang),
+            ang: self.inertia_origin * v.ang + self.first_moment.cross(&v.lin),
+        }
+    }
+    /// The same inertia expressed in frame `a`, given `a_x_b = x` (self in `b`).
+    #[inline]
+    pub fn act(&self, x: &Se3) -> InertiaOrigin {
+        let (m, t) = (self.mass, &x.trans);
+        let hr = x.rot * self.first_moment;
+        // I_O' = R I_O Rᵀ + (2 h_r·t + m |t|²) I − (h_r tᵀ + t h_rᵀ + m t tᵀ).
+        let outer = hr * t.transpose();
+        let io = x.rot * self.inertia_origin * x.rot.transpose()
+            + Matrix3::identity() * (2.0 * hr.dot(t) + m * t.norm_squared())
+            - outer
+            - outer.transpose()
+            - t * t.transpose() * m;
+        InertiaOrigin { mass: m, first_moment: hr + t * m, inertia_origin: io }
+    }
+}
+
+impl AddAssign for InertiaOrigin {
+    #[inline]
+    fn add_assign(&mut self, o: InertiaOrigin) {
+        self.mass += o.mass;
+        self.first_moment += o.first_moment;
+        self.inertia_origin += o.inertia_origin;
+    }
+}

@@ -10,6 +10,7 @@
 use nalgebra::{Matrix3, Matrix4, Matrix6, Quaternion, UnitQuaternion, Vector3, Vector6};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
+use rcf_dynamics::spatial::InertiaOrigin;
 use rcf_dynamics::spatial::{act_inertia_matrix, exp3, exp6, log3, log6, skew};
 use rcf_dynamics::{Force, Inertia, Motion, Se3};
 
@@ -194,6 +195,19 @@ proptest! {
         acc += i2;
         prop_assert!((acc.to_matrix() - sum).amax() == 0.0);
         prop_assert!(((i1 + Inertia::zero()).to_matrix() - i1.to_matrix()).amax() < TOL);
+    }
+
+    /// The origin form used by CRBA transforms and multiplies like the CoM form.
+    #[test]
+    fn origin_form_inertia_agrees_with_the_com_form(x in se3(), i in inertia(), v in motion()) {
+        let a = InertiaOrigin::from(&x.act_inertia(&i));
+        let b = InertiaOrigin::from(&i).act(&x);
+        prop_assert!((a.mass - b.mass).abs() < 1e-12);
+        prop_assert!((a.first_moment - b.first_moment).amax() < 1e-10);
+        prop_assert!((a.inertia_origin - b.inertia_origin).amax() < 1e-9 * (1.0 + a.inertia_origin.amax()));
+        let f1 = i.mul_motion(&v);
+        let f2 = InertiaOrigin::from(&i).mul_motion(&v);
+        prop_assert!((f1 - f2).amax() < 1e-10 * (1.0 + f1.amax()));
     }
 
     #[test]

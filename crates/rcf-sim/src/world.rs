@@ -907,7 +907,7 @@ impl World {
         let h_lin = rot * Vector3::new(mv[0], mv[1], mv[2]);
         let h_ang = rot * Vector3::new(mv[3], mv[4], mv[5]) + t.base_position.cross(&h_lin);
         let m = self.total_mass;
-        t.com = rot * self.data.ycrb[0].com + t.base_position;
+        t.com = rot * self.data.ycrb[0].com() + t.base_position;
         t.linear_momentum = h_lin;
         t.com_velocity = h_lin / m;
         t.angular_momentum_origin = h_ang;
