@@ -135,6 +135,8 @@ pub enum Status {
     Standing,
     /// Walking.
     Walking,
+    /// Walking to a halt: the velocity ramps to zero, then the gait ends with four feet down.
+    Stopping,
     /// A fault: the last valid targets are held with damping.
     Fault(Fault),
 }
@@ -255,6 +257,8 @@ pub struct ControllerState {
     pub base_velocity_h: Vector3<f64>,
     /// Time since each leg's stance began \[s\].
     pub stance_time: [f64; 4],
+    /// How long the velocity command has been zero while stepping \[s\].
+    pub stopped_for: f64,
     /// The velocity command in force (forward, lateral \[m/s\], yaw rate \[rad/s\]), ramped toward
     /// the user's command at `max_acceleration`.
     pub velocity_command: Vector3<f64>,
@@ -398,6 +402,7 @@ impl Controller {
                 base_velocity_h: Vector3::zeros(),
                 capture_offsets: [0.0; 4],
                 velocity_command: Vector3::zeros(),
+                stopped_for: 0.0,
                 stance_time: [0.0; 4],
                 trunk_active: false,
             },
@@ -489,8 +494,17 @@ impl Controller {
                 }
                 self.set_status(Status::Walking, meas.time)
             }
-            Status::Walking if !self.command.walk => {
-                self.state.velocity_command = Vector3::zeros();
+            Status::Walking if !self.command.walk => self.set_status(Status::Stopping, meas.time),
+            Status::Stopping if self.command.walk => self.set_status(Status::Walking, meas.time),
+            // Stopping: the velocity command ramps to zero while the legs keep stepping; once it is
+            // zero and a full step period has passed (every foot has landed back on its ellipse
+            // origin), the first instant with all four legs in stance ends the gait.
+            Status::Stopping
+                if self.state.velocity_command.amax() < 1e-9
+                    && self.state.stopped_for >= 1.0 / self.command.step_frequency_hz
+                    && self.state.stance.iter().all(|&s| s) =>
+            {
+                self.state.stopped_for = 0.0;
                 self.set_status(Status::Standing, meas.time)
             }
             Status::Fault(_) if fault.is_none() => self.set_status(Status::Standing, meas.time),
@@ -502,7 +516,7 @@ impl Controller {
         let mut x_h = origins;
         let mut xd_h = [Vector3::zeros(); 4];
         let mut xdd_h = [Vector3::zeros(); 4];
-        let walking = self.state.status == Status::Walking;
+        let walking = matches!(self.state.status, Status::Walking | Status::Stopping);
         // Push recovery, Eqs. (28)–(29): new offsets only for the swing legs (stance legs keep
         // theirs, so a planted foot is not dragged sideways).
         if walking && self.params.push_recovery.enabled {
@@ -528,10 +542,16 @@ impl Controller {
             // The commanded velocity is approached at a bounded acceleration (a step command would
             // ask the feet for a jump in stance velocity).
             let c = self.command;
-            let target = Vector3::new(c.forward_velocity, c.lateral_velocity, c.yaw_rate);
+            let target = if self.state.status == Status::Stopping {
+                Vector3::zeros()
+            } else {
+                Vector3::new(c.forward_velocity, c.lateral_velocity, c.yaw_rate)
+            };
             let max_dv = self.params.max_acceleration * dt;
             let dv = (target - self.state.velocity_command).map(|x| x.clamp(-max_dv, max_dv));
             self.state.velocity_command += dv;
+            self.state.stopped_for =
+                if self.state.velocity_command.amax() < 1e-9 { self.state.stopped_for + dt } else { 0.0 };
             let (vx, vy, wz) =
                 (self.state.velocity_command.x, self.state.velocity_command.y, self.state.velocity_command.z);
             for i in 0..4 {

@@ -1,7 +1,11 @@
 //! Composite rigid-body algorithm for the joint-space mass matrix (Featherstone, RBDA §6.2).
+//!
+//! Composite inertias are kept in origin form (`InertiaOrigin`: mass, first moment, inertia
+//! about the joint origin), in which adding a child's composite is a plain sum.
 
 use crate::data::Data;
 use crate::error::Result;
+use crate::joint::JointType;
 use crate::kinematics::{check_len, joint_transform};
 use crate::model::Model;
 use crate::spatial::{Force, InertiaOrigin};
@@ -12,26 +16,36 @@ use nalgebra::DMatrix;
 pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMatrix<f64>> {
     check_len("q", model.nq, q.len())?;
     let n = model.njoints();
+    let nv = model.nv;
     for i in 0..n {
-        let x = joint_transform(model, i, q);
-        data.parent_x_joint[i] = x;
-        data.ycrb[i] = InertiaOrigin::from(&model.joints[i].inertia);
+        data.parent_x_joint[i] = joint_transform(model, i, q);
+        data.ycrb[i] = model.body_inertia_origin[i];
     }
-    let m = &mut data.mass_matrix;
+    let m = data.mass_matrix.as_mut_slice();
+    // Column-major nv × nv: entry (r, c) is m[c * nv + r]; both triangles are written.
+    let mut set = |r: usize, c: usize, val: f64| {
+        m[c * nv + r] = val;
+        m[r * nv + c] = val;
+    };
     for i in (0..n).rev() {
         let ji = &model.joints[i];
-        let yi = data.ycrb[i];
+        let yi: InertiaOrigin = data.ycrb[i];
         for k in 0..ji.nv() {
             // F = Ic_i S_i[:, k], carried up the support chain in each ancestor's frame.
-            let mut f: Force = yi.mul_motion(&ji.jtype.subspace_column(k));
             let col = ji.idx_v + k;
+            let mut f: Force = yi.mul_motion(&ji.jtype.subspace_column(k));
             let mut jj = i;
             loop {
                 let jm = &model.joints[jj];
-                for r in 0..jm.nv() {
-                    let val = project(&jm.jtype, &f, r);
-                    m[(jm.idx_v + r, col)] = val;
-                    m[(col, jm.idx_v + r)] = val;
+                match jm.jtype {
+                    JointType::FreeFlyer => {
+                        let b = jm.idx_v;
+                        for r in 0..3 {
+                            set(b + r, col, f.lin[r]);
+                            set(b + 3 + r, col, f.ang[r]);
+                        }
+                    }
+                    _ => set(jm.idx_v, col, jm.jtype.project_force_1(&f)),
                 }
                 match jm.parent {
                     Some(p) => {
@@ -48,18 +62,4 @@ pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMat
         }
     }
     Ok(&data.mass_matrix)
-}
-
-#[inline]
-fn project(jt: &crate::joint::JointType, f: &Force, r: usize) -> f64 {
-    match jt {
-        crate::joint::JointType::FreeFlyer => {
-            if r < 3 {
-                f.lin[r]
-            } else {
-                f.ang[r - 3]
-            }
-        }
-        _ => jt.project_force_1(f),
-    }
 }

@@ -8,7 +8,7 @@
 
 use crate::error::{DynamicsError, Result};
 use crate::joint::JointType;
-use crate::spatial::{Inertia, Se3};
+use crate::spatial::{Inertia, InertiaOrigin, Se3};
 use nalgebra::{SymmetricEigen, Vector3};
 
 /// Index of a joint in [`Model::joints`].
@@ -174,6 +174,9 @@ pub struct Model {
     pub v_joint: Vec<JointId>,
     /// Mass attached to the world (links welded to a fixed root), kept for the total mass.
     pub world_inertia: Inertia,
+    /// Each joint's body inertia in origin form (derived from `joints[i].inertia` when the model
+    /// is built; used by CRBA).
+    pub body_inertia_origin: Vec<InertiaOrigin>,
 }
 
 impl Model {
@@ -422,6 +425,7 @@ impl ModelBuilder {
         for f in &self.frames {
             check_se3(&format!("frame '{}'", f.name), &f.placement)?;
         }
+        let body_inertia_origin = joints.iter().map(|j| InertiaOrigin::from(&j.inertia)).collect();
         Ok(Model {
             name: self.name,
             joints,
@@ -434,6 +438,7 @@ impl ModelBuilder {
             subtree_end,
             v_joint,
             world_inertia: self.world_inertia,
+            body_inertia_origin,
         })
     }
 }

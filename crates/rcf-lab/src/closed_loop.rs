@@ -84,13 +84,18 @@ pub fn hyq_on_flat_ground(params: ControllerParams) -> ClosedLoop {
 
 /// [`hyq_on_flat_ground`] with a given simulator configuration.
 pub fn hyq_on_flat_ground_with(params: ControllerParams, config: rcf_sim::SimConfig) -> ClosedLoop {
+    hyq_on(rcf_sim::Terrain::default(), params, config)
+}
+
+/// The embedded HyQ standing at the origin of `terrain` (which must be flat under its feet).
+pub fn hyq_on(terrain: rcf_sim::Terrain, params: ControllerParams, config: rcf_sim::SimConfig) -> ClosedLoop {
     let model = rcf_dynamics::hyq::model();
     let mut q = rcf_dynamics::hyq::standing(&model);
     // The SRDF pose puts the foot-sphere centres on z = 0; lift by the radius so the spheres
     // rest on the ground (less the ~1 mm static penetration).
     q[2] += rcf_dynamics::hyq::FOOT_RADIUS - 0.0025;
     let v = vec![0.0; model.nv];
-    let mut world = World::new(model, rcf_sim::Terrain::default(), config).expect("valid world");
+    let mut world = World::new(model, terrain, config).expect("valid world");
     world.set_state(&q, &v).expect("valid state");
     ClosedLoop::new(world, params).expect("valid controller")
 }

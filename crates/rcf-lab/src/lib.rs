@@ -6,3 +6,4 @@
 
 pub mod closed_loop;
 pub mod model_report;
+pub mod plot;

@@ -102,3 +102,64 @@ fn walk_gait_walks() {
     assert!(!m.fell, "{m:?}");
     assert!((m.mean_forward_speed - 0.15).abs() < 0.05, "{m:?}");
 }
+
+#[test]
+fn stops_and_stands_again() {
+    let mut cl = hyq_on_flat_ground(ControllerParams::default());
+    cl.run_and_measure(STAND_UP, STAND_UP).unwrap();
+    cl.controller.set_command(Command { walk: true, forward_velocity: 0.3, ..Command::default() }).unwrap();
+    cl.run_and_measure(STAND_UP + 6.0, STAND_UP + 6.0).unwrap();
+    cl.controller.set_command(Command { walk: false, ..*cl.controller.command() }).unwrap();
+    let m = cl.run_and_measure(STAND_UP + 10.0, STAND_UP + 13.0).unwrap();
+    eprintln!("after stopping: {m:?}");
+    assert!(!m.fell);
+    assert_eq!(cl.controller.state.status, rcf_control::controller::Status::Standing);
+    // Standing still again: no drift, all four feet down.
+    assert!(m.mean_forward_speed.abs() < 0.01 && m.duty_factor > 0.99, "{m:?}");
+}
+
+/// The paper's Fig. 4 (right): stepping up a 5 cm step, the adaptive filter cuts the ellipse
+/// where the foot meets the step. LF's step depth z_td at each touchdown: about 0 on the floor,
+/// about +5 cm on the step's first landing (the trunk has not risen yet); with the fixed mode
+/// z_td stays 0. Writes the trajectory plot to target/fig4_step.svg.
+#[test]
+fn adaptive_filter_cuts_the_ellipse_on_a_5_cm_step() {
+    use rcf_control::output_filter::StepDepthMode;
+    use rcf_sim::terrain::Aabb;
+    let step = Aabb::on_floor(0.75, 4.0, -1.5, 1.5, 0.0, 0.05);
+    let terrain = rcf_sim::Terrain::boxes(0.0, vec![step]).unwrap();
+    let mut params = ControllerParams::default();
+    params.filter.mode = StepDepthMode::Adaptive;
+    let mut cl = rcf_lab::closed_loop::hyq_on(terrain, params, rcf_sim::SimConfig::default());
+    cl.run_and_measure(STAND_UP, STAND_UP).unwrap();
+    cl.controller.set_command(Command { walk: true, forward_velocity: 0.2, ..Command::default() }).unwrap();
+    let lf = cl.world.contact_index("lf_foot").unwrap();
+    let (mut traj, mut touch_depths) = (Vec::new(), Vec::new());
+    let mut was_down = true;
+    while cl.world.time() < STAND_UP + 8.0 {
+        cl.step().unwrap();
+        let f = &cl.controller.state.filters[0];
+        traj.push((f.pos.x, f.pos.z));
+        let down = f.touched_down;
+        if down && !was_down {
+            let foot_x = cl.world.truth().contacts[lf].point.x;
+            touch_depths.push((foot_x, f.z_td));
+        }
+        was_down = down;
+    }
+    eprintln!("LF touchdowns (foot x [m], z_td [m]): {touch_depths:?}");
+    let floor: Vec<f64> = touch_depths.iter().filter(|(x, _)| *x < 0.7).map(|p| p.1).collect();
+    let first_up = touch_depths.iter().find(|(x, _)| *x > 0.8).expect("LF reached the step").1;
+    assert!(floor.iter().all(|z| z.abs() < 0.015), "floor touchdowns {floor:?}");
+    assert!((first_up - 0.05).abs() < 0.02, "first touchdown on the step at z_td {first_up}");
+    let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("fig4_step.svg");
+    rcf_lab::plot::line_plot(
+        &path,
+        "LF foot target in the horizontal frame, stepping onto a 5 cm step (adaptive z_td)",
+        "x̄ relative to the ellipse origin [m]",
+        "z̄ [m]",
+        &[rcf_lab::plot::Series { label: "filter output X_f (Eqs. 7-9)", points: &traj }],
+    )
+    .unwrap();
+    assert!(std::fs::metadata(&path).unwrap().len() > 1000);
+}
