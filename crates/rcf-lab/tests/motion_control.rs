@@ -1,0 +1,117 @@
+//! Motion control in the closed loop (paper Sec. IV): the trunk controller and the leg-odometry
+//! estimate, measured against ground truth. Push recovery is not tested here: it is still off
+//! (see docs/paper-map.md).
+
+use rcf_control::controller::{Command, ControllerParams};
+use rcf_lab::closed_loop::{hyq_on_flat_ground, hyq_on_flat_ground_with};
+use rcf_sim::{Axes, Disturbance, DisturbanceKind, SensorConfig, SimConfig, Start};
+
+/// Roll of the trunk [rad] from ground truth.
+fn roll(cl: &rcf_lab::closed_loop::ClosedLoop) -> f64 {
+    cl.world.truth().base_orientation.euler_angles().0
+}
+
+/// Standing; a roll torque tilts the trunk by about 5°; after its release, the time until
+/// |roll| stays below 0.5°.
+fn settle_after_tilt(trunk_on: bool) -> (f64, f64) {
+    let mut p = ControllerParams::default();
+    p.trunk.enabled = trunk_on;
+    let mut cl = hyq_on_flat_ground(p);
+    cl.run_and_measure(2.0, 2.0).unwrap();
+    let torque = Disturbance {
+        body: "trunk".into(),
+        kind: DisturbanceKind::Torque { torque: nalgebra::Vector3::new(50.0, 0.0, 0.0) },
+        axes: Axes::World,
+        start: Start::At(2.5),
+        duration: 0.3,
+    };
+    cl.world.add_disturbance(torque).unwrap();
+    let mut peak: f64 = 0.0;
+    while cl.world.time() < 2.8 {
+        cl.step().unwrap();
+        peak = peak.max(roll(&cl).abs());
+    }
+    let mut last_outside = 2.8;
+    while cl.world.time() < 6.0 {
+        cl.step().unwrap();
+        if roll(&cl).abs() > 0.5f64.to_radians() {
+            last_outside = cl.world.time();
+        }
+    }
+    (peak, last_outside - 2.8)
+}
+
+#[test]
+fn trunk_controller_levels_a_tilted_standing_robot() {
+    let (peak_on, t_on) = settle_after_tilt(true);
+    let (peak_off, t_off) = settle_after_tilt(false);
+    eprintln!(
+        "tilt: peak roll {:.2}° (trunk controller on) / {:.2}° (off); settles below 0.5° in {t_on:.3} s / {t_off:.3} s",
+        peak_on.to_degrees(),
+        peak_off.to_degrees()
+    );
+    // The push tilts the robot by several degrees, and it comes back level within a second.
+    assert!(peak_on.to_degrees() > 2.0, "the torque should tilt the trunk ({}°)", peak_on.to_degrees());
+    assert!(t_on < 1.0, "settling {t_on} s");
+    // The controller resists the tilt.
+    assert!(peak_on < peak_off, "peak on {peak_on} vs off {peak_off}");
+}
+
+/// Lateral velocity estimate (Eq. 30, horizontal frame) against ground truth while trotting at
+/// 0.35 m/s; RMS over 10 s after the start-up.
+fn estimator_rms(sensors: SensorConfig) -> (f64, f64) {
+    let cfg = SimConfig { sensors, ..SimConfig::default() };
+    let mut cl = hyq_on_flat_ground_with(ControllerParams::default(), cfg);
+    cl.run_and_measure(2.0, 2.0).unwrap();
+    cl.controller.set_command(Command { walk: true, forward_velocity: 0.35, ..Command::default() }).unwrap();
+    cl.run_and_measure(5.0, 5.0).unwrap();
+    let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
+    while cl.world.time() < 15.0 {
+        cl.step().unwrap();
+        let t = cl.world.truth();
+        let yaw = t.base_orientation.euler_angles().2;
+        let (s, c) = yaw.sin_cos();
+        let v = t.base_linear_velocity;
+        let (vx_h, vy_h) = (c * v.x + s * v.y, -s * v.x + c * v.y);
+        let est = cl.controller.state.base_velocity_h;
+        sx += (est.x - vx_h).powi(2);
+        sy += (est.y - vy_h).powi(2);
+        n += 1.0;
+    }
+    ((sx / n).sqrt(), (sy / n).sqrt())
+}
+
+#[test]
+fn leg_odometry_tracks_the_trunk_velocity() {
+    let (ex, ey) = estimator_rms(SensorConfig::default());
+    let (nx, ny) = estimator_rms(SensorConfig::typical());
+    eprintln!("estimator RMS error: clean forward {ex:.4} lateral {ey:.4} m/s; with typical noise forward {nx:.4} lateral {ny:.4} m/s");
+    // The target for a clean trot: RMS ≤ 0.05 m/s on the lateral velocity.
+    assert!(ey <= 0.05, "lateral RMS {ey}");
+    assert!(ex <= 0.1, "forward RMS {ex}");
+    assert!(ny.is_finite() && nx.is_finite());
+}
+
+#[test]
+fn trunk_controller_keeps_the_trot_level() {
+    let run = |on: bool| {
+        let mut p = ControllerParams::default();
+        p.trunk.enabled = on;
+        let mut cl = hyq_on_flat_ground(p);
+        cl.run_and_measure(2.0, 2.0).unwrap();
+        cl.controller.set_command(Command { walk: true, forward_velocity: 0.35, ..Command::default() }).unwrap();
+        cl.run_and_measure(4.0, 12.0).unwrap()
+    };
+    let (on, off) = (run(true), run(false));
+    eprintln!(
+        "trot 0.35 m/s: trunk controller on: fell {}, max roll {:.2}°, pitch {:.2}°; off: fell {}, max roll {:.2}°, pitch {:.2}°",
+        on.fell,
+        on.max_roll.to_degrees(),
+        on.max_pitch.to_degrees(),
+        off.fell,
+        off.max_roll.to_degrees(),
+        off.max_pitch.to_degrees()
+    );
+    assert!(!on.fell);
+    assert!(on.max_roll < off.max_roll && on.max_pitch < off.max_pitch);
+}
