@@ -171,3 +171,29 @@ fn adaptive_filter_cuts_the_ellipse_on_a_5_cm_step() {
     .unwrap();
     assert!(std::fs::metadata(&path).unwrap().len() > 1000);
 }
+
+/// Starting crouched (trunk 0.40 m up, feet under the hips), the robot stands up to its nominal
+/// height within the stand-up time and stays up.
+#[test]
+fn stands_up_from_a_crouch() {
+    let model = rcf_dynamics::hyq::model();
+    let legs = rcf_control::leg_ik::hyq_legs(&model).unwrap();
+    let mut q = rcf_dynamics::neutral(&model);
+    let z_trunk = 0.40;
+    q[2] = z_trunk;
+    for leg in &legs {
+        let target =
+            nalgebra::Vector3::new(leg.hip.x, leg.hip.y.signum() * 0.33, -(z_trunk - rcf_dynamics::hyq::FOOT_RADIUS));
+        let sol = leg.inverse(&target);
+        assert!(!sol.clamped_reach && !sol.clamped_limits, "{sol:?}");
+        q[leg.idx_q..leg.idx_q + 3].copy_from_slice(&sol.q);
+    }
+    let mut world = rcf_sim::World::new(model, rcf_sim::Terrain::default(), rcf_sim::SimConfig::default()).unwrap();
+    world.set_state(&q, &vec![0.0; 18]).unwrap();
+    let mut cl = rcf_lab::closed_loop::ClosedLoop::new(world, ControllerParams::default()).unwrap();
+    let m = cl.run_and_measure(2.0, 4.0).unwrap();
+    eprintln!("from a crouch: {m:?}");
+    assert!(!m.fell);
+    // Nominal: 0.58 m from trunk to foot centres plus the sphere radius, less the contact sag.
+    assert!((m.mean_height - 0.60).abs() < 0.01 && m.height_std < 1e-3, "{m:?}");
+}
