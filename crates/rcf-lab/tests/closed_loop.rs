@@ -189,7 +189,7 @@ fn stands_up_from_a_crouch() {
         q[leg.idx_q..leg.idx_q + 3].copy_from_slice(&sol.q);
     }
     let mut world = rcf_sim::World::new(model, rcf_sim::Terrain::default(), rcf_sim::SimConfig::default()).unwrap();
-    world.set_state(&q, &vec![0.0; 18]).unwrap();
+    world.set_state(&q, &[0.0; 18]).unwrap();
     let mut cl = rcf_lab::closed_loop::ClosedLoop::new(world, ControllerParams::default()).unwrap();
     let m = cl.run_and_measure(2.0, 4.0).unwrap();
     eprintln!("from a crouch: {m:?}");
