@@ -284,6 +284,13 @@ pub struct Output {
     pub ik_clamped: bool,
 }
 
+impl Output {
+    /// No torque, no targets, in `status`.
+    fn idle(status: Status) -> Self {
+        Self { tau: [0.0; NJ], q_des: [0.0; NJ], qd_des: [0.0; NJ], status, ik_clamped: false }
+    }
+}
+
 /// The Reactive Controller Framework's motion generation with joint-space control.
 #[derive(Debug, Clone)]
 pub struct Controller {
@@ -596,13 +603,7 @@ impl Controller {
         // Kinematic adjustment (Sec. III-B) and leg IK.
         let use_ka = self.params.kinematic_adjustment && self.state.status != Status::StandingUp;
         let k = if use_ka { self.params.kinematic_adjustment_gain } else { 0.0 };
-        let mut out = Output {
-            tau: [0.0; NJ],
-            q_des: [0.0; NJ],
-            qd_des: [0.0; NJ],
-            status: self.state.status,
-            ik_clamped: false,
-        };
+        let mut out = Output::idle(self.state.status);
         let mut qdd_des = [0.0; NJ];
         for i in 0..4 {
             let (xb, xdb, xddb) = horizontal_to_base(&att, k, &x_h[i], &xd_h[i], &xdd_h[i]);
@@ -766,13 +767,7 @@ impl Controller {
     /// Damping only (a safe reaction to a fault with no valid measurement to hold).
     fn damp_only(&mut self, f: Fault) -> Output {
         self.state.status = Status::Fault(f);
-        let mut out = Output {
-            tau: [0.0; NJ],
-            q_des: [0.0; NJ],
-            qd_des: [0.0; NJ],
-            status: self.state.status,
-            ik_clamped: false,
-        };
+        let mut out = Output::idle(self.state.status);
         if let Some(m) = self.state.last_measurement {
             for k in 0..NJ {
                 out.q_des[k] = m.joint_position[k];
