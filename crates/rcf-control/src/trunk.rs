@@ -79,17 +79,17 @@ pub struct TrunkParams {
 
 impl Default for TrunkParams {
     fn default() -> Self {
-        // Roll/pitch: the notes give 2000 / 200 on the real robot and about half in simulation.
-        // In our closed loop (crates/rcf-lab/examples/gain_sweep.rs, 18 s per motion, kinematic
-        // adjustment on, the stance centred under the CoM) 600 / 60 trots in place, forward,
-        // sideways and turning with the least roll. Height: the notes' 10000 / 800 (real robot)
-        // halved for simulation.
+        // Roll/pitch: the notes' real-robot gains, 2000 / 200. Measured with
+        // crates/rcf-lab/examples/gain_sweep.rs (KA on, stance centred under the CoM, 18 s per
+        // motion): max roll in place / forward 0.35 m/s / sideways / turning 0.18 / 0.65 / 0.47 /
+        // 0.13° at 2000, 0.53 / 2.83 / 0.94 / 0.45° at 600. Height: the notes' 10000 / 800
+        // (real robot) halved for simulation.
         Self {
             enabled: true,
-            kp_roll: 600.0,
-            kd_roll: 60.0,
-            kp_pitch: 600.0,
-            kd_pitch: 60.0,
+            kp_roll: 2000.0,
+            kd_roll: 200.0,
+            kp_pitch: 2000.0,
+            kd_pitch: 200.0,
             kp_height: 5000.0,
             kd_height: 400.0,
             base_weight_inv: 1000.0,

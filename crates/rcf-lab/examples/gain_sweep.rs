@@ -28,9 +28,13 @@ fn run(p: ControllerParams, vx: f64, vy: f64, wz: f64) -> String {
 }
 
 fn main() {
-    for ka in [false, true] {
-        for acc in [0.25, 1.0] {
-            for tkp in [300.0, 600.0] {
+    let tkps: Vec<f64> =
+        std::env::var("TKPS").map(|v| v.split(',').map(|x| x.parse().unwrap()).collect()).unwrap_or(vec![300.0, 600.0]);
+    let kas: Vec<bool> = if std::env::var("KA_ONLY").is_ok() { vec![true] } else { vec![false, true] };
+    let accs: Vec<f64> = if std::env::var("KA_ONLY").is_ok() { vec![0.5] } else { vec![0.25, 1.0] };
+    for &ka in &kas {
+        for &acc in &accs {
+            for &tkp in &tkps {
                 for kps in [300.0, 450.0] {
                     let mut p = ControllerParams {
                         kinematic_adjustment: ka,

@@ -45,7 +45,29 @@ fn main() {
         cl.world.trigger_disturbance(id).unwrap();
         let yaw0 = cl.world.truth().base_orientation.euler_angles().2;
         let y0 = cl.world.truth().base_position.y;
-        let m = cl.run_and_measure(cl.world.time(), cl.world.time() + 4.0).unwrap();
+        let t_push = cl.world.time();
+        if std::env::var("TRACE").is_ok() {
+            while cl.world.time() < t_push + 1.5 {
+                cl.step().unwrap();
+                if ((cl.world.time() - t_push) * 1000.0).round() as i64 % 50 == 0 {
+                    let t = cl.world.truth();
+                    let (r, _, y) = t.base_orientation.euler_angles();
+                    println!(
+                        "  t+{:.2} y {:.3} vy {:.2} (est {:.2}) roll {:.1} yaw {:.1} dyc {:?} stance {:?} z {:.3}",
+                        cl.world.time() - t_push,
+                        t.base_position.y,
+                        t.base_linear_velocity.y,
+                        cl.controller.state.base_velocity_h.y,
+                        r.to_degrees(),
+                        y.to_degrees(),
+                        cl.controller.state.capture_offsets.map(|x| (x * 1000.0).round() / 1000.0),
+                        cl.controller.state.stance,
+                        t.base_position.z
+                    );
+                }
+            }
+        }
+        let m = cl.run_and_measure(cl.world.time(), t_push + 4.0).unwrap();
         let t = cl.world.truth();
         println!(
             "PR {pr:5}: fell {} max roll {:.1}° lateral displacement {:.3} m yaw {:.1}° (PR offsets now {:?})",

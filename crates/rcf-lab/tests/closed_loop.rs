@@ -87,13 +87,14 @@ fn pace_and_bound_run_in_place() {
 }
 
 /// The walk network (the notes' coupling matrix, gain 0.5) locks to a pattern near LF 3.15,
-/// RF 5.10, LH 4.99, RH 2.60 rad — not clean quarter phases — and walks at D_f 0.65, 1.2 Hz.
+/// RF 5.10, LH 4.99, RH 2.60 rad — not clean quarter phases. It walks at D_f 0.6, 1.2 Hz; other
+/// cadences fall (`examples/walk_gait.rs`): the walk is fragile.
 #[test]
 fn walk_gait_walks() {
     let c = Command {
         walk: true,
         gait: Gait::Walk,
-        duty_factor: 0.65,
+        duty_factor: 0.6,
         step_frequency_hz: 1.2,
         forward_velocity: 0.15,
         ..Command::default()

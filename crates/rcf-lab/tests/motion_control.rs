@@ -11,7 +11,7 @@ fn roll(cl: &rcf_lab::closed_loop::ClosedLoop) -> f64 {
     cl.world.truth().base_orientation.euler_angles().0
 }
 
-/// Standing; a roll torque tilts the trunk by about 5°; after its release, the time until
+/// Standing; a roll torque (170 N·m for 0.3 s) tilts the trunk by about 5°; after its release, the time until
 /// |roll| stays below 0.5°.
 fn settle_after_tilt(trunk_on: bool) -> (f64, f64) {
     let mut p = ControllerParams::default();
@@ -20,7 +20,7 @@ fn settle_after_tilt(trunk_on: bool) -> (f64, f64) {
     cl.run_and_measure(2.0, 2.0).unwrap();
     let torque = Disturbance {
         body: "trunk".into(),
-        kind: DisturbanceKind::Torque { torque: nalgebra::Vector3::new(50.0, 0.0, 0.0) },
+        kind: DisturbanceKind::Torque { torque: nalgebra::Vector3::new(170.0, 0.0, 0.0) },
         axes: Axes::World,
         start: Start::At(2.5),
         duration: 0.3,
