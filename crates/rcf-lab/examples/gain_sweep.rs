@@ -1,6 +1,7 @@
 //! The gain sweep behind the controller defaults: each configuration trots 18 s in place,
 //! forward at 0.35 m/s, sideways at 0.15 m/s and turning at 0.3 rad/s; prints fell/ok, the
-//! mean speed (or yaw rate), the largest roll and pitch [deg].
+//! mean speed (or yaw rate), the largest roll and pitch [deg]. `TKPS=600,2000 KA_ONLY=1` picks
+//! the trunk-controller gains and only the kinematic-adjustment-on cases.
 //! `cargo run --release -p rcf-lab --example gain_sweep`
 use rcf_control::controller::{Command, ControllerParams};
 use rcf_lab::closed_loop::hyq_on_flat_ground;
