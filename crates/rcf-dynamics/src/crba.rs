@@ -30,6 +30,20 @@ pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMat
     for i in (0..n).rev() {
         let ji = &model.joints[i];
         let yi: InertiaOrigin = data.ycrb[i];
+        if let JointType::FreeFlyer = ji.jtype {
+            // The root block is the composite inertia itself, [lin; ang] ordering:
+            // [[m I, −[h]×], [[h]×, I_O]] (a free-flyer is always the root: no ancestors).
+            let (b, h) = (ji.idx_v, yi.first_moment);
+            let hx = crate::spatial::skew(&h);
+            for r in 0..3 {
+                for c in 0..3 {
+                    set(b + r, b + c, if r == c { yi.mass } else { 0.0 });
+                    set(b + r, b + 3 + c, -hx[(r, c)]);
+                    set(b + 3 + r, b + 3 + c, yi.inertia_origin[(r, c)]);
+                }
+            }
+            continue;
+        }
         for k in 0..ji.nv() {
             // F = Ic_i S_i[:, k], carried up the support chain in each ancestor's frame.
             let col = ji.idx_v + k;
