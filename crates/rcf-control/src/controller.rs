@@ -196,6 +196,12 @@ pub struct ControllerParams {
     /// A leg enters the odometry this long after its touchdown, once the impact has died out
     /// \[s\] (default 0.04).
     pub odometry_settle_time: f64,
+    /// Fuse the IMU's linear acceleration into the velocity estimate (prediction), the leg odometry
+    /// correcting it (default true).
+    pub imu_fusion: bool,
+    /// With IMU fusion, odometry samples that differ from the prediction by more than this are
+    /// rejected \[m/s\] (default 0.5).
+    pub odometry_gate: f64,
     /// Time constant of the low-pass filter on the leg-odometry velocity \[s\] (default 0.05).
     pub velocity_filter_tau: f64,
     /// Use the leg-odometry velocity (Eq. 30) as the base velocity of the inverse dynamics
@@ -225,6 +231,8 @@ impl Default for ControllerParams {
             push_recovery: PushRecoveryParams::default(),
             id_uses_velocity_estimate: false,
             velocity_filter_tau: 0.05,
+            imu_fusion: true,
+            odometry_gate: 0.5,
             odometry_settle_time: 0.04,
             max_acceleration: 0.5,
         }
@@ -634,13 +642,24 @@ impl Controller {
         }
         let phi = Vector3::new(att.roll, att.pitch, 0.0);
         let phi_dot = Vector3::new(att.roll_rate, att.pitch_rate, yaw_rate);
-        if let Some(v) =
-            leg_odometry(&self.legs, &meas.joint_position, &meas.joint_velocity, &phi, &phi_dot, &odometry_legs)
-        {
-            // The raw odometry jumps at every touchdown (impacts, a new stance set): a first-order
-            // low-pass with time constant `velocity_filter_tau` smooths it.
-            let a = dt / (self.params.velocity_filter_tau + dt);
-            self.state.base_velocity_h += (v - self.state.base_velocity_h) * a;
+        // Fusion with the IMU (optional): predict with the measured acceleration in the horizontal
+        // frame, a_h = R_b^h f + g (f: specific force), then correct toward the odometry.
+        let odometry =
+            leg_odometry(&self.legs, &meas.joint_position, &meas.joint_velocity, &phi, &phi_dot, &odometry_legs);
+        if self.params.imu_fusion {
+            let r = crate::trunk::rotation_and_partials(att.roll, att.pitch, 0.0)[0];
+            let a_h = r * meas.imu.linear_acceleration + self.model.gravity;
+            self.state.base_velocity_h += a_h * dt;
+        }
+        if let Some(v) = odometry {
+            // The raw odometry jumps at touchdowns and slips: a first-order correction with time
+            // constant `velocity_filter_tau`; with the IMU prediction, samples further than
+            // `odometry_gate` from it are rejected as outliers.
+            let innovation = v - self.state.base_velocity_h;
+            if !self.params.imu_fusion || innovation.norm() <= self.params.odometry_gate {
+                let a = dt / (self.params.velocity_filter_tau + dt);
+                self.state.base_velocity_h += innovation * a;
+            }
         }
 
         // Trunk controller, Eqs. (10)–(17): Υ_des from a PD on roll and pitch (desired zero).
