@@ -389,7 +389,7 @@ impl Controller {
             params.push_recovery.yaw_lever = m[(5, 5)] / (model.total_mass() * params.stance_length);
         }
         let command = Command::default();
-        let cpg = Cpg::new(cpg_params(&command, 0.0))?;
+        let cpg = Cpg::new(cpg_params(&command))?;
         let data = dy::Data::new(&model);
         let mut effort = [0.0; NJ];
         for (k, e) in effort.iter_mut().enumerate() {
@@ -449,7 +449,7 @@ impl Controller {
     /// Sets the command (validated; on error the previous command stays in force).
     pub fn set_command(&mut self, c: Command) -> Result<(), ControlError> {
         check_command(&c)?;
-        self.state.cpg.set_params(cpg_params(&c, 0.0))?;
+        self.state.cpg.set_params(cpg_params(&c))?;
         self.command = c;
         Ok(())
     }
@@ -801,9 +801,15 @@ fn leg_q(q: &[f64; NJ], i: usize) -> [f64; 3] {
     [q[3 * i], q[3 * i + 1], q[3 * i + 2]]
 }
 
-fn cpg_params(c: &Command, _unused: f64) -> CpgParams {
-    let mut p = CpgParams::from_speed(c.gait, 0.35, 0.12, c.step_height, c.duty_factor);
-    p.step_frequency_hz = c.step_frequency_hz;
-    p.step_length = 0.12;
-    p
+/// The oscillator parameters of a command. The network runs in normalised coordinates; the
+/// controller scales x̄ per leg by its own step length |V_i| D_f / f, so `step_length` keeps its
+/// default here.
+fn cpg_params(c: &Command) -> CpgParams {
+    CpgParams {
+        gait: c.gait,
+        step_height: [c.step_height; 4],
+        duty_factor: c.duty_factor,
+        step_frequency_hz: c.step_frequency_hz,
+        ..CpgParams::default()
+    }
 }

@@ -12,15 +12,20 @@ fn model_feet(model: &dy::Model, q: &[f64]) -> Vec<Vector3<f64>> {
     FEET.iter().map(|f| dy::frame_position(model, &data, model.frame_id(f).unwrap())).collect()
 }
 
+/// A seeded uniform [0, 1) generator (a 64-bit LCG; enough for sampling test configurations).
+fn uniform_from(seed: u64) -> impl FnMut() -> f64 {
+    let mut state = seed;
+    move || {
+        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
 #[test]
 fn forward_geometry_equals_the_model_fk() {
     let model = dy::hyq::model();
     let legs = hyq_legs(&model).unwrap();
-    let mut state = 7u64;
-    let mut uniform = move || {
-        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut uniform = uniform_from(7);
     for _ in 0..200 {
         let mut q = dy::random_configuration(&model, &mut uniform);
         q[..7].copy_from_slice(&[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]); // base frame = world
@@ -37,11 +42,7 @@ fn forward_geometry_equals_the_model_fk() {
 fn inverse_recovers_the_joint_angles_within_limits() {
     let model = dy::hyq::model();
     let legs = hyq_legs(&model).unwrap();
-    let mut state = 11u64;
-    let mut uniform = move || {
-        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut uniform = uniform_from(11);
     let mut worst: f64 = 0.0;
     for _ in 0..500 {
         let q = dy::random_configuration(&model, &mut uniform);
