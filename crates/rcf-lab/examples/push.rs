@@ -33,15 +33,8 @@ fn main() {
             .unwrap();
         cl.run_and_measure(5.0, 5.0).unwrap();
         // Trigger at the start of swing of the LF/RH pair.
-        let mut prev = cl.controller.state.stance[0];
-        loop {
-            cl.step().unwrap();
-            let s = cl.controller.state.stance[0];
-            if prev && !s {
-                break;
-            }
-            prev = s;
-        }
+        let t_max = cl.world.time() + 2.0;
+        assert!(cl.step_until_swing_start(0, t_max).unwrap(), "no swing start");
         cl.world.trigger_disturbance(id).unwrap();
         let yaw0 = cl.world.truth().base_orientation.euler_angles().2;
         let y0 = cl.world.truth().base_position.y;

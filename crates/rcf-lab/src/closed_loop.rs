@@ -50,6 +50,26 @@ impl ClosedLoop {
     }
 }
 
+impl ClosedLoop {
+    /// Steps until the start of swing of `leg` (paper order 0 = LF, 1 = RF, 2 = LH, 3 = RH: the
+    /// first tick at which the controller takes it out of stance), or until simulated time
+    /// `t_max`. Returns whether the swing start was found. In a trot, leg 0 (LF) starts the swing of
+    /// the LF/RH pair and leg 1 (RF) that of RF/LH.
+    pub fn step_until_swing_start(&mut self, leg: usize, t_max: f64) -> Result<bool, rcf_sim::SimError> {
+        let leg = leg.min(3);
+        let mut prev = self.controller.state.stance[leg];
+        while self.world.time() < t_max - 1e-12 {
+            self.step()?;
+            let s = self.controller.state.stance[leg];
+            if prev && !s {
+                return Ok(true);
+            }
+            prev = s;
+        }
+        Ok(false)
+    }
+}
+
 /// What a walking run measured (ground truth, metrics only).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WalkMetrics {
