@@ -189,7 +189,7 @@ pub struct ControllerParams {
     pub touchdown: TouchdownParams,
     /// The null-space trunk controller (Sec. IV-A).
     pub trunk: TrunkParams,
-    /// Capture-point push recovery (Sec. IV-B). `yaw_lever` is overwritten from the model.
+    /// Capture-point push recovery (Sec. IV-B). A NaN `yaw_lever` (the default) is computed from the model.
     pub push_recovery: PushRecoveryParams,
     /// Largest rate of change of the velocity command \[m/s² and rad/s²\] (default 0.5).
     pub max_acceleration: f64,
@@ -385,8 +385,10 @@ impl Controller {
                 q_stand[leg.idx_q..leg.idx_q + 3].copy_from_slice(&sol.q);
             }
         }
-        if let Ok(m) = dy::crba(&model, &mut d0, &q_stand) {
-            params.push_recovery.yaw_lever = m[(5, 5)] / (model.total_mass() * params.stance_length);
+        if !params.push_recovery.yaw_lever.is_finite() {
+            if let Ok(m) = dy::crba(&model, &mut d0, &q_stand) {
+                params.push_recovery.yaw_lever = m[(5, 5)] / (model.total_mass() * params.stance_length);
+            }
         }
         let command = Command::default();
         let cpg = Cpg::new(cpg_params(&command))?;
@@ -538,9 +540,15 @@ impl Controller {
             let z0 = [-self.params.stance_height; 4];
             let v = &self.state.base_velocity_h;
             let d = capture_offsets(v.y, yaw_rate, &z0, self.model.gravity.norm(), &self.params.push_recovery);
+            let m = self.params.push_recovery.min_midline_distance;
             for i in 0..4 {
-                if !self.state.stance[i] {
-                    self.state.capture_offsets[i] = d[i];
+                if !self.state.stance[i] || self.params.push_recovery.stance_legs {
+                    // The foot stays at least `m` from the trunk's centre line on its own side (a
+                    // foot across the midline makes a support line under the CoM with no lateral
+                    // margin, and the legs would collide).
+                    let y0 = origins[i].y;
+                    let dy = if y0 > 0.0 { d[i].max(m - y0) } else { d[i].min(-m - y0) };
+                    self.state.capture_offsets[i] = dy;
                 }
             }
         } else {

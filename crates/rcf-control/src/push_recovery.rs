@@ -11,19 +11,26 @@
 pub struct PushRecoveryParams {
     /// On/off.
     pub enabled: bool,
-    /// `I_bz / (m_b r)` \[m\]: the trunk's yaw inertia over mass times the hip lever arm (computed
-    /// from the model by the controller; the notes estimate ≈ 0.3 m for HyQ).
+    /// `I_bz / (m_b r)` \[m\]: the trunk's yaw inertia over mass times the hip lever arm. NaN (the
+    /// default): computed by the controller from the model's CRBA at the nominal stance, with
+    /// `r` = half the hip distance (0.395 m for HyQ; the notes estimate ≈ 0.3 m).
     pub yaw_lever: f64,
     /// Largest lateral offset \[m\] (the lab used ±0.25 m).
     pub max_offset: f64,
+    /// Update the offsets of the stance legs too (the capture point of the current velocity,
+    /// every tick), not only those of the swing legs (default false: measured worse — with it the
+    /// trot falls under a 100 N·m yaw torque that it survives without push recovery).
+    pub stance_legs: bool,
+    /// Smallest distance of a foot from the trunk's centre line \[m\] (the lab kept 0.03 m).
+    pub min_midline_distance: f64,
 }
 
 impl Default for PushRecoveryParams {
     fn default() -> Self {
-        // Off by default: in our closed loop the offsets, fed through Eq. (2) to the swing legs,
-        // still destabilise the trot (roll grows to > 7° within 0.5 s of the first steps; see the
-        // closing note of the motion-control issue). The pieces are tested; the loop is not done.
-        Self { enabled: false, yaw_lever: 0.3, max_offset: 0.25 }
+        // Off by default: in our closed loop push recovery does not yet make the trot more robust
+        // (`examples/push_table.rs`; the motion-control issue's notes give the measurements and
+        // the diagnosis). The pieces are tested; the loop is not done.
+        Self { enabled: false, yaw_lever: f64::NAN, max_offset: 0.25, stance_legs: false, min_midline_distance: 0.03 }
     }
 }
 
@@ -47,7 +54,13 @@ mod tests {
 
     #[test]
     fn offsets_match_a_hand_calculation() {
-        let p = PushRecoveryParams { yaw_lever: 0.3, max_offset: 1.0, enabled: true };
+        let p = PushRecoveryParams {
+            yaw_lever: 0.3,
+            max_offset: 1.0,
+            enabled: true,
+            stance_legs: false,
+            min_midline_distance: 0.03,
+        };
         let z0 = [-0.58; 4];
         // √(0.58/9.81) = 0.243153...; vy = 0.2, ψ̇ = 0.5: front 0.243153·(0.2 + 0.15), hind ·(0.2 − 0.15).
         let t = (0.58f64 / 9.81).sqrt();

@@ -10,6 +10,13 @@ fn main() {
     for pr in [false, true] {
         let mut p = ControllerParams::default();
         p.push_recovery.enabled = pr;
+        if let Ok(l) = std::env::var("YAW_LEVER") {
+            p.push_recovery.yaw_lever = l.parse().unwrap();
+        }
+        p.push_recovery.stance_legs = std::env::var("STANCE").is_ok();
+        if let Ok(l) = std::env::var("MAX_OFFSET") {
+            p.push_recovery.max_offset = l.parse().unwrap();
+        }
         let mut cl = hyq_on_flat_ground(p);
         cl.run_and_measure(2.0, 2.0).unwrap();
         cl.controller.set_command(Command { walk: true, forward_velocity: 0.0, ..Command::default() }).unwrap();

@@ -5,5 +5,6 @@
 #![warn(missing_docs)]
 
 pub mod closed_loop;
+pub mod experiments;
 pub mod model_report;
 pub mod plot;

@@ -1,0 +1,58 @@
+//! Tick-level trace of a lateral push with push recovery (debugging aid):
+//! `cargo run --release -p rcf-lab --example push_debug -- FORCE T_FROM T_TO`.
+use rcf_control::controller::ControllerParams;
+use rcf_lab::experiments::{trotting_in_place, PushSpec};
+use rcf_sim::{Axes, Disturbance, DisturbanceKind, Start};
+
+fn main() {
+    let a: Vec<String> = std::env::args().collect();
+    let f: f64 = a.get(1).map(|s| s.parse().unwrap()).unwrap_or(100.0);
+    let t_from: f64 = a.get(2).map(|s| s.parse().unwrap()).unwrap_or(0.3);
+    let t_to: f64 = a.get(3).map(|s| s.parse().unwrap()).unwrap_or(0.6);
+    let mut p = ControllerParams::default();
+    p.push_recovery.enabled = std::env::var("NOPR").is_err();
+    let mut cl = trotting_in_place(p).unwrap();
+    let s = PushSpec::lateral(f);
+    let id = cl
+        .world
+        .add_disturbance(Disturbance {
+            body: "trunk".into(),
+            kind: DisturbanceKind::Force { force: s.force, point: s.point },
+            axes: Axes::World,
+            start: Start::OnTrigger,
+            duration: 1.0,
+        })
+        .unwrap();
+    let tm = cl.world.time() + 2.0;
+    cl.step_until_swing_start(0, tm).unwrap();
+    cl.world.trigger_disturbance(id).unwrap();
+    let t0 = cl.world.time();
+    let feet: Vec<usize> =
+        ["lf_foot", "rf_foot", "lh_foot", "rh_foot"].iter().map(|n| cl.world.contact_index(n).unwrap()).collect();
+    while cl.world.time() < t0 + t_to {
+        let out = cl.step().unwrap();
+        let t = cl.world.time() - t0;
+        if t < t_from || ((t * 1000.0).round() as i64) % 10 != 0 {
+            continue;
+        }
+        let tr = cl.world.truth();
+        let (r, _, _) = tr.base_orientation.euler_angles();
+        let st = &cl.controller.state;
+        let fz: Vec<String> = feet.iter().map(|&i| format!("{:4.0}", tr.contacts[i].force.z)).collect();
+        let fy: Vec<String> = feet.iter().map(|&i| format!("{:4.0}", tr.contacts[i].force.y)).collect();
+        let taumax = out.tau.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        println!(
+            "t {t:.3} roll {:5.1} vy {:5.2} est {:5.2} st {:?} dyc {:?} fz [{}] fy [{}] |tau| {taumax:5.0} clamp {} trunk {} fzest {:?}",
+            r.to_degrees(),
+            tr.base_linear_velocity.y,
+            st.base_velocity_h.y,
+            st.stance.map(|b| b as u8),
+            st.capture_offsets.map(|x| (x * 1000.0).round() / 1000.0),
+            fz.join(","),
+            fy.join(","),
+            out.ik_clamped,
+            st.trunk_active,
+            st.foot_force_z.map(|x| x.round()),
+        );
+    }
+}
