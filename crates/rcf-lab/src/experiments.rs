@@ -65,7 +65,7 @@ pub struct TrunkSample {
 }
 
 /// What a push trial measured (ground truth, metrics only).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct PushOutcome {
     /// The trunk fell (height below 0.35 m or |roll|, |pitch| above 45° at any time after the push).
     pub fell: bool,

@@ -8,3 +8,4 @@ pub mod closed_loop;
 pub mod experiments;
 pub mod model_report;
 pub mod plot;
+pub mod reproduce;

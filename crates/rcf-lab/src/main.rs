@@ -29,6 +29,22 @@ enum Command {
         #[arg(long)]
         fixed_base: bool,
     },
+    /// Run the paper's simulated experiments (Table I, Figs. 4, 6, 7, 8, the narrow stance) and write
+    /// DIR/report.md with tables and SVG figures; prints the summary "paper vs measured".
+    Reproduce {
+        /// Output directory.
+        #[arg(long, default_value = "out/reproduce")]
+        out: PathBuf,
+        /// Reduced sizes (one torque, one force, coarse scans, two terrain seeds, 8 s walks).
+        #[arg(long)]
+        quick: bool,
+        /// No progress bars.
+        #[arg(long)]
+        quiet: bool,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
     /// Closed loop on flat ground: HyQ stands up, then walks with the given command; prints the
     /// measured speed, attitude, duty factor and step frequency (ground truth).
     Walk {
@@ -84,6 +100,22 @@ fn run() -> Result<()> {
                 }
             };
             print!("{}", model_report::report(&model, &q, pose_name)?);
+        }
+        Command::Reproduce { out, quick, quiet, threads } => {
+            if let Some(n) = threads {
+                anyhow::ensure!(n >= 1, "--threads: expected at least 1, found {n}");
+                rayon::ThreadPoolBuilder::new().num_threads(n).build_global().context("starting the thread pool")?;
+            }
+            let opts = rcf_lab::reproduce::Options { quick, out, progress: !quiet };
+            let r = rcf_lab::reproduce::reproduce(&opts)?;
+            print!("{}", rcf_lab::reproduce::summary_table(&r.rows));
+            let n = r.rows.iter().filter(|r| r.matches).count();
+            println!(
+                "\n{n} of {} results match the paper; report: {} ({:.1} s)",
+                r.rows.len(),
+                r.report_path.display(),
+                r.seconds
+            );
         }
         Command::Walk { gait, vx, vy, yaw_rate, frequency, duty_factor, step_height, duration } => {
             use rcf_control::controller::{Command as Cmd, ControllerParams};

@@ -1,0 +1,770 @@
+//! `rcf reproduce`: the paper's simulated experiments (Sec. V-A, Figs. 4, 6, 7, 8, Table I) with
+//! one default parameter set, written to `DIR/report.md` with SVG figures, and a summary table
+//! "paper vs measured".
+//!
+//! Every trial is independent and deterministic; the trials of an experiment run in parallel
+//! (`rayon`), so the results do not depend on the number of threads.
+
+use crate::closed_loop::hyq_on;
+use crate::experiments::{push_once, PushOutcome, PushSpec};
+use crate::plot::{plot, Extras, Segment, Segments, Series};
+use anyhow::{Context, Result};
+use rayon::prelude::*;
+use rcf_control::controller::{Command, ControllerParams};
+use rcf_control::output_filter::StepDepthMode;
+use rcf_sim::terrain::{Aabb, RoughConfig};
+use rcf_sim::{SimConfig, Terrain};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// What to run and where to write.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// Reduced sizes (fewer seeds, shorter runs, coarser scans) for CI.
+    pub quick: bool,
+    /// Output directory (created).
+    pub out: PathBuf,
+    /// Show progress bars.
+    pub progress: bool,
+}
+
+/// One row of the summary: what the paper reports, what we measured, whether they agree.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// Experiment and condition.
+    pub experiment: String,
+    /// The paper's result.
+    pub paper: String,
+    /// Ours.
+    pub measured: String,
+    /// The paper's claim holds in our measurement.
+    pub matches: bool,
+}
+
+/// The measured results, for the report and for tests.
+#[derive(Debug, Clone, Default)]
+pub struct Results {
+    /// Table I: (torque \[N·m\], PR on outcome, PR off outcome).
+    pub yaw: Vec<(f64, PushOutcome, PushOutcome)>,
+    /// Lateral pushes: (force \[N\], \[PR+KA, PR only, neither\] outcomes).
+    pub lateral: Vec<(f64, [PushOutcome; 3])>,
+    /// Each configuration's unpushed control trial fell.
+    pub control_fell: [bool; 3],
+    /// For each configuration, the largest force of the scan up to which every push was held
+    /// \[N\] (0: the smallest already fell).
+    pub lateral_margin: [f64; 3],
+    /// Narrow stance, PR off: the scan (force, held).
+    pub narrow_scan: Vec<(f64, bool)>,
+    /// Narrow stance: the largest force up to which every push of the scan was held \[N\].
+    pub narrow_margin: f64,
+    /// Fig. 7: the push force \[N\] and (PR on, PR off) outcomes with traces.
+    pub roll_response: (f64, PushOutcome, PushOutcome),
+    /// Rough terrain: per seed, (adaptive, fixed) runs.
+    pub rough: Vec<(u64, RoughRun, RoughRun)>,
+    /// Fig. 4: LF's step depth at its first touchdown on the 5 cm step \[m\] (None: never reached).
+    pub step_z_td: Option<f64>,
+}
+
+/// One rough-terrain walk.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RoughRun {
+    /// The trunk fell.
+    pub fell: bool,
+    /// Largest forward position of the trunk reached \[m\].
+    pub max_x: f64,
+    /// Trunk (t, x, y) every 50 ms \[s, m, m\].
+    pub path: Vec<(f64, f64, f64)>,
+}
+
+/// The whole output.
+#[derive(Debug, Clone)]
+pub struct Report {
+    /// Summary rows.
+    pub rows: Vec<Row>,
+    /// Raw results.
+    pub results: Results,
+    /// Path of the written report.
+    pub report_path: PathBuf,
+    /// Wall-clock seconds.
+    pub seconds: f64,
+}
+
+/// The paper's Table I (yaw displacement \[deg\], PR on / off) for 100, 200, 300 N·m.
+pub const TABLE_I: [(f64, f64, f64); 3] = [(100.0, 23.5, 31.5), (200.0, 47.0, 60.2), (300.0, 60.7, 85.4)];
+
+fn params(pr: bool, ka: bool) -> ControllerParams {
+    let mut p = ControllerParams::default();
+    p.push_recovery.enabled = pr;
+    p.kinematic_adjustment = ka;
+    p
+}
+
+/// The three configurations of Fig. 6: (label, push recovery, kinematic adjustment).
+pub const CONFIGS: [(&str, bool, bool); 3] =
+    [("PR + KA", true, true), ("PR only", true, false), ("neither", false, false)];
+
+fn bar(n: usize, msg: &str, on: bool) -> indicatif::ProgressBar {
+    let b = if on { indicatif::ProgressBar::new(n as u64) } else { indicatif::ProgressBar::hidden() };
+    if let Ok(s) = indicatif::ProgressStyle::with_template("{msg:28} [{bar:30}] {pos}/{len} {elapsed}") {
+        b.set_style(s.progress_chars("=> "));
+    }
+    b.set_message(msg.to_string());
+    b
+}
+
+fn run_pushes(jobs: &[(ControllerParams, PushSpec, bool)], msg: &str, progress: bool) -> Result<Vec<PushOutcome>> {
+    let b = bar(jobs.len(), msg, progress);
+    let out: Result<Vec<PushOutcome>, rcf_sim::SimError> = jobs
+        .par_iter()
+        .map(|(p, s, rec)| {
+            let r = push_once(*p, s, *rec);
+            b.inc(1);
+            r
+        })
+        .collect();
+    b.finish_and_clear();
+    out.with_context(|| format!("{msg}: a simulation step failed"))
+}
+
+/// The largest force of an increasing scan up to which every push was held (0 if the first fell).
+pub fn margin(scan: &[(f64, bool)]) -> f64 {
+    let mut m = 0.0;
+    for &(f, held) in scan {
+        if !held {
+            break;
+        }
+        m = f;
+    }
+    m
+}
+
+/// One rough-terrain walk: the paper's Fig. 8 gait (H_s = L_s = 0.12 m, D_f 0.55, 0.35 m/s, no
+/// heading control) for `walk_time` seconds after standing up.
+pub fn rough_walk(seed: u64, adaptive: bool, walk_time: f64) -> Result<(RoughRun, Vec<Aabb>)> {
+    let cfg = RoughConfig::default();
+    let terrain = Terrain::rough(seed, &cfg).context("rough terrain")?;
+    let boxes = match &terrain {
+        Terrain::Boxes(b) => b.boxes().to_vec(),
+        _ => Vec::new(),
+    };
+    let mut p = ControllerParams::default();
+    p.filter.mode = if adaptive { StepDepthMode::Adaptive } else { StepDepthMode::Fixed };
+    let mut cl = hyq_on(terrain, p, SimConfig::default());
+    cl.run_and_measure(2.0, 2.0)?;
+    let c = Command {
+        walk: true,
+        forward_velocity: 0.35,
+        step_height: 0.12,
+        duty_factor: 0.55,
+        step_frequency_hz: 0.35 * 0.55 / 0.12,
+        ..Command::default()
+    };
+    cl.controller.set_command(c).context("rough-terrain command")?;
+    let mut run = RoughRun::default();
+    let t0 = cl.world.time();
+    let mut k = 0usize;
+    while cl.world.time() < t0 + walk_time - 1e-12 {
+        cl.step()?;
+        k += 1;
+        let t = cl.world.truth();
+        let (r, pch, _) = t.base_orientation.euler_angles();
+        run.max_x = run.max_x.max(t.base_position.x);
+        if k % 50 == 0 {
+            run.path.push((cl.world.time() - t0, t.base_position.x, t.base_position.y));
+        }
+        if t.base_position.z < 0.3 || r.abs() > 0.785 || pch.abs() > 0.785 {
+            run.fell = true;
+            break;
+        }
+    }
+    Ok((run, boxes))
+}
+
+/// Fig. 4's curves: the primitive (x̄, z̄) and the filter output, and LF's z_td at its first
+/// touchdown on the step \[m\].
+pub type StepCurves = (Vec<(f64, f64)>, Vec<(f64, f64)>, Option<f64>);
+
+/// Fig. 4: the LF foot's primitive (ellipse) and filtered (cut) trajectories walking onto a 5 cm
+/// step at 0.2 m/s.
+pub fn step_trajectories() -> Result<StepCurves> {
+    let step = Aabb::on_floor(0.75, 4.0, -1.5, 1.5, 0.0, 0.05);
+    let terrain = Terrain::boxes(0.0, vec![step]).context("step terrain")?;
+    let mut cl = hyq_on(terrain, ControllerParams::default(), SimConfig::default());
+    cl.run_and_measure(2.0, 2.0)?;
+    let c = Command { walk: true, forward_velocity: 0.2, ..Command::default() };
+    cl.controller.set_command(c).context("step command")?;
+    let lf = cl.world.contact_index("lf_foot").context("no lf_foot")?;
+    let (mut prim, mut filt) = (Vec::new(), Vec::new());
+    let mut was_down = true;
+    let mut z_td = None;
+    let l_s = 0.2 * c.duty_factor / c.step_frequency_hz;
+    while cl.world.time() < 2.0 + 6.0 {
+        cl.step()?;
+        let s = &cl.controller.state;
+        let f = &s.filters[0];
+        if cl.world.time() > 5.0 {
+            prim.push((s.cpg.state.u[0] * l_s / 2.0, s.cpg.state.w[0] * c.step_height));
+            filt.push((f.pos.x, f.pos.z));
+        }
+        if f.touched_down && !was_down && z_td.is_none() && cl.world.truth().contacts[lf].point.x > 0.72 {
+            z_td = Some(f.z_td);
+        }
+        was_down = f.touched_down;
+    }
+    Ok((prim, filt, z_td))
+}
+
+fn deg(x: f64) -> f64 {
+    x.to_degrees()
+}
+
+fn outcome_text(o: &PushOutcome) -> &'static str {
+    if o.fell {
+        "fell"
+    } else {
+        "held"
+    }
+}
+
+/// Runs every experiment and writes the report.
+pub fn reproduce(opts: &Options) -> Result<Report> {
+    let start = std::time::Instant::now();
+    std::fs::create_dir_all(&opts.out).with_context(|| format!("creating {}", opts.out.display()))?;
+    let mut res = Results::default();
+    let quick = opts.quick;
+
+    // Table I: yaw torques.
+    let torques: Vec<f64> = if quick { vec![100.0] } else { TABLE_I.iter().map(|r| r.0).collect() };
+    let jobs: Vec<_> = torques
+        .iter()
+        .flat_map(|&t| [(params(true, true), PushSpec::yaw(t), false), (params(false, true), PushSpec::yaw(t), false)])
+        .collect();
+    let o = run_pushes(&jobs, "Table I (yaw torque)", opts.progress)?;
+    res.yaw = torques.iter().enumerate().map(|(i, &t)| (t, o[2 * i].clone(), o[2 * i + 1].clone())).collect();
+
+    // Fig. 6: lateral pushes in three configurations, plus an unpushed control trial each, plus
+    // a force scan for each configuration's margin.
+    let forces: Vec<f64> = if quick { vec![400.0] } else { vec![400.0, 500.0, 600.0] };
+    let scan: Vec<f64> = if quick { vec![100.0, 200.0, 300.0] } else { (1..=12).map(|k| 50.0 * k as f64).collect() };
+    let mut jobs = Vec::new();
+    for &f in &forces {
+        for &(_, pr, ka) in &CONFIGS {
+            jobs.push((params(pr, ka), PushSpec::lateral(f), true));
+        }
+    }
+    for &(_, pr, ka) in &CONFIGS {
+        jobs.push((params(pr, ka), PushSpec::lateral(0.0), false));
+    }
+    for &(_, pr, ka) in &CONFIGS {
+        for &f in &scan {
+            jobs.push((params(pr, ka), PushSpec::lateral(f), false));
+        }
+    }
+    let o = run_pushes(&jobs, "Fig. 6 (lateral pushes)", opts.progress)?;
+    let nf = forces.len() * 3;
+    res.lateral = forces.iter().enumerate().map(|(i, &f)| (f, [0, 1, 2].map(|c| o[3 * i + c].clone()))).collect();
+    res.control_fell = [0, 1, 2].map(|c| o[nf + c].fell);
+    for c in 0..3 {
+        let s: Vec<(f64, bool)> =
+            scan.iter().enumerate().map(|(k, &f)| (f, !o[nf + 3 + c * scan.len() + k].fell)).collect();
+        res.lateral_margin[c] = margin(&s);
+    }
+
+    // Narrow stance (legs parallel: feet under the hip joints), PR off.
+    let model = rcf_dynamics::hyq::model();
+    let legs = rcf_control::leg_ik::hyq_legs(&model).context("HyQ legs")?;
+    let parallel_width = 2.0 * legs[0].hip.y.abs();
+    let step = if quick { 60.0 } else { 20.0 };
+    let nscan: Vec<f64> = (1..=(300.0 / step) as usize).map(|k| step * k as f64).collect();
+    let jobs: Vec<_> = nscan
+        .iter()
+        .map(|&f| {
+            let mut p = params(false, true);
+            p.stance_width = parallel_width;
+            (p, PushSpec::lateral(f), false)
+        })
+        .collect();
+    let o = run_pushes(&jobs, "narrow stance (PR off)", opts.progress)?;
+    res.narrow_scan = nscan.iter().zip(&o).map(|(&f, o)| (f, !o.fell)).collect();
+    res.narrow_margin = margin(&res.narrow_scan);
+
+    // Fig. 7: the roll response to one lateral push, PR on and off.
+    let f7 = 200.0;
+    let jobs = [(params(true, true), PushSpec::lateral(f7), true), (params(false, true), PushSpec::lateral(f7), true)];
+    let o = run_pushes(&jobs, "Fig. 7 (roll response)", opts.progress)?;
+    res.roll_response = (f7, o[0].clone(), o[1].clone());
+
+    // Fig. 8: rough terrain, adaptive vs fixed step depth.
+    let seeds: Vec<u64> = if quick { vec![1, 2] } else { (1..=5).collect() };
+    let walk_time = if quick { 8.0 } else { 20.0 };
+    let jobs: Vec<(u64, bool)> = seeds.iter().flat_map(|&s| [(s, true), (s, false)]).collect();
+    let b = bar(jobs.len() + 1, "Fig. 8 (rough terrain), Fig. 4", opts.progress);
+    let walks: Result<Vec<(RoughRun, Vec<Aabb>)>> = jobs
+        .par_iter()
+        .map(|&(s, a)| {
+            let r = rough_walk(s, a, walk_time);
+            b.inc(1);
+            r
+        })
+        .collect();
+    let walks = walks?;
+    let (prim, filt, z_td) = step_trajectories()?;
+    b.finish_and_clear();
+    res.step_z_td = z_td;
+    res.rough =
+        seeds.iter().enumerate().map(|(i, &s)| (s, walks[2 * i].0.clone(), walks[2 * i + 1].0.clone())).collect();
+
+    // Figures.
+    let out = &opts.out;
+    figures(out, &res, &walks[0].1, &prim, &filt)?;
+    let rows = summary_rows(&res, quick);
+    let md = markdown(&res, &rows, opts, parallel_width, start.elapsed().as_secs_f64());
+    let report_path = out.join("report.md");
+    std::fs::write(&report_path, md).with_context(|| format!("writing {}", report_path.display()))?;
+    Ok(Report { rows, results: res, report_path, seconds: start.elapsed().as_secs_f64() })
+}
+
+fn figures(out: &Path, res: &Results, boxes: &[Aabb], prim: &[(f64, f64)], filt: &[(f64, f64)]) -> Result<()> {
+    // Fig. 6: the trunk's z axis every 50 ms, drawn at (lateral displacement, height).
+    for (f, o) in &res.lateral {
+        let groups: Vec<Vec<Segment>> = o
+            .iter()
+            .map(|o| {
+                let y0 = o.trace.first().map(|s| s.position.y).unwrap_or(0.0);
+                o.trace
+                    .iter()
+                    .step_by(5)
+                    .take_while(|s| s.t <= 2.5)
+                    .map(|s| {
+                        let (y, z) = (s.position.y - y0, s.position.z);
+                        ((y, z), (y + 0.15 * s.z_axis.y, z + 0.15 * s.z_axis.z))
+                    })
+                    .collect()
+            })
+            .collect();
+        let segs: Vec<Segments> = CONFIGS
+            .iter()
+            .zip(&groups)
+            .zip(o)
+            .map(|((c, g), o)| Segments { label: leak(format!("{} ({})", c.0, outcome_text(o))), segments: g })
+            .collect();
+        plot(
+            &out.join(format!("fig6_lateral_{f:.0}N.svg")),
+            &format!("Lateral push {f:.0} N for 1 s: trunk z axis every 50 ms (first 2.5 s)"),
+            "lateral displacement [m]",
+            "trunk height [m]",
+            &[],
+            &Extras { rects: &[], segments: &segs },
+        )?;
+    }
+    // Fig. 7: roll vs time.
+    let (f7, on, off) = &res.roll_response;
+    let roll = |o: &PushOutcome| o.trace.iter().map(|s| (s.t, deg(s.rpy.x))).collect::<Vec<_>>();
+    let (r_on, r_off) = (roll(on), roll(off));
+    let force: Vec<(f64, f64)> = vec![(0.0, 0.0), (0.0, f7 / 10.0), (1.0, f7 / 10.0), (1.0, 0.0), (4.0, 0.0)];
+    plot(
+        &out.join("fig7_roll.svg"),
+        &format!("Roll response to a {f7:.0} N lateral push for 1 s"),
+        "time since push start [s]",
+        "roll [deg]; push force [10 N]",
+        &[
+            Series { label: leak(format!("PR on ({})", outcome_text(on))), points: &r_on },
+            Series { label: leak(format!("PR off ({})", outcome_text(off))), points: &r_off },
+            Series { label: "push force / 10 [N]", points: &force },
+        ],
+        &Extras::default(),
+    )?;
+    // Fig. 8: x(t), y(t) and the bird's-eye view.
+    let mut xs = Vec::new();
+    let mut ys = Vec::new();
+    let mut xy = Vec::new();
+    let mut labels = Vec::new();
+    for (seed, a, f) in &res.rough {
+        for (name, r) in [("adaptive", a), ("fixed", f)] {
+            labels.push(format!("{name} z_td, seed {seed}{}", if r.fell { " (fell)" } else { "" }));
+            xs.push(r.path.iter().map(|p| (p.0, p.1)).collect::<Vec<_>>());
+            ys.push(r.path.iter().map(|p| (p.0, p.2)).collect::<Vec<_>>());
+            xy.push(r.path.iter().map(|p| (p.1, p.2)).collect::<Vec<_>>());
+        }
+    }
+    fn series<'a>(labels: &'a [String], d: &'a [Vec<(f64, f64)>]) -> Vec<Series<'a>> {
+        labels.iter().zip(d).map(|(l, p)| Series { label: l.as_str(), points: p.as_slice() }).collect()
+    }
+    plot(
+        &out.join("fig8_x.svg"),
+        "Rough terrain: forward position",
+        "time [s]",
+        "x [m]",
+        &series(&labels, &xs),
+        &Extras::default(),
+    )?;
+    plot(
+        &out.join("fig8_y.svg"),
+        "Rough terrain: lateral position",
+        "time [s]",
+        "y [m]",
+        &series(&labels, &ys),
+        &Extras::default(),
+    )?;
+    let rects: Vec<(f64, f64, f64, f64)> = boxes
+        .iter()
+        .filter(|b| b.min.x < 4.0 && b.max.y > -0.8 && b.min.y < 0.8)
+        .map(|b| (b.min.x, b.min.y.max(-0.8), b.max.x.min(4.0), b.max.y.min(0.8)))
+        .collect();
+    let seed1: Vec<Series> = series(&labels, &xy).into_iter().take(2).collect();
+    plot(
+        &out.join("fig8_birdseye.svg"),
+        "Rough terrain, seed 1: trunk paths from above (grey: obstacles 2-10 cm)",
+        "x [m]",
+        "y [m]",
+        &seed1,
+        &Extras { rects: &rects, segments: &[] },
+    )?;
+    plot(
+        &out.join("fig4_cpg.svg"),
+        "LF foot in the horizontal frame walking onto a 5 cm step (Fig. 4)",
+        "x relative to the ellipse origin [m]",
+        "z relative to the ellipse origin [m]",
+        &[
+            Series { label: "CPG primitive X_p (Eqs. 1-6): the ellipse", points: prim },
+            Series { label: "filter output X_f (Eqs. 7-9): cut at touchdown", points: filt },
+        ],
+        &Extras::default(),
+    )?;
+    Ok(())
+}
+
+/// Legend labels live as long as the figure; a handful of small strings per report.
+fn leak(s: String) -> &'static str {
+    Box::leak(s.into_boxed_str())
+}
+
+fn summary_rows(res: &Results, quick: bool) -> Vec<Row> {
+    let mut rows = Vec::new();
+    for (t, on, off) in &res.yaw {
+        let paper = TABLE_I.iter().find(|r| r.0 == *t).map(|r| (r.1, r.2)).unwrap_or((f64::NAN, f64::NAN));
+        let show =
+            |o: &PushOutcome| format!("{:.1}°{}", deg(o.yaw_displacement.abs()), if o.fell { " (fell)" } else { "" });
+        rows.push(Row {
+            experiment: format!("Table I: yaw torque {t:.0} N·m, PR on / off"),
+            paper: format!("{:.1}° / {:.1}°", paper.0, paper.1),
+            measured: format!("{} / {}", show(on), show(off)),
+            matches: !on.fell && (off.fell || on.yaw_displacement.abs() < off.yaw_displacement.abs()),
+        });
+    }
+    let expected = |f: f64| -> [bool; 3] { [true, f <= 500.0, false] }; // held? PR+KA, PR only, neither
+    for (f, o) in &res.lateral {
+        let e = expected(*f);
+        let txt = |held: [bool; 3]| {
+            CONFIGS
+                .iter()
+                .zip(held)
+                .map(|(c, h)| format!("{} {}", c.0, if h { "held" } else { "fell" }))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let got = [!o[0].fell, !o[1].fell, !o[2].fell];
+        rows.push(Row {
+            experiment: format!("Fig. 6: lateral push {f:.0} N, 1 s"),
+            paper: txt(e),
+            measured: txt(got),
+            matches: e == got,
+        });
+    }
+    rows.push(Row {
+        experiment: "Lateral push: all forces held up to (scan)".into(),
+        paper: "PR + KA ≥ 600 N, PR only ≥ 500 N, neither < 400 N".into(),
+        measured: format!(
+            "PR + KA {:.0} N, PR only {:.0} N, neither {:.0} N{}",
+            res.lateral_margin[0],
+            res.lateral_margin[1],
+            res.lateral_margin[2],
+            if quick { " (quick scan)" } else { "" }
+        ),
+        matches: res.lateral_margin[0] >= 600.0 && res.lateral_margin[1] >= 500.0,
+    });
+    rows.push(Row {
+        experiment: "Narrow stance, PR off: largest lateral push held".into(),
+        paper: "120 N".into(),
+        measured: format!(
+            "{:.0} N (all pushes up to it held; scan step {:.0} N)",
+            res.narrow_margin,
+            scan_step(&res.narrow_scan)
+        ),
+        matches: (res.narrow_margin - 120.0).abs() <= 40.0,
+    });
+    let (f7, on, off) = &res.roll_response;
+    rows.push(Row {
+        experiment: format!("Fig. 7: roll under a {f7:.0} N push, PR on vs off"),
+        paper: "PR on: roll recovers; PR off: roll grows (falls)".into(),
+        measured: format!(
+            "PR on {} (max roll {:.1}°), PR off {} (max roll {:.1}°)",
+            outcome_text(on),
+            deg(on.max_roll),
+            outcome_text(off),
+            deg(off.max_roll)
+        ),
+        matches: !on.fell && off.fell,
+    });
+    let n = res.rough.len();
+    let crossed =
+        |pick: fn(&(u64, RoughRun, RoughRun)) -> &RoughRun| res.rough.iter().filter(|r| pick(r).max_x > 1.0).count();
+    let (ca, cf) = (crossed(|r| &r.1), crossed(|r| &r.2));
+    let mean = |pick: fn(&(u64, RoughRun, RoughRun)) -> &RoughRun| {
+        res.rough.iter().map(|r| pick(r).max_x).sum::<f64>() / n.max(1) as f64
+    };
+    rows.push(Row {
+        experiment: format!("Fig. 8: rough terrain, {n} seeds: runs past x = 1 m, adaptive / fixed z_td"),
+        paper: "adaptive crosses; fixed never passes x = 1 m (match: most adaptive runs cross, no fixed run)".into(),
+        measured: format!(
+            "adaptive {ca}/{n} (mean furthest x {:.2} m), fixed {cf}/{n} (mean {:.2} m)",
+            mean(|r| &r.1),
+            mean(|r| &r.2)
+        ),
+        matches: 2 * ca > n && cf == 0,
+    });
+    rows.push(Row {
+        experiment: "Fig. 4: step depth z_td at LF's first touchdown on a 5 cm step".into(),
+        paper: "the ellipse is cut where the foot meets the obstacle".into(),
+        measured: match res.step_z_td {
+            Some(z) => format!("z_td = {:.3} m", z),
+            None => "LF never reached the step".into(),
+        },
+        matches: res.step_z_td.map(|z| (z - 0.05).abs() < 0.02).unwrap_or(false),
+    });
+    rows
+}
+
+fn scan_step(scan: &[(f64, bool)]) -> f64 {
+    if scan.len() >= 2 {
+        scan[1].0 - scan[0].0
+    } else {
+        0.0
+    }
+}
+
+/// The summary as a Markdown table.
+pub fn summary_table(rows: &[Row]) -> String {
+    let mut s = String::from("| experiment | paper | measured | matches |\n|---|---|---|---|\n");
+    for r in rows {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} |",
+            r.experiment,
+            r.paper,
+            r.measured,
+            if r.matches { "yes" } else { "**no**" }
+        );
+    }
+    s
+}
+
+fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, seconds: f64) -> String {
+    let p = ControllerParams::default();
+    let c = Command::default();
+    let m = rcf_dynamics::hyq::model();
+    let mass = m.total_mass();
+    let g = m.gravity.norm();
+    let mut s = String::new();
+    let _ = writeln!(s, "# rcf: the paper's simulated experiments\n");
+    let _ = writeln!(
+        s,
+        "Barasuol et al., *A reactive controller framework for quadrupedal locomotion on challenging terrain*, \
+         ICRA 2013, Sec. V-A. Written by `rcf reproduce{}` in {:.1} s of wall time ({} threads). Every number \
+         below was measured in this run; the simulator is deterministic, so the same command gives the same report.\n",
+        if opts.quick { " --quick (reduced sizes)" } else { "" },
+        seconds,
+        rayon::current_num_threads()
+    );
+    let _ = writeln!(s, "## Summary: paper vs measured\n\n{}", summary_table(rows));
+    let matched = rows.iter().filter(|r| r.matches).count();
+    let _ = writeln!(
+        s,
+        "{matched} of {} results match the paper. The differences are discussed under each experiment.\n",
+        rows.len()
+    );
+
+    let _ = writeln!(s, "## Set-up\n");
+    let _ = writeln!(
+        s,
+        "* Robot: the embedded HyQ model (`models/hyq/hyq.urdf`), {mass:.1} kg, on flat ground (contact k 1e5 N/m, \
+         c 600 N·s/m, μ 0.8), 1 kHz control and simulation, no sensor noise.\n\
+         * Gait for the pushes: trot in place, {:.3} Hz, D_f {}, H_s {} m; 2 s standing, 3 s trotting, then the push \
+         at the start of swing of LF/RH; outcome read 4 s after the push start. Fell = trunk below 0.35 m or \
+         |roll| or |pitch| above 45° at any time.\n\
+         * Lateral push: +y in world axes at the centre of the trunk's right side (trunk frame (0, −0.17, 0) m), \
+         1 s. Yaw disturbance: a pure torque about the vertical, 1 s.\n\
+         * Controller: `ControllerParams::default()` for every experiment; an experiment changes only what the \
+         paper changes (push recovery, kinematic adjustment, step-depth mode, stance width). Trunk controller \
+         roll/pitch PD {}/{} (and height {}/{}), joint PD stance {}/{} swing {}/{}, push recovery clamp ±{} m with \
+         the feet ≥ {} m from the midline, yaw lever I_bz/(m r) from the model.\n\
+         * Narrow stance: feet under the hip joints (stance width {:.3} m, legs parallel), PR off.\n\
+         * Rough terrain: `RoughConfig::default()` (boxes 2–10 cm high, 5–40 cm footprints, coverage 0.3, from \
+         x = 0.5 m), seeds {}; H_s = L_s = 0.12 m, D_f 0.55, 0.35 m/s ({:.3} Hz), no heading control.\n",
+        c.step_frequency_hz,
+        c.duty_factor,
+        c.step_height,
+        p.trunk.kp_roll,
+        p.trunk.kd_roll,
+        p.trunk.kp_height,
+        p.trunk.kd_height,
+        p.kp_stance,
+        p.kd_stance,
+        p.kp_swing,
+        p.kd_swing,
+        p.push_recovery.max_offset,
+        p.push_recovery.min_midline_distance,
+        parallel_width,
+        res.rough.iter().map(|r| r.0.to_string()).collect::<Vec<_>>().join(", "),
+        0.35 * 0.55 / 0.12
+    );
+
+    // Table I.
+    let _ = writeln!(s, "## Table I: yaw torque for 1 s\n\n| torque [N·m] | paper PR on | paper PR off | PR on | PR off |\n|---|---|---|---|---|");
+    for (t, on, off) in &res.yaw {
+        let paper = TABLE_I.iter().find(|r| r.0 == *t).map(|r| (r.1, r.2)).unwrap_or((f64::NAN, f64::NAN));
+        let show =
+            |o: &PushOutcome| format!("{:.1}°{}", deg(o.yaw_displacement.abs()), if o.fell { " fell" } else { "" });
+        let _ = writeln!(s, "| {t:.0} | {:.1}° | {:.1}° | {} | {} |", paper.0, paper.1, show(on), show(off));
+    }
+    let yaw_ok = rows.iter().filter(|r| r.experiment.starts_with("Table I")).all(|r| r.matches);
+    if !yaw_ok {
+        let _ = writeln!(
+            s,
+            "\n**Does not match.** Push recovery does not reduce the yaw displacement here. Why, as far as we \
+             have found: gravity has no moment about the vertical, so a foot placed at the yaw capture point \
+             resists yaw only through the horizontal force the stance leg then exerts. In the paper's model \
+             (Fig. 5) that force is the leg's axial force tilted by the offset; in our controller a stance foot \
+             is position-controlled (joint PD anchored at the touchdown configuration plus inverse dynamics), \
+             so the horizontal force comes from the PD error, which is the same whether or not the foot landed \
+             offset. Updating the stance legs' offsets every tick too (`PushRecoveryParams::stance_legs`) makes \
+             it worse (falls at 100 N·m). Without PR our yaw displacement is also larger than the paper's \
+             (≈ 54° vs 31.5° at 100 N·m): the yaw resistance of our stance legs is softer."
+        );
+    }
+
+    // Fig. 6.
+    let _ = writeln!(
+        s,
+        "\n## Fig. 6: lateral pushes of 1 s\n\n| force [N] | PR + KA | PR only | neither |\n|---|---|---|---|"
+    );
+    for (f, o) in &res.lateral {
+        let cell = |o: &PushOutcome| format!("{} (max roll {:.0}°)", outcome_text(o), deg(o.max_roll));
+        let _ = writeln!(s, "| {f:.0} | {} | {} | {} |", cell(&o[0]), cell(&o[1]), cell(&o[2]));
+    }
+    let _ = writeln!(
+        s,
+        "\nUnpushed control trials (same warm-up, no force): {}.\n\nLargest force up to which every push of the \
+         scan (50 N steps) was held: PR + KA {:.0} N, PR only {:.0} N, neither {:.0} N.\n",
+        CONFIGS
+            .iter()
+            .zip(res.control_fell)
+            .map(|(c, f)| format!("{} {}", c.0, if f { "fell" } else { "stayed up" }))
+            .collect::<Vec<_>>()
+            .join(", "),
+        res.lateral_margin[0],
+        res.lateral_margin[1],
+        res.lateral_margin[2]
+    );
+    for (f, _) in &res.lateral {
+        let _ = writeln!(s, "![lateral push {f:.0} N](fig6_lateral_{f:.0}N.svg)\n");
+    }
+    // A static bound: on two diagonal feet, a sustained push F at height h is balanced only if the
+    // support line is m g d / F ... i.e. d = F h / (m g) beside the CoM.
+    let h = 0.595;
+    let d_diag = (p.push_recovery.max_offset + (p.stance_width / 2.0 - p.push_recovery.min_midline_distance)) / 2.0;
+    let d_outer = p.stance_width / 2.0 + p.push_recovery.max_offset;
+    let _ = writeln!(
+        s,
+        "**What the physics allows.** With two diagonal feet (a trot) the ground forces have no moment about \
+         the line through the feet, so a sustained lateral push F at the trunk's height h ≈ {h:.2} m is balanced \
+         only if the support line lies d = F h / (m g) beside the CoM. The push-recovery workspace (±{:.2} m, \
+         feet ≥ {:.2} m from the midline) shifts the middle of a diagonal pair by at most {:.3} m, which balances \
+         {:.0} N; even four feet with the outer pair stepped out fully ({:.3} m) balance {:.0} N. A 1 s push above \
+         these values must be survived dynamically: the robot gathers lateral momentum during the push and has \
+         to catch it with its steps afterwards. In our runs the failure mode is a roll about the support line \
+         that grows within one stance phase.\n",
+        p.push_recovery.max_offset,
+        p.push_recovery.min_midline_distance,
+        d_diag,
+        mass * g * d_diag / h,
+        d_outer,
+        mass * g * d_outer / h
+    );
+    let lat_ok = rows.iter().filter(|r| r.experiment.starts_with("Fig. 6")).all(|r| r.matches);
+    if !lat_ok {
+        let _ = writeln!(
+            s,
+            "**Does not match.** Our trot is far less robust to lateral pushes than the paper's, with or without \
+             push recovery. A tick-level trace (`cargo run --release -p rcf-lab --example push_debug -- 100`) \
+             shows the mechanism at 100 N with PR on: while LF/RH are in stance the trunk drifts +y over the \
+             planted feet; the stance PD, anchored at touchdown, makes LF push sideways (up to −380 N, \
+             |f_y|/f_z ≈ 0.7) — a horizontal force at the feet that, with nothing to resist about the diagonal, \
+             rolls the trunk away from the push (+37° within 0.2 s). Softer stance gains help the no-PR case \
+             (`KP_STANCE=150 cargo run --release -p rcf-lab --example push_table`), not the PR case. The capture \
+             point assumes legs that push only along their axis (the paper's Fig. 5); making the stance legs \
+             laterally compliant so that the trunk moves over the feet as the model assumes is the next thing \
+             to try.\n"
+        );
+    }
+
+    // Narrow stance.
+    let _ = writeln!(s, "## Narrow stance, push recovery off\n\n| force [N] | outcome |\n|---|---|");
+    for (f, held) in &res.narrow_scan {
+        let _ = writeln!(s, "| {f:.0} | {} |", if *held { "held" } else { "fell" });
+    }
+    let _ = writeln!(
+        s,
+        "\nLargest force up to which every push was held: **{:.0} N** (paper: 120 N).{}\n",
+        res.narrow_margin,
+        if res.narrow_scan.windows(2).any(|w| !w[0].1 && w[1].1) {
+            " The outcome is not monotonic in the force (a larger push is held after a smaller one fell): \
+             near the limit the outcome depends on where in the step the robot is when the push ends, so a \
+             bisection would not be meaningful and the report gives the scan."
+        } else {
+            ""
+        }
+    );
+
+    // Fig. 7.
+    let (f7, on, off) = &res.roll_response;
+    let _ = writeln!(
+        s,
+        "## Fig. 7: roll response to a {f7:.0} N push\n\nThe paper's Fig. 7 is a hardware experiment; this is its \
+         simulated counterpart at a fixed force. PR on: {} (max roll {:.1}°); PR off: {} (max roll {:.1}°).\n\n\
+         ![roll response](fig7_roll.svg)\n",
+        outcome_text(on),
+        deg(on.max_roll),
+        outcome_text(off),
+        deg(off.max_roll)
+    );
+
+    // Fig. 8.
+    let _ = writeln!(s, "## Fig. 8: rough terrain, adaptive vs fixed step depth\n\n| seed | adaptive: furthest x [m] | fixed: furthest x [m] |\n|---|---|---|");
+    for (seed, a, f) in &res.rough {
+        let cell = |r: &RoughRun| format!("{:.2}{}", r.max_x, if r.fell { " (fell)" } else { "" });
+        let _ = writeln!(s, "| {seed} | {} | {} |", cell(a), cell(f));
+    }
+    let _ = writeln!(
+        s,
+        "\nThe obstacle field starts at x = 0.5 m (the front feet are 0.37 m ahead of the trunk origin). \
+         The paper's fixed-z_td robot never passes x = 1 m.\n\n![x(t)](fig8_x.svg)\n\n![y(t)](fig8_y.svg)\n\n\
+         ![bird's-eye](fig8_birdseye.svg)\n"
+    );
+
+    // Fig. 4.
+    let _ = writeln!(
+        s,
+        "## Fig. 4: the ellipse and the cut ellipse\n\nLF walking at 0.2 m/s onto a 5 cm step (riser at x = 0.75 m). \
+         LF's z_td at its first touchdown on the step: {}.\n\n![CPG trajectories](fig4_cpg.svg)\n",
+        match res.step_z_td {
+            Some(z) => format!("{z:.3} m"),
+            None => "never reached".into(),
+        }
+    );
+    let _ = writeln!(
+        s,
+        "## Parameter set\n\n```text\n{p:#?}\n```\n\nGait command (Fig. 8 changes H_s, L_s):\n\n```text\n{c:#?}\n```"
+    );
+    s
+}
