@@ -41,6 +41,12 @@ fn main() {
         let fz: Vec<String> = feet.iter().map(|&i| format!("{:4.0}", tr.contacts[i].force.z)).collect();
         let fy: Vec<String> = feet.iter().map(|&i| format!("{:4.0}", tr.contacts[i].force.y)).collect();
         let taumax = out.tau.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let q = &cl.world.sensors().joint_position;
+        let err: Vec<String> = (0..12).map(|j| format!("{:5.2}", out.q_des[j] - q[j])).collect();
+        let tau: Vec<String> = out.tau.iter().map(|x| format!("{:4.0}", x)).collect();
+        if std::env::var("JOINTS").is_ok() {
+            println!("   qerr [{}]\n   tau  [{}]", err.join(","), tau.join(","));
+        }
         println!(
             "t {t:.3} roll {:5.1} vy {:5.2} est {:5.2} st {:?} dyc {:?} fz [{}] fy [{}] |tau| {taumax:5.0} clamp {} trunk {} fzest {:?}",
             r.to_degrees(),
