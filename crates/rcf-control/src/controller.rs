@@ -207,6 +207,9 @@ pub struct ControllerParams {
     /// Use the leg-odometry velocity (Eq. 30) as the base velocity of the inverse dynamics
     /// (otherwise zero).
     pub id_uses_velocity_estimate: bool,
+    /// The inverse dynamics distributes the load only over planned-stance legs whose estimated
+    /// foot force is above the touchdown threshold.
+    pub id_loaded_legs_only: bool,
 }
 
 impl Default for ControllerParams {
@@ -235,6 +238,7 @@ impl Default for ControllerParams {
             odometry_gate: 0.5,
             odometry_settle_time: 0.04,
             max_acceleration: 0.5,
+            id_loaded_legs_only: true,
         }
     }
 }
@@ -275,6 +279,20 @@ pub struct ControllerState {
     /// The trunk controller produced torques this tick (false: off, fewer than two stance legs,
     /// or a singular J_H).
     pub trunk_active: bool,
+    /// The last tick's joint torques by source, before saturation \[N·m\]: inverse-dynamics
+    /// feed-forward, trunk controller (Eq. 16), joint PD. For diagnosis.
+    pub torque_parts: TorqueParts,
+}
+
+/// Joint torques by source \[N·m\] (see [`ControllerState::torque_parts`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TorqueParts {
+    /// Inverse-dynamics feed-forward.
+    pub feed_forward: [f64; NJ],
+    /// Trunk controller.
+    pub trunk: [f64; NJ],
+    /// Joint PD.
+    pub pd: [f64; NJ],
 }
 
 /// The output of one tick.
@@ -422,6 +440,7 @@ impl Controller {
                 stopped_for: 0.0,
                 stance_time: [0.0; 4],
                 trunk_active: false,
+                torque_parts: TorqueParts::default(),
             },
             q: vec![0.0; nq],
             v: vec![0.0; nv],
@@ -547,7 +566,8 @@ impl Controller {
                     // foot across the midline makes a support line under the CoM with no lateral
                     // margin, and the legs would collide).
                     let y0 = origins[i].y;
-                    let dy = if y0 > 0.0 { d[i].max(m - y0) } else { d[i].min(-m - y0) };
+                    let di = d[i] * self.params.push_recovery.gain;
+                    let dy = if y0 > 0.0 { di.max(m - y0) } else { di.min(-m - y0) };
                     self.state.capture_offsets[i] = dy;
                 }
             }
@@ -739,14 +759,15 @@ impl Controller {
                         jl[i][(r, col)] = self.jac[(r, col)];
                     }
                 }
-                if self.state.stance[i] {
-                    jc[n] = jl[i];
-                    n += 1;
-                }
             }
             // Touchdown detection: the vertical foot force estimated from the joint torques.
             for i in 0..4 {
                 let fz = foot_force_from_torques(&jl[i], &b, &meas.joint_torque, i).z;
+                let loaded = fz > self.params.touchdown.force_threshold;
+                if self.state.stance[i] && (!self.params.id_loaded_legs_only || loaded) {
+                    jc[n] = jl[i];
+                    n += 1;
+                }
                 self.state.foot_force_z[i] = fz;
                 let f = &self.state.filters[i];
                 self.state.touchdown[i] =
@@ -769,10 +790,11 @@ impl Controller {
             };
             for c in 0..3 {
                 let k = 3 * i + c;
-                let t = ff[k]
-                    + tau_tc[k]
-                    + kp * (out.q_des[k] - meas.joint_position[k])
-                    + kd * (out.qd_des[k] - meas.joint_velocity[k]);
+                let pd = kp * (out.q_des[k] - meas.joint_position[k]) + kd * (out.qd_des[k] - meas.joint_velocity[k]);
+                let t = ff[k] + tau_tc[k] + pd;
+                self.state.torque_parts.feed_forward[k] = ff[k];
+                self.state.torque_parts.trunk[k] = tau_tc[k];
+                self.state.torque_parts.pd[k] = pd;
                 out.tau[k] = t.clamp(-self.effort[k], self.effort[k]);
             }
         }

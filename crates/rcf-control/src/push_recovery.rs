@@ -23,6 +23,8 @@ pub struct PushRecoveryParams {
     pub stance_legs: bool,
     /// Smallest distance of a foot from the trunk's centre line \[m\] (the lab kept 0.03 m).
     pub min_midline_distance: f64,
+    /// Scale of the offsets (1: the capture point of Eqs. 28–29).
+    pub gain: f64,
 }
 
 impl Default for PushRecoveryParams {
@@ -30,7 +32,14 @@ impl Default for PushRecoveryParams {
         // Off by default: in our closed loop push recovery does not yet make the trot more robust
         // (`examples/push_table.rs`; the motion-control issue's notes give the measurements and
         // the diagnosis). The pieces are tested; the loop is not done.
-        Self { enabled: false, yaw_lever: f64::NAN, max_offset: 0.25, stance_legs: false, min_midline_distance: 0.03 }
+        Self {
+            enabled: false,
+            yaw_lever: f64::NAN,
+            max_offset: 0.25,
+            stance_legs: false,
+            min_midline_distance: 0.03,
+            gain: 1.0,
+        }
     }
 }
 

@@ -20,13 +20,14 @@ fn main() {
             kind: DisturbanceKind::Force { force: s.force, point: s.point },
             axes: Axes::World,
             start: Start::OnTrigger,
-            duration: 1.0,
+            duration: std::env::var("DUR").map(|d| d.parse().unwrap()).unwrap_or(1.0),
         })
         .unwrap();
     let tm = cl.world.time() + 2.0;
-    cl.step_until_swing_start(0, tm).unwrap();
+    cl.step_until_swing_start(std::env::var("PAIR").map(|d| d.parse().unwrap()).unwrap_or(0), tm).unwrap();
     cl.world.trigger_disturbance(id).unwrap();
     let t0 = cl.world.time();
+    let legs = rcf_control::leg_ik::hyq_legs(cl.world.model()).unwrap();
     let feet: Vec<usize> =
         ["lf_foot", "rf_foot", "lh_foot", "rh_foot"].iter().map(|n| cl.world.contact_index(n).unwrap()).collect();
     while cl.world.time() < t0 + t_to {
@@ -44,11 +45,44 @@ fn main() {
         let q = &cl.world.sensors().joint_position;
         let err: Vec<String> = (0..12).map(|j| format!("{:5.2}", out.q_des[j] - q[j])).collect();
         let tau: Vec<String> = out.tau.iter().map(|x| format!("{:4.0}", x)).collect();
+        if let Ok(l) = std::env::var("LEG") {
+            let i: usize = l.parse().unwrap();
+            let qi = [q[3 * i], q[3 * i + 1], q[3 * i + 2]];
+            let qd = [out.q_des[3 * i], out.q_des[3 * i + 1], out.q_des[3 * i + 2]];
+            let (a, d) = (legs[i].forward(&qi), legs[i].forward(&qd));
+            let v = cl.world.sensors().joint_velocity.clone();
+            let vel = legs[i].jacobian(&qi) * nalgebra::Vector3::new(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
+            let vd = legs[i].jacobian(&qd)
+                * nalgebra::Vector3::new(out.qd_des[3 * i], out.qd_des[3 * i + 1], out.qd_des[3 * i + 2]);
+            println!(
+                "   leg {i}: foot ({:.3},{:.3},{:.3}) target ({:.3},{:.3},{:.3}) vel ({:.2},{:.2},{:.2}) target vel ({:.2},{:.2},{:.2}) slip {}",
+                a.x, a.y, a.z, d.x, d.y, d.z, vel.x, vel.y, vel.z, vd.x, vd.y, vd.z, tr.contacts[feet[i]].slipping
+            );
+        }
+        if std::env::var("PARTS").is_ok() {
+            // Foot force (base frame) each torque source asks for, per stance leg: τ = Jᵀ f.
+            let tp = &st.torque_parts;
+            let mut line = String::from("   foot forces ff/trunk/pd:");
+            for i in 0..4 {
+                if !st.stance[i] {
+                    continue;
+                }
+                let qi = [q[3 * i], q[3 * i + 1], q[3 * i + 2]];
+                let jt = legs[i].jacobian(&qi).transpose();
+                if let Some(inv) = jt.try_inverse() {
+                    for (name, t) in [("ff", &tp.feed_forward), ("tc", &tp.trunk), ("pd", &tp.pd)] {
+                        let f = inv * nalgebra::Vector3::new(t[3 * i], t[3 * i + 1], t[3 * i + 2]);
+                        line += &format!(" L{i}{name}({:.0},{:.0},{:.0})", f.x, f.y, f.z);
+                    }
+                }
+            }
+            println!("{line}");
+        }
         if std::env::var("JOINTS").is_ok() {
             println!("   qerr [{}]\n   tau  [{}]", err.join(","), tau.join(","));
         }
         println!(
-            "t {t:.3} roll {:5.1} vy {:5.2} est {:5.2} st {:?} dyc {:?} fz [{}] fy [{}] |tau| {taumax:5.0} clamp {} trunk {} fzest {:?}",
+            "t {t:.3} roll {:5.1} vy {:5.2} est {:5.2} st {:?} dyc {:?} fz [{}] fy [{}] |tau| {taumax:5.0} clamp {} trunk {} fzest {:?} ztd {:?} zf {:?}",
             r.to_degrees(),
             tr.base_linear_velocity.y,
             st.base_velocity_h.y,
@@ -59,6 +93,8 @@ fn main() {
             out.ik_clamped,
             st.trunk_active,
             st.foot_force_z.map(|x| x.round()),
+            st.filters.map(|f| (f.z_td * 1000.0).round() / 1000.0),
+            st.filters.map(|f| (f.pos.z * 1000.0).round() / 1000.0),
         );
     }
 }

@@ -1,4 +1,4 @@
-//! One push with a printed trace: `cargo run --release -p rcf-lab --example push_trace -- FORCE PR(0|1) [PAIR]`.
+//! One push with a printed trace: `cargo run --release -p rcf-lab --example push_trace -- FORCE PR(0|1) [PAIR] [DURATION]`.
 use rcf_control::controller::ControllerParams;
 use rcf_lab::experiments::{push_once, PushSpec};
 
@@ -8,7 +8,8 @@ fn main() {
     let mut p = ControllerParams::default();
     p.push_recovery.enabled = a.get(2).map(|s| s == "1").unwrap_or(false);
     let pair = a.get(3).map(|s| s.parse().unwrap()).unwrap_or(0);
-    let o = push_once(p, &PushSpec { pair_leg: pair, ..PushSpec::lateral(f) }, true).unwrap();
+    let dur: f64 = a.get(4).map(|s| s.parse().unwrap()).unwrap_or(1.0);
+    let o = push_once(p, &PushSpec { pair_leg: pair, duration: dur, ..PushSpec::lateral(f) }, true).unwrap();
     for s in o.trace.iter().step_by(5) {
         println!(
             "t {:.2} y {:.3} z {:.3} roll {:6.1} pitch {:6.1} yaw {:6.1}",
