@@ -1,9 +1,12 @@
 //! # rcf-lab
 //!
 //! Experiments with the simulated robot: the closed loop between `rcf-control` and `rcf-sim`,
-//! the model report, and (later) scenarios, sweeps and reports. The `rcf` binary is its front end.
+//! scenario files and their runs, the per-tick run log, the model report, and (later) sweeps and
+//! reports. The `rcf` binary is its front end.
 #![warn(missing_docs)]
 
 pub mod closed_loop;
 pub mod model_report;
 pub mod plot;
+pub mod run_log;
+pub mod scenario;
