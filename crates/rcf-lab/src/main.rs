@@ -57,6 +57,22 @@ enum Command {
         #[arg(long, default_value_t = 20.0)]
         duration: f64,
     },
+    /// Run a scenario file: writes a per-tick CSV log and SVG plots (base position, attitude,
+    /// estimated vs true lateral velocity) and prints a summary (fell or not, distance, max
+    /// roll/pitch).
+    Run {
+        /// The scenario (TOML; see the examples in scenarios/).
+        scenario: PathBuf,
+        /// Output directory for NAME.csv and the plots (default: out/NAME, NAME the scenario name).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override the scenario's duration (simulated seconds from t = 0).
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Print nothing on success.
+        #[arg(long)]
+        quiet: bool,
+    },
 }
 
 fn main() {
@@ -116,6 +132,33 @@ fn run() -> Result<()> {
             println!("  step frequency:   {:.3} Hz (commanded {frequency:.3})", m.step_frequency_hz);
             println!("  base height:      {:.4} ± {:.4} m", m.mean_height, m.height_std);
             println!("  wall time:        {wall:.2} s ({:.0}x real time)", duration / wall);
+        }
+        Command::Run { scenario, out, duration, quiet } => run_scenario(&scenario, out, duration, quiet)?,
+    }
+    Ok(())
+}
+
+fn run_scenario(path: &std::path::Path, out: Option<PathBuf>, duration: Option<f64>, quiet: bool) -> Result<()> {
+    let mut scenario = rcf_lab::scenario::Scenario::from_file(path)?;
+    if let Some(d) = duration {
+        anyhow::ensure!(d.is_finite() && d > 0.0 && d <= 3600.0, "--duration: expected (0, 3600] s, found {d}");
+        scenario.duration = d;
+    }
+    let mut run = scenario.build()?;
+    let name = run.name().to_string();
+    let t0 = std::time::Instant::now();
+    let summary = run.run()?;
+    let wall = t0.elapsed().as_secs_f64();
+    let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&name));
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    let csv = dir.join(format!("{name}.csv"));
+    run.log().save_csv(&csv).with_context(|| format!("writing {}", csv.display()))?;
+    let plots = run.log().write_plots(&dir, &name).with_context(|| format!("writing plots into {}", dir.display()))?;
+    if !quiet {
+        println!("{summary}");
+        println!("({wall:.2} s wall time.) Log: {} ({} rows); plots:", csv.display(), run.log().rows());
+        for p in plots {
+            println!("  {}", p.display());
         }
     }
     Ok(())
