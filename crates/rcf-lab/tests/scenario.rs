@@ -1,0 +1,431 @@
+//! Scenario files: the examples in `scenarios/` parse and build; each kind of bad input is an
+//! error naming the dotted key and its line; a short run writes the expected CSV, bit-identically
+//! when repeated.
+
+use rcf_lab::scenario::{Scenario, ScenarioError};
+use std::path::{Path, PathBuf};
+
+fn scenarios_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios")
+}
+
+fn parse_err(text: &str) -> ScenarioError {
+    match Scenario::parse(text, "bad.toml") {
+        Ok(_) => panic!("expected an error for:\n{text}"),
+        Err(e) => e,
+    }
+}
+
+fn build_err(text: &str) -> ScenarioError {
+    let s = Scenario::parse(text, "bad.toml").unwrap_or_else(|e| panic!("parse failed: {e}"));
+    match s.build() {
+        Ok(_) => panic!("expected a build error for:\n{text}"),
+        Err(e) => e,
+    }
+}
+
+/// The message names the key and the line (`bad.toml:<line>:`), and the error carries both.
+#[track_caller]
+fn assert_points_at(e: &ScenarioError, key: &str, line: usize, found: &str) {
+    let msg = e.to_string();
+    eprintln!("{msg}");
+    assert_eq!(e.key(), Some(key), "{msg}");
+    assert_eq!(e.line(), Some(line), "{msg}");
+    assert!(msg.contains(&format!("`{key}`")), "{msg}");
+    assert!(msg.contains(&format!("bad.toml:{line}:")), "{msg}");
+    assert!(msg.contains("expected"), "{msg}");
+    assert!(msg.contains(found), "{msg} should mention {found}");
+}
+
+#[test]
+fn every_example_scenario_parses_and_builds() {
+    let mut n = 0;
+    for entry in std::fs::read_dir(scenarios_dir()).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().and_then(|e| e.to_str()) != Some("toml") {
+            continue;
+        }
+        let s = Scenario::from_file(&path).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(s.name(), path.file_stem().unwrap().to_str().unwrap(), "name = file stem");
+        assert!(!s.description.is_empty(), "{}: no description", path.display());
+        s.build().unwrap_or_else(|e| panic!("{e}"));
+        n += 1;
+    }
+    assert!(n >= 4, "only {n} scenarios found");
+}
+
+#[test]
+fn examples_say_what_the_issue_asks() {
+    let load = |n: &str| Scenario::from_file(&scenarios_dir().join(n)).unwrap();
+    let push = load("lateral_push_400.toml");
+    let d = &push.disturbances[0];
+    assert_eq!(d.force, Some([0.0, 400.0, 0.0]));
+    assert_eq!(d.point, Some([0.0, -0.17, 0.0]));
+    assert_eq!((d.after, d.duration), (Some(5.0), 1.0));
+    assert_eq!(push.controller.push_recovery, Some(true));
+    let yaw = load("yaw_torque_100.toml");
+    assert_eq!(yaw.disturbances[0].torque, Some([0.0, 0.0, 100.0]));
+    let rough = load("rough_adaptive.toml");
+    assert_eq!(rough.terrain.seed, Some(1));
+    assert_eq!(rough.terrain.height_max, Some(0.10));
+    assert_eq!(rough.gait.step_height, 0.12);
+    // L_s = V_f D_f / f = 0.12 m.
+    let g = &rough.gait;
+    assert!((g.schedule[0].vx * g.duty_factor / g.step_frequency_hz - 0.12).abs() < 1e-12);
+    assert_eq!(rough.controller.adaptive_step_depth, Some(true));
+}
+
+#[test]
+fn a_minimal_file_keeps_every_default() {
+    let s = Scenario::parse("", "empty.toml").unwrap();
+    assert_eq!(s.duration, 10.0);
+    assert_eq!(s.name(), "scenario");
+    let run = s.build().unwrap();
+    let p = run.closed_loop.controller.params();
+    let d = rcf_control::controller::ControllerParams::default();
+    assert_eq!(p.push_recovery.enabled, d.push_recovery.enabled);
+    assert_eq!(p.kinematic_adjustment, d.kinematic_adjustment);
+    assert_eq!(p.trunk.enabled, d.trunk.enabled);
+    assert_eq!(p.filter.mode, d.filter.mode);
+    assert_eq!(p.stance_width, d.stance_width);
+    assert_eq!(run.closed_loop.world.config(), &rcf_sim::SimConfig::default());
+}
+
+#[test]
+fn switches_reach_the_controller_and_the_simulator() {
+    let s = Scenario::parse(
+        "seed = 7\n[controller]\npush_recovery = true\nkinematic_adjustment = false\ntrunk_controller = false\n\
+         adaptive_step_depth = false\nstance_width = 0.2\n[sensors]\nnoise = \"typical\"\n",
+        "s.toml",
+    )
+    .unwrap();
+    let run = s.build().unwrap();
+    let p = run.closed_loop.controller.params();
+    assert!(p.push_recovery.enabled && !p.kinematic_adjustment && !p.trunk.enabled);
+    assert_eq!(p.filter.mode, rcf_control::output_filter::StepDepthMode::Fixed);
+    assert_eq!(p.stance_width, 0.2);
+    let c = run.closed_loop.world.config();
+    assert_eq!(c.sensors, rcf_sim::SensorConfig::typical());
+    assert_eq!(c.seed, 7, "sensors.seed defaults to the scenario's seed");
+}
+
+// --- unknown keys -------------------------------------------------------------------------------
+
+#[test]
+fn unknown_top_level_key() {
+    let e = parse_err("name = \"x\"\n\ndurration = 5.0\n");
+    assert_points_at(&e, "durration", 3, "durration");
+}
+
+#[test]
+fn unknown_key_in_a_section() {
+    let e = parse_err("[gait]\nkind = \"trot\"\n# speed is not a key\nspeed = 0.3\n");
+    assert_points_at(&e, "gait.speed", 4, "speed");
+}
+
+#[test]
+fn unknown_key_in_a_disturbance_table() {
+    let text = "duration = 3.0\n\n[[disturbance]]\nforce = [0, 1, 0]\nat = 1.0\nduration = 1.0\n\n\
+                [[disturbance]]\nforse = [0, 1, 0]\nat = 1.0\nduration = 1.0\n";
+    assert_points_at(&parse_err(text), "disturbance[1].forse", 9, "forse");
+}
+
+#[test]
+fn unknown_key_in_a_schedule_entry() {
+    let text = "[gait]\nschedule = [\n  { at = 1.0, vx = 0.1 },\n  { at = 2.0, vz = 0.1 },\n]\n";
+    assert_points_at(&parse_err(text), "gait.schedule[1].vz", 4, "vz");
+}
+
+#[test]
+fn missing_required_key() {
+    let text = "[[disturbance]]\nforce = [0, 1, 0]\nat = 1.0\n";
+    let e = parse_err(text);
+    eprintln!("{e}");
+    assert!(e.to_string().contains("duration"), "{e}");
+    assert_eq!(e.key().map(|k| k.starts_with("disturbance")), Some(true), "{e}");
+    assert_eq!(e.line(), Some(1), "{e}");
+}
+
+// --- wrong types --------------------------------------------------------------------------------
+
+#[test]
+fn string_for_a_number() {
+    let e = parse_err("[gait]\nkind = \"trot\"\nduty_factor = \"high\"\n");
+    assert_points_at(&e, "gait.duty_factor", 3, "\"high\"");
+    assert!(e.to_string().contains("a number"), "{e}");
+}
+
+#[test]
+fn number_for_a_boolean() {
+    let e = parse_err("[gait]\nschedule = [\n  { at = 0.0, walk = 1 },\n]\n");
+    assert_points_at(&e, "gait.schedule[0].walk", 3, "1");
+}
+
+#[test]
+fn wrong_element_type_in_a_vector() {
+    let e = parse_err("[[disturbance]]\nduration = 1.0\nat = 1.0\n\nforce = [0.0, \"x\", 0.0]\n");
+    assert_points_at(&e, "disturbance[0].force[1]", 5, "\"x\"");
+}
+
+#[test]
+fn wrong_vector_length() {
+    let e = parse_err("[[disturbance]]\nduration = 1.0\nat = 1.0\nforce = [0.0, 1.0]\n");
+    assert_points_at(&e, "disturbance[0].force", 4, "2");
+}
+
+#[test]
+fn negative_seed() {
+    let e = parse_err("seed = -3\n");
+    assert_points_at(&e, "seed", 1, "-3");
+}
+
+// --- out-of-range values ------------------------------------------------------------------------
+
+#[test]
+fn negative_duration() {
+    assert_points_at(&parse_err("name = \"a\"\nduration = -1.0\n"), "duration", 2, "-1");
+}
+
+#[test]
+fn duty_factor_outside_0_1() {
+    let e = parse_err("[gait]\nkind = \"trot\"\n\nduty_factor = 1.5\n");
+    assert_points_at(&e, "gait.duty_factor", 4, "1.5");
+    assert!(e.to_string().contains("(0, 1)"), "{e}");
+}
+
+#[test]
+fn nan_step_height() {
+    assert_points_at(&parse_err("[gait]\nstep_height = nan\n"), "gait.step_height", 2, "NaN");
+}
+
+#[test]
+fn infinite_push() {
+    let e = parse_err("[[disturbance]]\nforce = [0.0, inf, 0.0]\nat = 1.0\nduration = 1.0\n");
+    assert_points_at(&e, "disturbance[0].force", 2, "inf");
+}
+
+#[test]
+fn schedule_out_of_order() {
+    let text = "duration = 5\n[gait]\nschedule = [\n  { at = 2.0 },\n  { at = 1.0 },\n]\n";
+    assert_points_at(&parse_err(text), "gait.schedule[1].at", 5, "1");
+}
+
+#[test]
+fn schedule_before_the_start() {
+    let text = "duration = 5\n[gait]\nschedule = [{ at = -1.0 }]\n";
+    assert_points_at(&parse_err(text), "gait.schedule[0].at", 3, "-1");
+}
+
+#[test]
+fn negative_push_duration() {
+    let e = parse_err("[[disturbance]]\ntorque = [0, 0, 100]\nat_swing_start = \"RF_LH\"\nduration = -1\n");
+    assert_points_at(&e, "disturbance[0].duration", 4, "-1");
+}
+
+#[test]
+fn rough_terrain_heights_inverted() {
+    let e = parse_err("[terrain]\nkind = \"rough\"\nheight_min = 0.2\nheight_max = 0.1\n");
+    assert_points_at(&e, "terrain.height_max", 4, "0.1");
+}
+
+#[test]
+fn box_with_empty_footprint() {
+    let text = "[terrain]\nkind = \"boxes\"\nboxes = [\n  { x = [1.0, 1.5], y = [-1, 1], height = 0.05 },\n  \
+                { x = [2.0, 1.5], y = [-1, 1], height = 0.05 },\n]\n";
+    assert_points_at(&parse_err(text), "terrain.boxes[1].x", 5, "[2, 1.5]");
+}
+
+#[test]
+fn key_of_another_terrain_kind() {
+    let e = parse_err("[terrain]\nkind = \"flat\"\nroll = 0.1\n");
+    assert_points_at(&e, "terrain.roll", 3, "roll");
+}
+
+#[test]
+fn stance_width_out_of_range() {
+    let e = parse_err("[controller]\nstance_width = 0.0\n");
+    assert_points_at(&e, "controller.stance_width", 2, "0");
+}
+
+#[test]
+fn both_start_kinds() {
+    let e = parse_err("[[disturbance]]\ntorque = [0, 0, 1]\nat = 1.0\nat_swing_start = \"LF_RH\"\nduration = 1\n");
+    assert_points_at(&e, "disturbance[0].at_swing_start", 4, "both");
+}
+
+#[test]
+fn step_too_long_for_the_legs_is_caught_at_build() {
+    // |V| D_f / f = 3 · 0.55 / 1.604 = 1.03 m > 0.4 m: refused by the controller, reported at vx.
+    let text = "[gait]\nschedule = [\n  { at = 0.0 },\n  { at = 2.0, vx = 3.0 },\n]\n";
+    assert_points_at(&build_err(text), "gait.schedule[1].vx", 4, "3");
+}
+
+// --- bad names ----------------------------------------------------------------------------------
+
+#[test]
+fn unknown_gait() {
+    let e = parse_err("[gait]\nkind = \"gallop\"\n");
+    assert_points_at(&e, "gait.kind", 2, "gallop");
+    assert!(e.to_string().contains("trot"), "lists the valid names: {e}");
+}
+
+#[test]
+fn unknown_terrain_kind() {
+    assert_points_at(&parse_err("\n[terrain]\nkind = \"lava\"\n"), "terrain.kind", 3, "lava");
+}
+
+#[test]
+fn unknown_pair_name() {
+    let e = parse_err("[[disturbance]]\ntorque = [0, 0, 1]\nat_swing_start = \"LF_LH\"\nduration = 1\n");
+    assert_points_at(&e, "disturbance[0].at_swing_start", 3, "LF_LH");
+    assert!(e.to_string().contains("RF_LH"), "{e}");
+}
+
+#[test]
+fn unknown_noise_level_and_axes() {
+    assert_points_at(&parse_err("[sensors]\nnoise = \"loud\"\n"), "sensors.noise", 2, "loud");
+    let e = parse_err("[[disturbance]]\ntorque = [0, 0, 1]\nat = 1\nduration = 1\naxes = \"sideways\"\n");
+    assert_points_at(&e, "disturbance[0].axes", 5, "sideways");
+}
+
+#[test]
+fn unknown_robot_model() {
+    assert_points_at(&parse_err("[robot]\nmodel = \"spot\"\n"), "robot.model", 2, "spot");
+}
+
+#[test]
+fn toml_syntax_error_has_its_line() {
+    let e = parse_err("name = \"a\"\n[gait\nkind = \"trot\"\n");
+    eprintln!("{e}");
+    assert!(matches!(e, ScenarioError::Syntax { .. }), "{e}");
+    assert_eq!(e.line(), Some(2), "{e}");
+}
+
+// --- robots -------------------------------------------------------------------------------------
+
+#[test]
+fn the_hyq_urdf_file_builds() {
+    let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/hyq/hyq.urdf");
+    let text = format!("[robot]\nurdf = {:?}\n", urdf.to_str().unwrap());
+    Scenario::parse(&text, "hyq_urdf.toml").unwrap().build().unwrap();
+}
+
+#[test]
+fn a_urdf_that_is_not_a_quadruped_is_refused() {
+    let dir = std::env::temp_dir().join(format!("rcf-scenario-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let urdf = dir.join("brick.urdf");
+    std::fs::write(
+        &urdf,
+        r#"<robot name="brick"><link name="base"><inertial><mass value="1"/>
+           <inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial></link></robot>"#,
+    )
+    .unwrap();
+    let scenario = dir.join("brick.toml");
+    std::fs::write(&scenario, "# a brick\n[robot]\nurdf = \"brick.urdf\"\n").unwrap();
+    let e = Scenario::from_file(&scenario).unwrap().build().err().expect("a brick is not a quadruped");
+    let msg = e.to_string();
+    eprintln!("{msg}");
+    assert_eq!(e.key(), Some("robot.urdf"));
+    assert_eq!(e.line(), Some(3));
+    assert!(msg.contains("quadruped"), "{msg}");
+    // A missing file.
+    std::fs::write(&scenario, "[robot]\nurdf = \"nowhere.urdf\"\n").unwrap();
+    let e = Scenario::from_file(&scenario).unwrap().build().err().expect("no such file");
+    assert_eq!((e.key(), e.line()), (Some("robot.urdf"), Some(2)), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+// --- runs ---------------------------------------------------------------------------------------
+
+fn short_trot_csv() -> Vec<u8> {
+    let mut s = Scenario::from_file(&scenarios_dir().join("trot_flat.toml")).unwrap();
+    s.duration = 2.5;
+    s.sensors.noise = rcf_lab::scenario::NoiseLevel::Typical;
+    let mut run = s.build().unwrap();
+    let summary = run.run().unwrap();
+    assert!((summary.duration - 2.5).abs() < 1e-9);
+    assert!(!summary.fell, "{summary}");
+    let mut csv = Vec::new();
+    run.log().write_csv(&mut csv).unwrap();
+    csv
+}
+
+#[test]
+fn a_short_run_writes_the_expected_csv() {
+    let csv = String::from_utf8(short_trot_csv()).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    let mut expected = vec!["time", "base_x", "base_y", "base_z", "roll", "pitch", "yaw", "base_vx", "base_vy"];
+    expected.extend(["base_vz", "true_vx_h", "true_vy_h", "est_vx_h", "est_vy_h", "est_vz_h"]);
+    let legs = ["lf", "rf", "lh", "rh"];
+    let mut named = Vec::new();
+    for p in ["q", "qd", "tau"] {
+        for l in legs {
+            for j in ["haa", "hfe", "kfe"] {
+                named.push(format!("{p}_{l}_{j}"));
+            }
+        }
+    }
+    for p in ["fz", "contact"] {
+        for l in legs {
+            named.push(format!("{p}_{l}"));
+        }
+    }
+    named.push("status".into());
+    named.push("trunk_active".into());
+    for l in legs {
+        named.push(format!("dyc_{l}"));
+    }
+    expected.extend(named.iter().map(String::as_str));
+    assert_eq!(lines[0].split(',').collect::<Vec<_>>(), expected);
+    // 2.5 s at 1 ms with a row every 10 ms: t = 0, 0.01, ..., 2.5.
+    assert_eq!(lines.len(), 1 + 251);
+    let col = |name: &str| expected.iter().position(|c| *c == name).unwrap();
+    let rows: Vec<Vec<&str>> = lines[1..].iter().map(|l| l.split(',').collect()).collect();
+    for (k, cells) in rows.iter().enumerate() {
+        assert_eq!(cells.len(), expected.len(), "row {k}");
+        let t: f64 = cells[col("time")].parse().unwrap();
+        assert!((t - 0.01 * k as f64).abs() < 1e-9, "row {k}: t = {t}");
+        assert!(cells.iter().enumerate().all(|(i, c)| i == col("status") || c.parse::<f64>().is_ok()), "row {k}");
+    }
+    // The controller stands up for 1.5 s; the schedule starts the trot at 2 s.
+    let status = |k: usize| rows[k][col("status")];
+    assert_eq!((status(0), status(140)), ("standing_up", "standing_up"));
+    assert_eq!((status(160), status(199)), ("standing", "standing"));
+    assert_eq!((status(201), status(250)), ("walking", "walking"));
+    let z: f64 = rows[250][col("base_z")].parse().unwrap();
+    assert!(z > 0.5, "walking, z = {z}");
+}
+
+#[test]
+fn same_scenario_and_seed_give_a_bit_identical_csv() {
+    let (a, b) = (short_trot_csv(), short_trot_csv());
+    assert!(a == b, "the two logs differ");
+}
+
+#[test]
+fn a_push_fires_at_the_first_swing_start_after_its_time() {
+    let text = "duration = 3.0\n[gait]\nschedule = [{ at = 0.0 }]\n[[disturbance]]\nforce = [0.0, 20.0, 0.0]\n\
+                at_swing_start = \"RF_LH\"\nafter = 2.2\nduration = 0.2\n";
+    let mut run = Scenario::parse(text, "push.toml").unwrap().build().unwrap();
+    let mut prev = run.closed_loop.controller.state.stance[1];
+    let mut first_swing_after = None;
+    while !run.finished() {
+        run.step().unwrap();
+        let s = run.closed_loop.controller.state.stance[1];
+        if prev && !s && first_swing_after.is_none() && run.time() >= 2.2 {
+            first_swing_after = Some(run.time());
+        }
+        prev = s;
+        if let Some(t) = first_swing_after {
+            // Acting from the step after the swing start, for 0.2 s.
+            let active = run.closed_loop.world.disturbance_active(rcf_sim::DisturbanceId(0));
+            let in_window = run.time() < t + 0.2 - 1e-9;
+            assert_eq!(active, in_window, "t = {}", run.time());
+        }
+    }
+    let summary = run.run().unwrap();
+    let t = first_swing_after.expect("RF swings after 2.2 s");
+    assert_eq!(summary.push_times, vec![Some(t)]);
+    assert!(!summary.fell, "{summary}");
+}
