@@ -70,13 +70,12 @@ use toml::Spanned;
 #[derive(Debug, Error)]
 pub enum ScenarioError {
     /// The file could not be read.
-    #[error("cannot read scenario file {}: {source}", path.display())]
+    #[error("cannot read scenario file {}: {error}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
-        /// The I/O error.
-        #[source]
-        source: std::io::Error,
+        /// The I/O error (in the message, so not also a `source()`).
+        error: std::io::Error,
     },
     /// The text is not valid TOML.
     #[error("{file}:{line}:{column}: TOML syntax error: {message}")]
@@ -107,15 +106,14 @@ pub enum ScenarioError {
         found: String,
     },
     /// The simulation failed during the run.
-    #[error("{file}: the simulation failed at t = {time} s: {source}")]
+    #[error("{file}: the simulation failed at t = {time} s: {error}")]
     Step {
         /// File name.
         file: String,
         /// Simulated time of the failure \[s\].
         time: f64,
-        /// The simulator's error.
-        #[source]
-        source: SimError,
+        /// The simulator's error (in the message, so not also a `source()`).
+        error: SimError,
     },
 }
 
@@ -211,7 +209,7 @@ impl Default for Scenario {
 }
 
 /// Where a scenario came from: for error messages and relative paths.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 struct Origin {
     /// File name for messages.
     file: String,
@@ -519,6 +517,12 @@ impl Default for LogSpec {
     }
 }
 
+impl Default for Origin {
+    fn default() -> Self {
+        Self { file: "scenario".into(), stem: None, dir: PathBuf::new(), map: SourceMap::default() }
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Span map of a document
 // ---------------------------------------------------------------------------------------------
@@ -706,11 +710,10 @@ impl Scenario {
     /// Reads and checks a scenario file (relative paths in it are taken from its directory).
     pub fn from_file(path: &Path) -> Result<Scenario, ScenarioError> {
         let text =
-            std::fs::read_to_string(path).map_err(|source| ScenarioError::Io { path: path.to_path_buf(), source })?;
+            std::fs::read_to_string(path).map_err(|error| ScenarioError::Io { path: path.to_path_buf(), error })?;
         let mut s = Self::parse(&text, &path.display().to_string())?;
         s.origin.stem = path.file_stem().map(|x| x.to_string_lossy().into_owned());
         s.origin.dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        s.validate()?;
         Ok(s)
     }
 
@@ -1145,8 +1148,9 @@ impl Scenario {
             params.stance_width = w;
         }
 
-        // World: the robot at the origin, lifted so that its highest foot rests on the terrain
-        // with the ~2.5 mm static penetration of `closed_loop::hyq_on`.
+        // World: the robot at the origin in the pose of `closed_loop::hyq_on` (feet 2.5 mm into
+        // the plane z = 0), then lifted until its deepest foot is as deep in this terrain as it
+        // would be in that plane (no lift on flat ground at height 0: the same start).
         let mut world = World::new(model, terrain, sim).map_err(|e| self.err(robot_key, quadruped, e.to_string()))?;
         let feet: Vec<usize> = rcf_dynamics::hyq::FOOT_FRAMES.iter().filter_map(|f| world.contact_index(f)).collect();
         if feet.len() != 4 {
@@ -1156,9 +1160,25 @@ impl Scenario {
         q[2] += radius - 0.0025;
         let v = vec![0.0; world.model().nv];
         world.set_state(&q, &v).map_err(|e| self.err(robot_key, quadruped, e.to_string()))?;
-        let pen = feet.iter().map(|&i| world.truth().contacts[i].penetration).fold(f64::MIN, f64::max);
-        if (pen - 0.0025).abs() > 1e-9 {
-            q[2] += pen - 0.0025;
+        // Deepest foot: (penetration, vertical component of the terrain normal there, penetration
+        // into the plane z = 0 of the foot's sphere centre, found from the terrain's closest point).
+        let deepest = |w: &World| {
+            let c = &w.truth().contacts;
+            let pen = feet.iter().map(|&i| c[i].penetration).fold(f64::MIN, f64::max);
+            let k = feet.iter().copied().find(|&i| c[i].penetration == pen).unwrap_or(feet[0]);
+            let flat = feet
+                .iter()
+                .map(|&i| radius - (c[i].point.z + c[i].normal.z * (radius - c[i].penetration)))
+                .fold(f64::MIN, f64::max);
+            (pen, c[k].normal.z, flat)
+        };
+        let target = deepest(&world).2;
+        for _ in 0..4 {
+            let (pen, nz, _) = deepest(&world);
+            if (pen - target).abs() < 1e-9 {
+                break;
+            }
+            q[2] += (pen - target) / nz.max(0.1);
             world.set_state(&q, &v).map_err(|e| self.err(robot_key, quadruped, e.to_string()))?;
         }
 
@@ -1323,15 +1343,15 @@ impl ScenarioRun {
             let _ = cl.controller.set_command(c);
             self.next_command += 1;
         }
-        cl.step().map_err(|source| ScenarioError::Step { file: self.file.clone(), time: now, source })?;
+        cl.step().map_err(|error| ScenarioError::Step { file: self.file.clone(), time: now, error })?;
         let t_now = cl.world.time();
         let stance = cl.controller.state.stance;
         for p in &mut self.pushes {
             if p.fired_at.is_none() && self.prev_stance[p.leg] && !stance[p.leg] && t_now >= p.after - 1e-9 {
-                cl.world.trigger_disturbance(p.id).map_err(|source| ScenarioError::Step {
+                cl.world.trigger_disturbance(p.id).map_err(|error| ScenarioError::Step {
                     file: self.file.clone(),
                     time: t_now,
-                    source,
+                    error,
                 })?;
                 p.fired_at = Some(t_now);
             }

@@ -89,6 +89,39 @@ fn a_minimal_file_keeps_every_default() {
     assert_eq!(p.filter.mode, d.filter.mode);
     assert_eq!(p.stance_width, d.stance_width);
     assert_eq!(run.closed_loop.world.config(), &rcf_sim::SimConfig::default());
+    // The same start as the closed-loop tests' `hyq_on_flat_ground`.
+    let reference = rcf_lab::closed_loop::hyq_on_flat_ground(d);
+    assert_eq!(run.closed_loop.world.q(), reference.world.q());
+}
+
+/// Largest penetration of the four feet into the terrain at the start \[m\].
+fn start_penetration(text: &str) -> (f64, f64) {
+    let run = Scenario::parse(text, "t.toml").unwrap().build().unwrap();
+    let w = &run.closed_loop.world;
+    let pen = rcf_dynamics::hyq::FOOT_FRAMES
+        .iter()
+        .map(|f| w.truth().contacts[w.contact_index(f).unwrap()].penetration)
+        .fold(f64::MIN, f64::max);
+    (pen, w.q()[2])
+}
+
+#[test]
+fn the_robot_starts_resting_on_the_terrain() {
+    let (pen_flat, z_flat) = start_penetration("");
+    // Same static penetration (about 2.5 mm) as on flat ground, on a 0.1 rad slope, on a raised floor,
+    // and with a box under the left-front foot (HyQ's LF foot stands near x 0.37, y 0.33).
+    for text in [
+        "[terrain]\nkind = \"incline\"\npitch = -0.1\n",
+        "[terrain]\nkind = \"flat\"\nheight = 0.3\n",
+        "[terrain]\nkind = \"boxes\"\nboxes = [{ x = [0.2, 0.6], y = [0.1, 0.6], height = 0.05 }]\n",
+    ] {
+        let (pen, z) = start_penetration(text);
+        assert!((pen - pen_flat).abs() < 1e-9, "{text}: {pen} vs {pen_flat}");
+        assert!(z > z_flat, "{text}: lifted");
+    }
+    let (_, z_box) =
+        start_penetration("[terrain]\nkind = \"boxes\"\nboxes = [{ x = [0.2, 0.6], y = [0.1, 0.6], height = 0.05 }]\n");
+    assert!((z_box - z_flat - 0.05).abs() < 1e-9, "on the box: {z_box} vs {z_flat}");
 }
 
 #[test]
