@@ -23,7 +23,9 @@ pub fn measurement(s: &SensorReadings) -> Measurement {
     m
 }
 
-/// A controller and a world stepped together at the world's rate.
+/// A controller and a world stepped together at the world's rate. Cloning it forks the run: the
+/// clone's steps are bit-identical to the ones the original would take.
+#[derive(Debug, Clone)]
 pub struct ClosedLoop {
     /// The simulated robot.
     pub world: World,
@@ -73,7 +75,7 @@ impl ClosedLoop {
 /// What a walking run measured (ground truth, metrics only).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WalkMetrics {
-    /// The trunk fell (height below 0.35 m, |roll| or |pitch| above 45°, or the trunk touched).
+    /// The trunk fell (height below 0.35 m, |roll| or |pitch| above 45°: [`has_fallen`]).
     pub fell: bool,
     /// Simulated seconds measured (after the settling time).
     pub duration: f64,
@@ -120,6 +122,13 @@ pub fn hyq_on(terrain: rcf_sim::Terrain, params: ControllerParams, config: rcf_s
     ClosedLoop::new(world, params).expect("valid controller")
 }
 
+/// The fall criterion of [`ClosedLoop::run_and_measure`]: trunk origin below 0.35 m, or |roll| or
+/// |pitch| above 0.785 rad (45°).
+pub fn has_fallen(t: &rcf_sim::GroundTruth) -> bool {
+    let (roll, pitch, _) = t.base_orientation.euler_angles();
+    t.base_position.z < 0.35 || roll.abs() > 0.785 || pitch.abs() > 0.785
+}
+
 fn yaw_of(q: &nalgebra::UnitQuaternion<f64>) -> f64 {
     q.euler_angles().2
 }
@@ -152,7 +161,7 @@ impl ClosedLoop {
             yaw_unwrapped += dyaw;
             last_yaw = yaw;
             let (roll, pitch, _) = t.base_orientation.euler_angles();
-            if t.base_position.z < 0.35 || roll.abs() > 0.785 || pitch.abs() > 0.785 {
+            if has_fallen(t) {
                 fell = true;
             }
             if self.world.time() < t_measure {

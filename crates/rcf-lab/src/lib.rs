@@ -7,3 +7,4 @@
 pub mod closed_loop;
 pub mod model_report;
 pub mod plot;
+pub mod sweep;

@@ -1,11 +1,12 @@
 //! `rcf`: the command-line front end of the project.
 
 use anyhow::{Context, Result};
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 use rcf_dynamics::{self as dy, Model, RootJoint};
 use std::path::PathBuf;
 
 use rcf_lab::model_report;
+use rcf_lab::sweep::{self, Shard, SweepGrid};
 
 #[derive(Parser)]
 #[command(
@@ -57,6 +58,83 @@ enum Command {
         #[arg(long, default_value_t = 20.0)]
         duration: f64,
     },
+    /// Robustness map: the largest push held while trotting in place, by bisection on the force,
+    /// over push directions and push phases. Writes DIR/robustness.csv and DIR/robustness.svg
+    /// (or, with --shard, one CSV shard to merge later with `rcf sweep merge`).
+    Sweep(SweepCommand),
+}
+
+#[derive(Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+struct SweepCommand {
+    #[command(subcommand)]
+    action: Option<SweepAction>,
+    #[command(flatten)]
+    run: SweepRun,
+}
+
+#[derive(Subcommand)]
+enum SweepAction {
+    /// Merge CSV shards of one grid (from `rcf sweep --shard i/N`) into DIR/robustness.csv and
+    /// DIR/robustness.svg; checks that every cell of the grid appears exactly once.
+    Merge {
+        /// The shard CSV files.
+        #[arg(required = true, value_name = "SHARD.csv")]
+        shards: Vec<PathBuf>,
+        /// Output directory (created if missing).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Print nothing but errors.
+        #[arg(long)]
+        quiet: bool,
+    },
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum OnOff {
+    On,
+    Off,
+}
+
+#[derive(Args)]
+struct SweepRun {
+    /// Output directory (created if missing).
+    #[arg(long, value_name = "DIR", default_value = "sweep")]
+    out: PathBuf,
+    /// Number of push directions, evenly over 0-360 deg from 0 (0 = forward, 90 = left).
+    #[arg(long, value_name = "N", default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..=3600))]
+    directions: u32,
+    /// Number of push phases, evenly over [0, 1) of the gait cycle after the swing start of LF/RH.
+    #[arg(long, value_name = "N", default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    phases: u32,
+    /// Lowest force of the bisection (N); expected to be held.
+    #[arg(long, value_name = "F", default_value_t = 0.0)]
+    min_force: f64,
+    /// Highest force of the bisection (N); expected to make the robot fall.
+    #[arg(long, value_name = "F", default_value_t = 1000.0)]
+    max_force: f64,
+    /// Bisection stops when the held and fallen forces are at most this far apart (N).
+    #[arg(long, value_name = "F", default_value_t = 25.0)]
+    tolerance: f64,
+    /// Duration of each push (s).
+    #[arg(long, value_name = "S", default_value_t = 1.0)]
+    push_duration: f64,
+    /// Check pushes at forces evenly below the largest push held after each bisection (the
+    /// bisection assumes monotonicity); when one falls, bisect again below it (0: plain bisection).
+    #[arg(long, value_name = "K", default_value_t = 4)]
+    check_below: usize,
+    /// Push recovery (capture-point step adjustment) on or off.
+    #[arg(long, value_enum, value_name = "on|off", default_value = "off")]
+    push_recovery: OnOff,
+    /// Run only the cells whose index % N == i (0 <= i < N), writing DIR/robustness.shard-i-of-N.csv.
+    #[arg(long, value_name = "i/N")]
+    shard: Option<Shard>,
+    /// Worker threads (default: rayon's, i.e. RAYON_NUM_THREADS or one per core).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1024))]
+    threads: Option<u32>,
+    /// No progress bar and no summary; only errors.
+    #[arg(long)]
+    quiet: bool,
 }
 
 fn main() {
@@ -117,6 +195,118 @@ fn run() -> Result<()> {
             println!("  base height:      {:.4} ± {:.4} m", m.mean_height, m.height_std);
             println!("  wall time:        {wall:.2} s ({:.0}x real time)", duration / wall);
         }
+        Command::Sweep(SweepCommand { action: Some(SweepAction::Merge { shards, out, quiet }), .. }) => {
+            let files = shards.iter().map(|p| sweep::read_csv(p)).collect::<Result<Vec<_>>>()?;
+            let (grid, rows) = sweep::merge(&files)?;
+            let written = write_map(&out, &grid, &rows)?;
+            if !quiet {
+                println!("merged {} files: {} cells", files.len(), rows.len());
+                summary(&rows, &grid);
+                for p in written {
+                    println!("wrote {}", p.display());
+                }
+            }
+        }
+        Command::Sweep(SweepCommand { action: None, run }) => run_sweep(run)?,
     }
     Ok(())
+}
+
+fn run_sweep(a: SweepRun) -> Result<()> {
+    let grid = SweepGrid {
+        directions: a.directions as usize,
+        phases: a.phases as usize,
+        bisection: sweep::Bisection { lo: a.min_force, hi: a.max_force, tolerance: a.tolerance },
+        duration: a.push_duration,
+        push_recovery: a.push_recovery == OnOff::On,
+        checks: a.check_below,
+    };
+    grid.validate()?;
+    let shard = a.shard.unwrap_or(Shard::ALL);
+    let progress = if a.quiet {
+        indicatif::ProgressBar::hidden()
+    } else {
+        let style =
+            indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} cells, eta {eta} {msg}")?
+                .progress_chars("=> ");
+        indicatif::ProgressBar::new(0).with_style(style)
+    };
+    let t0 = std::time::Instant::now();
+    let rows = match a.threads {
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n as usize)
+            .build()
+            .context("building the thread pool")?
+            .install(|| sweep::run_sweep(&grid, shard, &progress))?,
+        None => sweep::run_sweep(&grid, shard, &progress)?,
+    };
+    progress.finish_and_clear();
+    let wall = t0.elapsed().as_secs_f64();
+    let written = if shard.count > 1 {
+        std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+        let p = a.out.join(format!("robustness.shard-{}-of-{}.csv", shard.index, shard.count));
+        sweep::write_csv(&p, &grid, shard, &rows)?;
+        vec![p]
+    } else {
+        write_map(&a.out, &grid, &rows)?
+    };
+    if !a.quiet {
+        let trials: usize = rows.iter().map(|r| r.trials).sum();
+        println!(
+            "{} cells ({} trials) of {} in {wall:.1} s wall time ({} threads)",
+            rows.len(),
+            trials,
+            grid.cell_count(),
+            a.threads.map_or_else(rayon::current_num_threads, |n| n as usize)
+        );
+        summary(&rows, &grid);
+        for p in written {
+            println!("wrote {}", p.display());
+        }
+    }
+    Ok(())
+}
+
+/// Writes DIR/robustness.csv and DIR/robustness.svg.
+fn write_map(out: &std::path::Path, grid: &SweepGrid, rows: &[sweep::CellResult]) -> Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let (csv, svg) = (out.join("robustness.csv"), out.join("robustness.svg"));
+    sweep::write_csv(&csv, grid, Shard::ALL, rows)?;
+    sweep::write_heatmap(&svg, grid, rows).with_context(|| format!("writing {}", svg.display()))?;
+    Ok(vec![csv, svg])
+}
+
+/// Prints the map as a table: one row per phase, one column per direction.
+fn summary(rows: &[sweep::CellResult], grid: &SweepGrid) {
+    let mut dirs: Vec<f64> = rows.iter().map(|r| r.direction_deg).collect();
+    dirs.sort_by(f64::total_cmp);
+    dirs.dedup();
+    let mut phases: Vec<f64> = rows.iter().map(|r| r.phase).collect();
+    phases.sort_by(f64::total_cmp);
+    phases.dedup();
+    println!(
+        "largest push held (N), push recovery {} (*: a smaller check push fell, bisected again below it):",
+        if grid.push_recovery { "on" } else { "off" }
+    );
+    print!("  phase \\ dir");
+    for d in &dirs {
+        print!(" {:>6}", format!("{d}°"));
+    }
+    println!();
+    for p in &phases {
+        print!("  {p:>11.3}");
+        for d in &dirs {
+            let cell = rows.iter().find(|r| r.direction_deg == *d && r.phase == *p);
+            let s = match cell {
+                None => "".to_string(),
+                Some(r) => match (r.status, r.largest_force_held) {
+                    (sweep::Bracket::HeldAtMax, Some(f)) => format!(">={f:.0}"),
+                    (_, Some(f)) => format!("{f:.0}{}", if r.restarts > 0 { "*" } else { "" }),
+                    (_, None) => format!("<{}", grid.bisection.lo),
+                },
+            };
+            print!(" {s:>6}");
+        }
+        println!();
+    }
 }
