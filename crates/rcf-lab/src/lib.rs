@@ -1,7 +1,8 @@
 //! # rcf-lab
 //!
 //! Experiments with the simulated robot: the closed loop between `rcf-control` and `rcf-sim`,
-//! the model report, and (later) scenarios, sweeps and reports. The `rcf` binary is its front end.
+//! the model report, the push-robustness sweep, and (later) scenarios and reports. The `rcf`
+//! binary is its front end.
 #![warn(missing_docs)]
 
 pub mod closed_loop;
