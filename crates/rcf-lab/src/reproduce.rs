@@ -748,8 +748,25 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
     let _ = writeln!(
         s,
         "\nThe obstacle field starts at x = 0.5 m (the front feet are 0.37 m ahead of the trunk origin). \
-         The paper's fixed-z_td robot never passes x = 1 m.\n\n![x(t)](fig8_x.svg)\n\n![y(t)](fig8_y.svg)\n\n\
-         ![bird's-eye](fig8_birdseye.svg)\n"
+         The paper's fixed-z_td robot never passes x = 1 m.{}\n\n![x(t)](fig8_x.svg)\n\n![y(t)](fig8_y.svg)\n\n\
+         ![bird's-eye](fig8_birdseye.svg)\n",
+        {
+            let n = res.rough.len();
+            let fixed_past = res.rough.iter().filter(|r| r.2.max_x > 1.0).count();
+            let adaptive_past = res.rough.iter().filter(|r| r.1.max_x > 1.0).count();
+            if fixed_past > 0 {
+                format!(
+                    " **Differs in part:** {fixed_past} of our {n} fixed-z_td runs get past x = 1 m (adaptive: \
+                     {adaptive_past} of {n}). With a fixed step depth the swing ends at the floor's height, so a \
+                     foot that meets an obstacle early is driven into it and the trunk is pitched and pushed \
+                     back; on some seeds the robot still finds a way through the gaps between obstacles (see \
+                     the bird's-eye view). The direction of the paper's result holds: the adaptive filter goes \
+                     further on average."
+                )
+            } else {
+                String::new()
+            }
+        }
     );
 
     // Fig. 4.
