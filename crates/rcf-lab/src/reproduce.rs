@@ -757,10 +757,10 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
             if fixed_past > 0 {
                 format!(
                     " **Differs in part:** {fixed_past} of our {n} fixed-z_td runs get past x = 1 m (adaptive: \
-                     {adaptive_past} of {n}). With a fixed step depth the swing ends at the floor's height, so a \
-                     foot that meets an obstacle early is driven into it and the trunk is pitched and pushed \
-                     back; on some seeds the robot still finds a way through the gaps between obstacles (see \
-                     the bird's-eye view). The direction of the paper's result holds: the adaptive filter goes \
+                     {adaptive_past} of {n}). With a fixed step depth the foot target keeps descending to the \
+                     floor's height even where the foot has met an obstacle (by construction, Fig. 4); our \
+                     robot survives that on some seeds (its paths are in the bird's-eye view) where the paper's \
+                     stalled. We have not analysed why. The direction of the paper's result holds: the adaptive filter goes \
                      further on average."
                 )
             } else {
