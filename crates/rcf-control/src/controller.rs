@@ -13,7 +13,7 @@ use crate::inverse_dynamics::contact_consistent_torques;
 use crate::kinematic_adjustment::{horizontal_to_base, Attitude};
 use crate::leg_ik::{hyq_legs, LegError, LegGeometry};
 use crate::output_filter::{FilterParams, LegFilter, StepDepthMode};
-use crate::push_recovery::{capture_offsets, PushRecoveryParams};
+use crate::push_recovery::{capture_offsets, capture_offsets_with, capture_time, CaptureModel, PushRecoveryParams};
 use crate::touchdown::{foot_force_from_torques, TouchdownParams};
 use crate::trunk::{leg_odometry, stance_jacobian, trunk_torques, TrunkParams};
 use nalgebra::{DMatrix, SMatrix, SVector, UnitQuaternion, Vector3};
@@ -333,6 +333,8 @@ pub struct Controller {
     a: Vec<f64>,
     jac: DMatrix<f64>,
     effort: [f64; NJ],
+    /// Total mass \[kg\].
+    mass: f64,
 }
 
 fn check_command(c: &Command) -> Result<(), ControlError> {
@@ -403,6 +405,18 @@ impl Controller {
                 q_stand[leg.idx_q..leg.idx_q + 3].copy_from_slice(&sol.q);
             }
         }
+        if !params.push_recovery.leg_lateral_stiffness.is_finite() {
+            // (J⁻ᵀ K_p J⁻¹)_yy = k_p ((J Jᵀ)⁻¹)_yy at the nominal stance, averaged over the legs.
+            let mut k = 0.0;
+            for leg in legs.iter() {
+                let ql = [q_stand[leg.idx_q], q_stand[leg.idx_q + 1], q_stand[leg.idx_q + 2]];
+                let j = leg.jacobian(&ql);
+                if let Some(inv) = (j * j.transpose()).try_inverse() {
+                    k += params.kp_stance * inv[(1, 1)] / 4.0;
+                }
+            }
+            params.push_recovery.leg_lateral_stiffness = k;
+        }
         if !params.push_recovery.yaw_lever.is_finite() {
             if let Ok(m) = dy::crba(&model, &mut d0, &q_stand) {
                 params.push_recovery.yaw_lever = m[(5, 5)] / (model.total_mass() * params.stance_length);
@@ -419,6 +433,7 @@ impl Controller {
         let nv = model.nv;
         let origins = Self::origins_of(&params);
         Ok(Self {
+            mass: model.total_mass(),
             data,
             legs,
             foot_frames,
@@ -558,7 +573,19 @@ impl Controller {
         if walking && self.params.push_recovery.enabled {
             let z0 = [-self.params.stance_height; 4];
             let v = &self.state.base_velocity_h;
-            let d = capture_offsets(v.y, yaw_rate, &z0, self.model.gravity.norm(), &self.params.push_recovery);
+            let pr = &self.params.push_recovery;
+            let g = self.model.gravity.norm();
+            let d = match pr.model {
+                CaptureModel::Lip => capture_offsets(v.y, yaw_rate, &z0, g, pr),
+                CaptureModel::StiffStance => {
+                    // The stance after this leg lands: about 4·D_f legs (a trot's pair) for D_f/f.
+                    let c = &self.command;
+                    let n_stance = (4.0 * c.duty_factor).floor().max(1.0);
+                    let k_over_m = n_stance * pr.leg_lateral_stiffness / self.mass;
+                    let t = capture_time(self.params.stance_height, g, k_over_m, c.duty_factor / c.step_frequency_hz);
+                    capture_offsets_with(v.y, yaw_rate, &[t; 4], pr)
+                }
+            };
             let m = self.params.push_recovery.min_midline_distance;
             for i in 0..4 {
                 if !self.state.stance[i] || self.params.push_recovery.stance_legs {

@@ -25,6 +25,56 @@ pub struct PushRecoveryParams {
     pub min_midline_distance: f64,
     /// Scale of the offsets (1: the capture point of Eqs. 28–29).
     pub gain: f64,
+    /// Which pendulum the capture point is computed for.
+    pub model: CaptureModel,
+    /// Lateral stiffness of one stance leg \[N/m\] for [`CaptureModel::StiffStance`]. NaN (the
+    /// default): computed by the controller from the stance joint PD gains and the leg Jacobian at
+    /// the nominal stance, `(J⁻ᵀ K_p J⁻¹)_yy`.
+    pub leg_lateral_stiffness: f64,
+}
+
+/// The model behind the capture point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CaptureModel {
+    /// The paper's: a linear inverted pendulum on massless legs that push only along their axis,
+    /// brought to rest over the foot after an unlimited stance: `Δy = τ v`, `τ = √(−z_0/g)`.
+    Lip,
+    /// DEVIATION (docs/paper-map.md): the same pendulum with the lateral stiffness `K` of the
+    /// position-controlled stance legs (their joint PD anchors the trunk where it was at
+    /// touchdown), brought to rest at the end of the stance time `T`, when the other pair lands
+    /// and re-anchors: with `λ² = g/h − K/m`, `Δy = v (h/g) λ coth(λT)` (`λ → iω` when the legs are
+    /// stiffer than gravity: `ω cot(ωT)`, and 0 once the legs alone stop the trunk within `T`).
+    /// With `K = 0` and `T → ∞` it is the paper's `τ v`.
+    StiffStance,
+}
+
+/// The factor `Δy / v` \[s\] of a capture point: for the pendulum of height `h` \[m\] on gravity `g`
+/// \[m/s²\], with `k_over_m` \[1/s²\] the stance legs' lateral stiffness over the robot's mass and
+/// a stance of `t_stance` \[s\] (`k_over_m = 0`, `t_stance = ∞`: the paper's `√(h/g)`).
+pub fn capture_time(h: f64, g: f64, k_over_m: f64, t_stance: f64) -> f64 {
+    if !(h > 0.0 && g > 0.0) {
+        return 0.0;
+    }
+    let l2 = g / h - k_over_m;
+    let t = t_stance.max(1e-6);
+    let f = if l2 > 1e-9 {
+        let l = l2.sqrt();
+        // coth(λT) → 1 for long stances.
+        let x = l * t;
+        let coth = if x > 20.0 { 1.0 } else { 1.0 / x.tanh() };
+        h / g * l * coth
+    } else if l2 < -1e-9 {
+        let w = (-l2).sqrt();
+        let x = w * t;
+        if x >= std::f64::consts::FRAC_PI_2 {
+            0.0
+        } else {
+            h / g * w / x.tan()
+        }
+    } else {
+        h / g / t
+    };
+    f.max(0.0)
 }
 
 impl Default for PushRecoveryParams {
@@ -39,6 +89,8 @@ impl Default for PushRecoveryParams {
             stance_legs: false,
             min_midline_distance: 0.03,
             gain: 1.0,
+            model: CaptureModel::Lip,
+            leg_lateral_stiffness: f64::NAN,
         }
     }
 }
@@ -47,12 +99,17 @@ impl Default for PushRecoveryParams {
 /// RH) for lateral velocity `vy` \[m/s\] and yaw rate `yaw_rate` \[rad/s\] in the horizontal frame,
 /// ellipse-origin heights `z0` \[m\] (negative) and gravity `g` \[m/s²\]. Clamped to ±`max_offset`.
 pub fn capture_offsets(vy: f64, yaw_rate: f64, z0: &[f64; 4], g: f64, p: &PushRecoveryParams) -> [f64; 4] {
+    let t = z0.map(|z| (-z / g).max(0.0).sqrt());
+    capture_offsets_with(vy, yaw_rate, &t, p)
+}
+
+/// Eqs. (28)–(29) with a given factor `Δy / v` per leg \[s\] (see [`capture_time`]).
+pub fn capture_offsets_with(vy: f64, yaw_rate: f64, t: &[f64; 4], p: &PushRecoveryParams) -> [f64; 4] {
     let mut out = [0.0; 4];
     for j in 0..4 {
         // Legs 1, 2 (front) take +, legs 3, 4 (hind) take − (Eqs. 28, 29).
         let sign = if j < 2 { 1.0 } else { -1.0 };
-        let t = (-z0[j] / g).max(0.0).sqrt();
-        out[j] = (t * (vy + sign * p.yaw_lever * yaw_rate)).clamp(-p.max_offset, p.max_offset);
+        out[j] = (t[j] * (vy + sign * p.yaw_lever * yaw_rate)).clamp(-p.max_offset, p.max_offset);
     }
     out
 }
@@ -63,13 +120,7 @@ mod tests {
 
     #[test]
     fn offsets_match_a_hand_calculation() {
-        let p = PushRecoveryParams {
-            yaw_lever: 0.3,
-            max_offset: 1.0,
-            enabled: true,
-            stance_legs: false,
-            min_midline_distance: 0.03,
-        };
+        let p = PushRecoveryParams { yaw_lever: 0.3, max_offset: 1.0, enabled: true, ..Default::default() };
         let z0 = [-0.58; 4];
         // √(0.58/9.81) = 0.243153...; vy = 0.2, ψ̇ = 0.5: front 0.243153·(0.2 + 0.15), hind ·(0.2 − 0.15).
         let t = (0.58f64 / 9.81).sqrt();
@@ -82,5 +133,37 @@ mod tests {
         // Clamped.
         let p2 = PushRecoveryParams { max_offset: 0.1, ..p };
         assert_eq!(capture_offsets(5.0, 0.0, &z0, 9.81, &p2), [0.1; 4]);
+    }
+
+    #[test]
+    fn capture_time_reduces_to_the_paper_and_shrinks_with_stiff_legs() {
+        let (h, g) = (0.58f64, 9.81f64);
+        let tau = (h / g).sqrt();
+        // No stiffness, long stance: the paper's τ.
+        assert!((capture_time(h, g, 0.0, 1e3) - tau).abs() < 1e-12);
+        // Finite stance, no stiffness: τ coth(T/τ) (a LIP stopped at T needs a larger step).
+        let t = 0.34;
+        assert!((capture_time(h, g, 0.0, t) - tau / (t / tau).tanh()).abs() < 1e-12);
+        // Continuous through λ² = 0: h/(g T).
+        let k0 = g / h;
+        let c0 = capture_time(h, g, k0, t);
+        assert!((c0 - h / g / t).abs() < 1e-12);
+        assert!((capture_time(h, g, k0 * (1.0 - 1e-6), t) - c0).abs() < 1e-6);
+        assert!((capture_time(h, g, k0 * (1.0 + 1e-6), t) - c0).abs() < 1e-6);
+        // Stiffer legs need smaller steps; legs that stop the trunk alone within T need none.
+        assert!(capture_time(h, g, 2.0 * k0, t) < c0);
+        assert_eq!(capture_time(h, g, 1e4, t), 0.0);
+        // Check the closed form against a direct integration of ẍ = λ² x − (g/h) Δy from x = 0,
+        // ẋ = v: the velocity is zero at T.
+        let (k, v) = (32.0, 0.4);
+        let dy = capture_time(h, g, k, t) * v;
+        let (mut x, mut xd, n) = (0.0f64, v, 200_000);
+        let dt = t / n as f64;
+        for _ in 0..n {
+            let a = (g / h - k) * x - g / h * dy;
+            xd += a * dt;
+            x += xd * dt;
+        }
+        assert!(xd.abs() < 1e-4, "velocity at T: {xd}");
     }
 }

@@ -13,6 +13,9 @@ fn main() {
                 let f = 10.0 * k as f64 / dur;
                 let mut p = ControllerParams::default();
                 p.push_recovery.enabled = pr;
+                if std::env::var("STIFF").is_ok() {
+                    p.push_recovery.model = rcf_control::push_recovery::CaptureModel::StiffStance;
+                }
                 p.push_recovery.gain = std::env::var("PRGAIN").map(|x| x.parse().unwrap()).unwrap_or(1.0);
                 if let Ok(k) = std::env::var("TRUNK_SCALE") {
                     let k: f64 = k.parse().unwrap();
