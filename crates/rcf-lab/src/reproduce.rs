@@ -12,6 +12,7 @@ use anyhow::{Context, Result};
 use rayon::prelude::*;
 use rcf_control::controller::{Command, ControllerParams};
 use rcf_control::output_filter::StepDepthMode;
+use rcf_control::push_recovery::{capture_time, CaptureModel};
 use rcf_sim::terrain::{Aabb, RoughConfig};
 use rcf_sim::{SimConfig, Terrain};
 use std::fmt::Write as _;
@@ -63,6 +64,13 @@ pub struct Results {
     pub rough: Vec<(u64, RoughRun, RoughRun)>,
     /// Fig. 4: LF's step depth at its first touchdown on the 5 cm step \[m\] (None: never reached).
     pub step_z_td: Option<f64>,
+    /// Beyond the paper: short lateral impulses (0.1 s) — (impulse \[N·s\], held with \[PR off,
+    /// PR with the paper's capture point, PR with the stiff-stance capture point\]).
+    pub impulses: Vec<(f64, [bool; 3])>,
+    /// Beyond the paper: the 1 s lateral-push margin with the stiff-stance capture point and KA \[N\].
+    pub stiff_margin: f64,
+    /// Beyond the paper: 100 N·m of yaw torque with the stiff-stance capture point.
+    pub stiff_yaw_100: PushOutcome,
 }
 
 /// One rough-terrain walk.
@@ -214,6 +222,13 @@ pub fn step_trajectories() -> Result<StepCurves> {
     Ok((prim, filt, z_td))
 }
 
+fn yaw_txt(o: Option<&PushOutcome>) -> String {
+    match o {
+        Some(o) => format!("{:.1}°{}", o.yaw_displacement.abs().to_degrees(), if o.fell { " (fell)" } else { "" }),
+        None => "not run".into(),
+    }
+}
+
 fn deg(x: f64) -> f64 {
     x.to_degrees()
 }
@@ -287,6 +302,31 @@ pub fn reproduce(opts: &Options) -> Result<Report> {
     let o = run_pushes(&jobs, "narrow stance (PR off)", opts.progress)?;
     res.narrow_scan = nscan.iter().zip(&o).map(|(&f, o)| (f, !o.fell)).collect();
     res.narrow_margin = margin(&res.narrow_scan);
+
+    // Beyond the paper: short impulses, and the stiff-stance capture point.
+    let stiff = || {
+        let mut p = params(true, true);
+        p.push_recovery.model = CaptureModel::StiffStance;
+        p
+    };
+    let impulses: Vec<f64> = if quick { vec![40.0] } else { vec![20.0, 40.0, 60.0, 80.0] };
+    let mut jobs = Vec::new();
+    for &j in &impulses {
+        let s = PushSpec { duration: 0.1, ..PushSpec::lateral(j / 0.1) };
+        jobs.push((params(false, true), s, false));
+        jobs.push((params(true, true), s, false));
+        jobs.push((stiff(), s, false));
+    }
+    for &f in &scan {
+        jobs.push((stiff(), PushSpec::lateral(f), false));
+    }
+    jobs.push((stiff(), PushSpec::yaw(100.0), false));
+    let o = run_pushes(&jobs, "impulses, stiff-stance PR", opts.progress)?;
+    res.stiff_yaw_100 = o[o.len() - 1].clone();
+    res.impulses = impulses.iter().enumerate().map(|(k, &j)| (j, [0, 1, 2].map(|c| !o[3 * k + c].fell))).collect();
+    let ni = 3 * impulses.len();
+    let s: Vec<(f64, bool)> = scan.iter().enumerate().map(|(k, &f)| (f, !o[ni + k].fell)).collect();
+    res.stiff_margin = margin(&s);
 
     // Fig. 7: the roll response to one lateral push, PR on and off.
     let f7 = 200.0;
@@ -695,16 +735,11 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
     if !lat_ok {
         let _ = writeln!(
             s,
-            "**Does not match.** Our trot is far less robust to lateral pushes than the paper's, with or without \
-             push recovery. A tick-level trace (`cargo run --release -p rcf-lab --example push_debug -- 100`) \
-             shows the mechanism at 100 N with PR on: while LF/RH are in stance the trunk drifts +y over the \
-             planted feet; the stance PD, anchored at touchdown, makes LF push sideways (up to −380 N, \
-             |f_y|/f_z ≈ 0.7) — a horizontal force at the feet that, with nothing to resist about the diagonal, \
-             rolls the trunk away from the push (+37° within 0.2 s). Softer stance gains help the no-PR case \
-             (`KP_STANCE=150 cargo run --release -p rcf-lab --example push_table`), not the PR case. The capture \
-             point assumes legs that push only along their axis (the paper's Fig. 5); making the stance legs \
-             laterally compliant so that the trunk moves over the feet as the model assumes is the next thing \
-             to try.\n"
+            "**Does not match.** Our trot is far less robust to sustained lateral pushes than the paper's, \
+             with or without push recovery; the section *Beyond the paper* below shows what we found about \
+             why. In short: our stance legs are position-controlled (joint PD anchored where the foot \
+             landed), which makes them laterally stiff, and the paper's capture point, derived for legs \
+             that push only along their axis (Fig. 5), then asks for steps that are too large.\n"
         );
     }
 
@@ -718,9 +753,8 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
         "\nLargest force up to which every push was held: **{:.0} N** (paper: 120 N).{}\n",
         res.narrow_margin,
         if res.narrow_scan.windows(2).any(|w| !w[0].1 && w[1].1) {
-            " The outcome is not monotonic in the force (a larger push is held after a smaller one fell): \
-             near the limit the outcome depends on where in the step the robot is when the push ends, so a \
-             bisection would not be meaningful and the report gives the scan."
+            " The outcome is not monotonic in the force (a larger push is held after a smaller one fell; \
+             we have not analysed why), so a bisection would not be meaningful and the report gives the scan."
         } else {
             ""
         }
@@ -778,6 +812,71 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
             Some(z) => format!("{z:.3} m"),
             None => "never reached".into(),
         }
+    );
+    // Beyond the paper.
+    let cl_params = rcf_control::controller::Controller::new(m.clone(), ControllerParams::default())
+        .map(|c| *c.params())
+        .unwrap_or(p);
+    let k_leg = cl_params.push_recovery.leg_lateral_stiffness;
+    let h0 = p.stance_height;
+    let k2m = 2.0 * k_leg / mass;
+    let t_st = c.duty_factor / c.step_frequency_hz;
+    let f_stiff = capture_time(h0, g, k2m, t_st);
+    let _ = writeln!(
+        s,
+        "## Beyond the paper: why our push recovery differs\n\n\
+         **Stance stiffness.** The stance joint PD ({:.0} N·m/rad) through the leg Jacobian at the nominal \
+         stance gives each stance leg a lateral stiffness of {k_leg:.0} N/m (`examples/lateral_stiffness.rs` \
+         measures 4100 N/m net for the standing robot on four legs). Two stance legs ({:.0} N/m) are stiffer \
+         than gravity's destabilising m g / h = {:.0} N/m: within one stance our trunk is not an inverted \
+         pendulum but a (weakly) stable spring, and the legs already brake a lateral motion. The capture \
+         point of Eqs. 28–29 (Δy = τ v, τ = √(h/g) = {:.3} s) adds a step that assumes no such braking. \
+         `CaptureModel::StiffStance` (ours, a DEVIATION) solves the same pendulum with the legs' stiffness \
+         for zero velocity when the other pair lands ({t_st:.3} s later): Δy = v (h/g) λ coth(λT), \
+         λ² = g/h − K/m, which gives Δy/v = {f_stiff:.3} s instead of {:.3} s.\n",
+        p.kp_stance,
+        2.0 * k_leg,
+        mass * g / h0,
+        (h0 / g).sqrt(),
+        (h0 / g).sqrt()
+    );
+    let _ = writeln!(
+        s,
+        "**Short impulses** (a lateral force for 0.1 s at the trunk's side, from the start of swing of \
+         LF/RH; held or fell):\n\n| impulse [N·s] | Δv [m/s] | PR off | PR, paper's capture point | PR, stiff-stance capture point |\n|---|---|---|---|---|"
+    );
+    for (j, h) in &res.impulses {
+        let t = |b: bool| if b { "held" } else { "fell" };
+        let _ = writeln!(s, "| {j:.0} | {:.2} | {} | {} | {} |", j / mass, t(h[0]), t(h[1]), t(h[2]));
+    }
+    let _ = writeln!(
+        s,
+        "\nLargest 1 s lateral push up to which every push of the scan was held, with the stiff-stance \
+         capture point and KA: **{:.0} N** (paper's capture point with KA: {:.0} N; PR off, KA off: {:.0} N).\n\n\
+         **Foot slip.** A planned-stance foot used to enter the inverse dynamics' load distribution the \
+         moment its trajectory reached the ground, loaded or not; a foot landing late was then asked for \
+         its share of the weight and of the moment, slid (μ = 0.8), and the joint errors and torque \
+         saturation that followed felled the robot after pushes as small as 10 N·s. The inverse dynamics \
+         now counts only stance legs whose foot force, estimated from the joint torques, exceeds the \
+         touchdown threshold (`ControllerParams::id_loaded_legs_only`); the cause was found because with \
+         μ = 2 the old controller held every impulse we tried.\n\n\
+         **Yaw.** Gravity has no moment about the vertical, so a foot placed at the yaw capture point resists \
+         yaw only through the horizontal force the stance leg then exerts. In the paper's model that force is \
+         the leg's axial force tilted by the offset; in our controller it comes from the stance PD's error, \
+         which starts at zero wherever the foot lands. At 100 N·m: PR off {}, paper's capture point {}, \
+         stiff-stance capture point {}. Our displacement without PR (about 54° at 100 N·m, close to linear in the torque, like the \
+         paper's) depends on the stance stiffness, which the paper does not give.\n\n\
+         **Tried and measured worse** (`examples/push_table.rs`, `examples/impulse_table.rs`): updating the \
+         stance legs' offsets every tick; laterally compliant stance feet (the lateral target following the \
+         measured foot); re-anchoring the lateral target at touchdown; dropping the trunk controller's \
+         demand about the support line; ramping a new stance leg's load share over 30 ms; adding the lean \
+         F̂ h / (m g) for an external force estimated from the IMU and the joint torques.\n",
+        res.stiff_margin,
+        res.lateral_margin[0],
+        res.lateral_margin[2],
+        yaw_txt(res.yaw.first().map(|y| &y.2)),
+        yaw_txt(res.yaw.first().map(|y| &y.1)),
+        yaw_txt(Some(&res.stiff_yaw_100)),
     );
     let _ = writeln!(
         s,
