@@ -1,6 +1,7 @@
-//! Motion control in the closed loop (paper Sec. IV): the trunk controller and the leg-odometry
-//! estimate, measured against ground truth. Push recovery is not tested here: it is still off
-//! (see docs/paper-map.md).
+//! Motion control in the closed loop (paper Sec. IV): the trunk controller, the leg-odometry
+//! estimate and push recovery, measured against ground truth. The paper's push outcomes (400 N
+//! held with PR, Table I) are not reproduced; `rcf reproduce` reports them and why. What is tested
+//! here is what holds in our loop.
 
 use rcf_control::controller::{Command, ControllerParams};
 use rcf_lab::closed_loop::{hyq_on_flat_ground, hyq_on_flat_ground_with};
@@ -114,4 +115,40 @@ fn trunk_controller_keeps_the_trot_level() {
     );
     assert!(!on.fell);
     assert!(on.max_roll < off.max_roll && on.max_pitch < off.max_pitch);
+}
+
+/// One lateral push (trunk side centre, +y, from the start of swing of `pair_leg`'s pair).
+fn held(params: ControllerParams, force: f64, duration: f64, pair_leg: usize) -> bool {
+    let s = rcf_lab::experiments::PushSpec { duration, pair_leg, ..rcf_lab::experiments::PushSpec::lateral(force) };
+    !rcf_lab::experiments::push_once(params, &s, false).unwrap().fell
+}
+
+/// Short lateral impulses (0.1 s) of up to 80 N·s (Δv = 0.92 m/s) at either diagonal pair's swing
+/// start: the trot in place catches them with push recovery off. (Before the inverse dynamics
+/// counted only loaded stance legs, 10 N·s could fell it through a slip at touchdown.)
+#[test]
+fn trot_catches_lateral_impulses() {
+    for pair in [0, 1] {
+        for j in [20.0, 40.0, 60.0, 80.0] {
+            assert!(held(ControllerParams::default(), j / 0.1, 0.1, pair), "{j} N·s at pair {pair}");
+        }
+    }
+}
+
+/// Push recovery with the stiff-stance capture point holds more 1 s lateral pushes (100–200 N,
+/// both pairs) than no push recovery.
+#[test]
+fn stiff_stance_push_recovery_holds_more_sustained_pushes() {
+    let mut pr = ControllerParams::default();
+    pr.push_recovery.enabled = true;
+    pr.push_recovery.model = rcf_control::push_recovery::CaptureModel::StiffStance;
+    let (mut with, mut without) = (0, 0);
+    for pair in [0, 1] {
+        for f in [100.0, 150.0, 200.0] {
+            with += held(pr, f, 1.0, pair) as usize;
+            without += held(ControllerParams::default(), f, 1.0, pair) as usize;
+        }
+    }
+    eprintln!("1 s lateral pushes held (of 6): stiff-stance PR {with}, PR off {without}");
+    assert!(with > without, "PR {with} vs off {without}");
 }
