@@ -790,6 +790,8 @@ impl Controller {
             // Touchdown detection: the vertical foot force estimated from the joint torques.
             for i in 0..4 {
                 let fz = foot_force_from_torques(&jl[i], &b, &meas.joint_torque, i).z;
+                // DEVIATION (docs/paper-map.md): the contact set of the inverse dynamics is the
+                // planned-stance legs whose foot is loaded, not every planned-stance leg.
                 let loaded = fz > self.params.touchdown.force_threshold;
                 if self.state.stance[i] && (!self.params.id_loaded_legs_only || loaded) {
                     jc[n] = jl[i];
