@@ -471,6 +471,8 @@ pub struct DisturbanceSpec {
 pub struct ControllerSwitches {
     /// Capture-point push recovery (`push_recovery.enabled`; default off).
     pub push_recovery: Option<bool>,
+    /// The capture point's model: `lip` (the paper's, default) or `stiff_stance`.
+    pub capture_model: Option<CaptureModelName>,
     /// Kinematic adjustment (default on).
     pub kinematic_adjustment: Option<bool>,
     /// The null-space trunk controller (`trunk.enabled`; default on).
@@ -480,6 +482,16 @@ pub struct ControllerSwitches {
     /// Lateral distance of the ellipse origins from the trunk's centre line \[m\], in (0, 0.5]
     /// (default 0.33; smaller for the narrow-stance experiment).
     pub stance_width: Option<f64>,
+}
+
+/// `controller.capture_model`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CaptureModelName {
+    /// [`rcf_control::push_recovery::CaptureModel::Lip`].
+    Lip,
+    /// [`rcf_control::push_recovery::CaptureModel::StiffStance`].
+    StiffStance,
 }
 
 /// Sensor noise levels.
@@ -1132,6 +1144,12 @@ impl Scenario {
         let sim = SimConfig { sensors, seed: self.sensors.seed.unwrap_or(self.seed), ..SimConfig::default() };
         let mut params = ControllerParams::default();
         let c = &self.controller;
+        if let Some(m) = c.capture_model {
+            params.push_recovery.model = match m {
+                CaptureModelName::Lip => rcf_control::push_recovery::CaptureModel::Lip,
+                CaptureModelName::StiffStance => rcf_control::push_recovery::CaptureModel::StiffStance,
+            };
+        }
         if let Some(on) = c.push_recovery {
             params.push_recovery.enabled = on;
         }

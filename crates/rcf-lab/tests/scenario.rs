@@ -462,3 +462,14 @@ fn a_push_fires_at_the_first_swing_start_after_its_time() {
     assert_eq!(summary.push_times, vec![Some(t)]);
     assert!(!summary.fell, "{summary}");
 }
+
+#[test]
+fn capture_model_reaches_the_controller_and_a_bad_one_is_named() {
+    let s =
+        Scenario::parse("[controller]\npush_recovery = true\ncapture_model = \"stiff_stance\"\n", "s.toml").unwrap();
+    let run = s.build().unwrap();
+    let p = run.closed_loop.controller.params();
+    assert_eq!(p.push_recovery.model, rcf_control::push_recovery::CaptureModel::StiffStance);
+    let e = parse_err("[controller]\n\ncapture_model = \"spring\"\n");
+    assert_points_at(&e, "controller.capture_model", 3, "spring");
+}
