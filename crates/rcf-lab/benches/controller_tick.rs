@@ -1,5 +1,6 @@
 //! One controller tick (`Controller::step`) on measurements recorded from a closed-loop trot at
-//! 0.35 m/s, and one closed-loop step (controller + simulator).
+//! 0.35 m/s with every block of motion control on (push recovery too, with the stiff-stance
+//! capture point), and one closed-loop step (controller + simulator).
 //! `cargo bench -p rcf-lab --bench controller_tick`
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -9,7 +10,10 @@ use std::hint::black_box;
 use std::time::Duration;
 
 fn bench(c: &mut Criterion) {
-    let mut cl = hyq_on_flat_ground(ControllerParams::default());
+    let mut params = ControllerParams::default();
+    params.push_recovery.enabled = true;
+    params.push_recovery.model = rcf_control::push_recovery::CaptureModel::StiffStance;
+    let mut cl = hyq_on_flat_ground(params);
     cl.run_and_measure(2.0, 2.0).unwrap();
     cl.controller.set_command(Command { walk: true, forward_velocity: 0.35, ..Command::default() }).unwrap();
     cl.run_and_measure(4.0, 4.0).unwrap();

@@ -133,6 +133,17 @@ fn yaw_of(q: &nalgebra::UnitQuaternion<f64>) -> f64 {
     q.euler_angles().2
 }
 
+/// An angle difference wrapped into (−π, π] \[rad\] (for unwrapping a yaw sampled every tick).
+pub fn wrap_angle(d: f64) -> f64 {
+    if d > std::f64::consts::PI {
+        d - std::f64::consts::TAU
+    } else if d <= -std::f64::consts::PI {
+        d + std::f64::consts::TAU
+    } else {
+        d
+    }
+}
+
 impl ClosedLoop {
     /// Runs until simulated time `t_end`, measuring from `t_measure` on.
     pub fn run_and_measure(&mut self, t_measure: f64, t_end: f64) -> Result<WalkMetrics, rcf_sim::SimError> {
@@ -152,13 +163,7 @@ impl ClosedLoop {
             self.step()?;
             let t = self.world.truth();
             let yaw = yaw_of(&t.base_orientation);
-            let mut dyaw = yaw - last_yaw;
-            if dyaw > std::f64::consts::PI {
-                dyaw -= std::f64::consts::TAU;
-            } else if dyaw < -std::f64::consts::PI {
-                dyaw += std::f64::consts::TAU;
-            }
-            yaw_unwrapped += dyaw;
+            yaw_unwrapped += wrap_angle(yaw - last_yaw);
             last_yaw = yaw;
             let (roll, pitch, _) = t.base_orientation.euler_angles();
             if has_fallen(t) {

@@ -124,16 +124,10 @@ pub fn push_trial(cl: &mut ClosedLoop, push: &PushSpec, record: bool) -> Result<
         k += 1;
         let t = cl.world.truth();
         let (r, p, y) = t.base_orientation.euler_angles();
-        let mut d = y - yaw;
-        if d > std::f64::consts::PI {
-            d -= std::f64::consts::TAU;
-        } else if d < -std::f64::consts::PI {
-            d += std::f64::consts::TAU;
-        }
-        unwrapped += d;
+        unwrapped += crate::closed_loop::wrap_angle(y - yaw);
         yaw = y;
         max_roll = max_roll.max(r.abs());
-        if t.base_position.z < 0.35 || r.abs() > 0.785 || p.abs() > 0.785 {
+        if crate::closed_loop::has_fallen(t) {
             fell = true;
         }
         if record && k % 10 == 0 {
