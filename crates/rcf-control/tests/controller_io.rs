@@ -118,7 +118,11 @@ fn non_finite_sensors_give_a_fault_and_finite_torques() {
 
 #[test]
 fn a_tick_allocates_nothing() {
-    let mut c = controller();
+    // Every block on, push recovery too (with the stiff-stance capture point).
+    let mut p = ControllerParams::default();
+    p.push_recovery.enabled = true;
+    p.push_recovery.model = rcf_control::push_recovery::CaptureModel::StiffStance;
+    let mut c = Controller::new(rcf_dynamics::hyq::model(), p).unwrap();
     c.set_command(Command { walk: true, forward_velocity: 0.3, ..Command::default() }).unwrap();
     // Warm up through stand-up into walking (the stand-up lasts 1.5 s).
     let mut t = 0.0;
