@@ -13,6 +13,7 @@ fn main() {
                 let f = 10.0 * k as f64 / dur;
                 let mut p = ControllerParams::default();
                 p.push_recovery.enabled = pr;
+                p.kinematic_adjustment = std::env::var("NOKA").is_err();
                 if std::env::var("STIFF").is_ok() {
                     p.push_recovery.model = rcf_control::push_recovery::CaptureModel::StiffStance;
                 }
