@@ -123,6 +123,12 @@ enum SweepAction {
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum ModelArg {
+    Lip,
+    StiffStance,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum OnOff {
     On,
     Off,
@@ -158,6 +164,9 @@ struct SweepRun {
     /// Push recovery (capture-point step adjustment) on or off.
     #[arg(long, value_enum, value_name = "on|off", default_value = "off")]
     push_recovery: OnOff,
+    /// The capture point's model with push recovery on: lip (the paper's) or stiff-stance.
+    #[arg(long, value_enum, value_name = "lip|stiff-stance", default_value = "lip")]
+    capture_model: ModelArg,
     /// Run only the cells whose index % N == i (0 <= i < N), writing DIR/robustness.shard-i-of-N.csv.
     #[arg(long, value_name = "i/N")]
     shard: Option<Shard>,
@@ -268,6 +277,10 @@ fn run_sweep(a: SweepRun) -> Result<()> {
         bisection: sweep::Bisection { lo: a.min_force, hi: a.max_force, tolerance: a.tolerance },
         duration: a.push_duration,
         push_recovery: a.push_recovery == OnOff::On,
+        capture_model: match a.capture_model {
+            ModelArg::Lip => rcf_control::push_recovery::CaptureModel::Lip,
+            ModelArg::StiffStance => rcf_control::push_recovery::CaptureModel::StiffStance,
+        },
         checks: a.check_below,
     };
     grid.validate()?;

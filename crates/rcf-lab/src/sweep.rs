@@ -52,6 +52,7 @@ use indicatif::ProgressBar;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 use rcf_control::controller::{Command, ControllerParams};
+use rcf_control::push_recovery::CaptureModel;
 use rcf_sim::{Disturbance, Start};
 use std::fmt;
 use std::path::Path;
@@ -90,13 +91,22 @@ pub struct PushTrial {
     pub duration: f64,
     /// Push recovery (capture-point step adjustment) on.
     pub push_recovery: bool,
+    /// The capture point's model when push recovery is on.
+    pub capture_model: CaptureModel,
 }
 
 impl Default for PushTrial {
     /// The paper's lateral push: 1 s at the start of swing of LF/RH, to the left, push recovery
     /// off, no force yet.
     fn default() -> Self {
-        Self { force: 0.0, direction_deg: 90.0, phase: 0.0, duration: 1.0, push_recovery: false }
+        Self {
+            force: 0.0,
+            direction_deg: 90.0,
+            phase: 0.0,
+            duration: 1.0,
+            push_recovery: false,
+            capture_model: CaptureModel::Lip,
+        }
     }
 }
 
@@ -161,6 +171,7 @@ pub fn push_point(direction_deg: f64) -> Vector3<f64> {
 pub struct Warmup {
     cl: ClosedLoop,
     push_recovery: bool,
+    capture_model: CaptureModel,
     period: f64,
     ticks_after_swing: u64,
 }
@@ -168,14 +179,21 @@ pub struct Warmup {
 impl Warmup {
     /// Runs the warm-up with the default controller parameters, push recovery on or off.
     pub fn new(push_recovery: bool) -> Result<Self> {
+        Self::new_with(push_recovery, CaptureModel::Lip)
+    }
+
+    /// [`Warmup::new`] with a capture model for push recovery.
+    pub fn new_with(push_recovery: bool, capture_model: CaptureModel) -> Result<Self> {
         let mut params = ControllerParams::default();
         params.push_recovery.enabled = push_recovery;
+        params.push_recovery.model = capture_model;
         Self::with_params(params)
     }
 
     /// Runs the warm-up with the given controller parameters (push recovery as in `params`).
     pub fn with_params(params: ControllerParams) -> Result<Self> {
         let push_recovery = params.push_recovery.enabled;
+        let capture_model = params.push_recovery.model;
         let mut cl = hyq_on_flat_ground(params);
         let stand = cl.run_and_measure(STAND_UP_S, STAND_UP_S).context("warm-up: standing up")?;
         ensure!(!stand.fell, "warm-up: the robot fell while standing up");
@@ -187,7 +205,7 @@ impl Warmup {
         let found = cl.step_until_swing_start(0, t_max).context("warm-up: waiting for the swing start")?;
         ensure!(found, "warm-up: no swing start of leg LF within 2 s after t = {SETTLE_UNTIL_S} s");
         ensure!(!has_fallen(cl.world.truth()), "warm-up: the robot fell before the first push");
-        Ok(Self { cl, push_recovery, period: 1.0 / command.step_frequency_hz, ticks_after_swing: 0 })
+        Ok(Self { cl, push_recovery, capture_model, period: 1.0 / command.step_frequency_hz, ticks_after_swing: 0 })
     }
 
     /// Push recovery on in this warm-up's controller.
@@ -237,7 +255,7 @@ impl Warmup {
 /// Runs one push trial from its own warm-up (several seconds of simulation: to run many trials,
 /// make one [`Warmup`] and use [`push_trial_from`]).
 pub fn push_trial(trial: &PushTrial) -> Result<TrialOutcome> {
-    push_trial_from(&Warmup::new(trial.push_recovery)?, trial)
+    push_trial_from(&Warmup::new_with(trial.push_recovery, trial.capture_model)?, trial)
 }
 
 /// Runs one push trial from a shared warm-up, which must have the same push-recovery setting and
@@ -249,6 +267,12 @@ pub fn push_trial_from(warmup: &Warmup, trial: &PushTrial) -> Result<TrialOutcom
         "the trial asks for push recovery {}, but the warm-up was run with push recovery {}",
         on_off(trial.push_recovery),
         on_off(warmup.push_recovery)
+    );
+    ensure!(
+        !trial.push_recovery || trial.capture_model == warmup.capture_model,
+        "the trial asks for the capture model {:?}, but the warm-up was run with {:?}",
+        trial.capture_model,
+        warmup.capture_model
     );
     let mut w = warmup.clone();
     w.advance_to(trial.phase)?;
@@ -384,9 +408,9 @@ pub fn largest_push_held(
     bisection: &Bisection,
 ) -> Result<LargestPush> {
     bisection.validate()?;
-    let push_recovery = warmup.push_recovery;
+    let (push_recovery, capture_model) = (warmup.push_recovery, warmup.capture_model);
     let run = |force: f64| {
-        push_trial_from(warmup, &PushTrial { force, direction_deg, phase, duration, push_recovery })
+        push_trial_from(warmup, &PushTrial { force, direction_deg, phase, duration, push_recovery, capture_model })
             .with_context(|| format!("push of {force} N at {direction_deg}°, phase {phase}"))
     };
     let top = run(bisection.hi)?;
@@ -464,15 +488,18 @@ pub fn largest_push_held_checked(
     let mut r = largest_push_held(warmup, direction_deg, phase, duration, bisection)?;
     let first_largest_held = r.largest_held;
     let (mut restarts, mut trials) = (0, r.trials);
-    let push_recovery = warmup.push_recovery;
+    let (push_recovery, capture_model) = (warmup.push_recovery, warmup.capture_model);
     'bisections: while let Some(held) = r.largest_held {
         if restarts >= MAX_RESTARTS {
             break;
         }
         for j in 1..=checks {
             let force = bisection.lo + (held - bisection.lo) * j as f64 / (checks + 1) as f64;
-            let o = push_trial_from(warmup, &PushTrial { force, direction_deg, phase, duration, push_recovery })
-                .with_context(|| format!("check push of {force} N at {direction_deg}°, phase {phase}"))?;
+            let o = push_trial_from(
+                warmup,
+                &PushTrial { force, direction_deg, phase, duration, push_recovery, capture_model },
+            )
+            .with_context(|| format!("check push of {force} N at {direction_deg}°, phase {phase}"))?;
             trials += 1;
             if !o.held {
                 restarts += 1;
@@ -484,6 +511,14 @@ pub fn largest_push_held_checked(
         break;
     }
     Ok(CheckedPush { result: r, first_largest_held, restarts, trials })
+}
+
+/// The name of a capture model in the CSV grid line.
+fn model_name(m: CaptureModel) -> &'static str {
+    match m {
+        CaptureModel::Lip => "lip",
+        CaptureModel::StiffStance => "stiff_stance",
+    }
 }
 
 fn on_off(b: bool) -> &'static str {
@@ -508,6 +543,8 @@ pub struct SweepGrid {
     pub duration: f64,
     /// Push recovery on.
     pub push_recovery: bool,
+    /// The capture point's model when push recovery is on.
+    pub capture_model: CaptureModel,
     /// Check pushes below the largest push held after each bisection
     /// ([`largest_push_held_checked`]; 0: plain bisection).
     pub checks: usize,
@@ -583,7 +620,7 @@ impl SweepGrid {
     /// The grid definition as the comment line that heads the CSV files.
     pub fn header(&self) -> String {
         format!(
-            "# rcf sweep grid: scenario={SCENARIO} directions={} phases={} min_force_N={} max_force_N={} tolerance_N={} push_duration_s={} push_recovery={} checks_below={}",
+            "# rcf sweep grid: scenario={SCENARIO} directions={} phases={} min_force_N={} max_force_N={} tolerance_N={} push_duration_s={} push_recovery={} capture_model={} checks_below={}",
             self.directions,
             self.phases,
             self.bisection.lo,
@@ -591,6 +628,7 @@ impl SweepGrid {
             self.bisection.tolerance,
             self.duration,
             on_off(self.push_recovery),
+            model_name(self.capture_model),
             self.checks
         )
     }
@@ -623,12 +661,24 @@ impl SweepGrid {
             "off" => false,
             v => bail!("expected push_recovery=on or off in the grid line, found '{v}'"),
         };
+        let capture_model = match take("capture_model")? {
+            "lip" => CaptureModel::Lip,
+            "stiff_stance" => CaptureModel::StiffStance,
+            v => bail!("expected capture_model=lip or stiff_stance in the grid line, found '{v}'"),
+        };
         let checks = num("checks_below", take("checks_below")?)?;
         if let Some(k) = kv.keys().next() {
             bail!("unexpected key '{k}' in the grid line '{line}'");
         }
-        let g =
-            Self { directions, phases, bisection: Bisection { lo, hi, tolerance }, duration, push_recovery, checks };
+        let g = Self {
+            directions,
+            phases,
+            bisection: Bisection { lo, hi, tolerance },
+            duration,
+            push_recovery,
+            capture_model,
+            checks,
+        };
         g.validate().with_context(|| format!("grid line '{line}'"))?;
         Ok(g)
     }
@@ -736,7 +786,7 @@ pub const CSV_COLUMNS: &str = "direction_deg,phase,largest_force_held_N,smallest
 /// advances by one per cell.
 pub fn run_sweep(grid: &SweepGrid, shard: Shard, progress: &ProgressBar) -> Result<Vec<CellResult>> {
     grid.validate()?;
-    let base = Warmup::new(grid.push_recovery)?;
+    let base = Warmup::new_with(grid.push_recovery, grid.capture_model)?;
     let mut used = vec![false; grid.phases];
     for c in (0..grid.cell_count()).filter(|&i| shard.contains(i)) {
         used[grid.cell(c).phase_index] = true;
@@ -1053,9 +1103,10 @@ pub fn write_heatmap(path: &Path, grid: &SweepGrid, rows: &[CellResult]) -> Resu
     let (plot, notes) = root.split_vertically(560);
     let (main, side) = plot.split_horizontally(860);
     let title = format!(
-        "Largest push held while trotting in place ({} s push, push recovery {})",
+        "Largest push held while trotting in place ({} s push, push recovery {}{})",
         grid.duration,
-        on_off(grid.push_recovery)
+        on_off(grid.push_recovery),
+        if grid.push_recovery { format!(", {} capture point", model_name(grid.capture_model)) } else { String::new() }
     );
     let mut chart = ChartBuilder::on(&main)
         .caption(title, ("sans-serif", 20))

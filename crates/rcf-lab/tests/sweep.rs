@@ -26,6 +26,7 @@ fn grid(directions: usize, phases: usize) -> SweepGrid {
         bisection: Bisection { lo: 0.0, hi: 400.0, tolerance: 100.0 },
         duration: 1.0,
         push_recovery: false,
+        capture_model: rcf_control::push_recovery::CaptureModel::Lip,
         checks: 1,
     }
 }
@@ -94,6 +95,12 @@ fn grid_header_round_trips_and_cells_are_found() {
         ..grid(1, 1)
     };
     assert_eq!(SweepGrid::from_header(&g.header()).unwrap(), g);
+    let stiff =
+        SweepGrid { push_recovery: true, capture_model: rcf_control::push_recovery::CaptureModel::StiffStance, ..g };
+    assert_eq!(SweepGrid::from_header(&stiff.header()).unwrap(), stiff);
+    let bad = g.header().replace("capture_model=lip", "capture_model=spring");
+    let e = SweepGrid::from_header(&bad).unwrap_err().to_string();
+    assert!(e.contains("capture_model") && e.contains("spring"), "{e}");
     for i in 0..g.cell_count() {
         let c = g.cell(i);
         assert_eq!(g.find_cell(c.direction_deg, c.phase), Some(c));
