@@ -14,7 +14,10 @@ fn main() -> anyhow::Result<()> {
     let mut line = String::new();
     let mut f = 0.0;
     while f <= max + 1e-9 {
-        let o = push_trial_from(&warmup, &PushTrial { force: f, direction_deg, phase, duration: 1.0, push_recovery })?;
+        let o = push_trial_from(
+            &warmup,
+            &PushTrial { force: f, direction_deg, phase, duration: 1.0, push_recovery, ..PushTrial::default() },
+        )?;
         line.push_str(&format!("{f:.0}:{} ", if o.held { "held" } else { "FELL" }));
         f += step;
     }
