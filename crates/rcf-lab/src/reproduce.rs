@@ -51,9 +51,11 @@ pub struct Results {
     pub lateral: Vec<(f64, [PushOutcome; 3])>,
     /// Each configuration's unpushed control trial fell.
     pub control_fell: [bool; 3],
-    /// For each configuration, the largest force of the scan up to which every push was held
-    /// \[N\] (0: the smallest already fell).
+    /// For each configuration, the largest force of the scan up to which every push was held at
+    /// both diagonal pairs' swing start \[N\] (0: the smallest already fell).
     pub lateral_margin: [f64; 3],
+    /// For each configuration, (pushes held, pushes tried) over the scan at both pairs.
+    pub lateral_held: [(usize, usize); 3],
     /// Narrow stance, PR off: the scan (force, held).
     pub narrow_scan: Vec<(f64, bool)>,
     /// Narrow stance: the largest force up to which every push of the scan was held \[N\].
@@ -69,6 +71,8 @@ pub struct Results {
     pub impulses: Vec<(f64, [bool; 3])>,
     /// Beyond the paper: the 1 s lateral-push margin with the stiff-stance capture point and KA \[N\].
     pub stiff_margin: f64,
+    /// Beyond the paper: (held, tried) over the scan with the stiff-stance capture point.
+    pub stiff_held: (usize, usize),
     /// Beyond the paper: 100 N·m of yaw torque with the stiff-stance capture point.
     pub stiff_yaw_100: PushOutcome,
 }
@@ -222,6 +226,10 @@ pub fn step_trajectories() -> Result<StepCurves> {
     Ok((prim, filt, z_td))
 }
 
+fn frac((a, b): (usize, usize)) -> String {
+    format!("{a}/{b}")
+}
+
 fn yaw_txt(o: Option<&PushOutcome>) -> String {
     match o {
         Some(o) => format!("{:.1}°{}", o.yaw_displacement.abs().to_degrees(), if o.fell { " (fell)" } else { "" }),
@@ -272,7 +280,9 @@ pub fn reproduce(opts: &Options) -> Result<Report> {
     }
     for &(_, pr, ka) in &CONFIGS {
         for &f in &scan {
-            jobs.push((params(pr, ka), PushSpec::lateral(f), false));
+            for pair_leg in [0, 1] {
+                jobs.push((params(pr, ka), PushSpec { pair_leg, ..PushSpec::lateral(f) }, false));
+            }
         }
     }
     let o = run_pushes(&jobs, "Fig. 6 (lateral pushes)", opts.progress)?;
@@ -280,9 +290,12 @@ pub fn reproduce(opts: &Options) -> Result<Report> {
     res.lateral = forces.iter().enumerate().map(|(i, &f)| (f, [0, 1, 2].map(|c| o[3 * i + c].clone()))).collect();
     res.control_fell = [0, 1, 2].map(|c| o[nf + c].fell);
     for c in 0..3 {
-        let s: Vec<(f64, bool)> =
-            scan.iter().enumerate().map(|(k, &f)| (f, !o[nf + 3 + c * scan.len() + k].fell)).collect();
+        let base = nf + 3 + c * 2 * scan.len();
+        let held = |k: usize, pair: usize| !o[base + 2 * k + pair].fell;
+        let s: Vec<(f64, bool)> = scan.iter().enumerate().map(|(k, &f)| (f, held(k, 0) && held(k, 1))).collect();
         res.lateral_margin[c] = margin(&s);
+        res.lateral_held[c] =
+            ((0..scan.len()).map(|k| held(k, 0) as usize + held(k, 1) as usize).sum(), 2 * scan.len());
     }
 
     // Narrow stance (legs parallel: feet under the hip joints), PR off.
@@ -318,15 +331,19 @@ pub fn reproduce(opts: &Options) -> Result<Report> {
         jobs.push((stiff(), s, false));
     }
     for &f in &scan {
-        jobs.push((stiff(), PushSpec::lateral(f), false));
+        for pair_leg in [0, 1] {
+            jobs.push((stiff(), PushSpec { pair_leg, ..PushSpec::lateral(f) }, false));
+        }
     }
     jobs.push((stiff(), PushSpec::yaw(100.0), false));
     let o = run_pushes(&jobs, "impulses, stiff-stance PR", opts.progress)?;
     res.stiff_yaw_100 = o[o.len() - 1].clone();
     res.impulses = impulses.iter().enumerate().map(|(k, &j)| (j, [0, 1, 2].map(|c| !o[3 * k + c].fell))).collect();
     let ni = 3 * impulses.len();
-    let s: Vec<(f64, bool)> = scan.iter().enumerate().map(|(k, &f)| (f, !o[ni + k].fell)).collect();
+    let held = |k: usize, pair: usize| !o[ni + 2 * k + pair].fell;
+    let s: Vec<(f64, bool)> = scan.iter().enumerate().map(|(k, &f)| (f, held(k, 0) && held(k, 1))).collect();
     res.stiff_margin = margin(&s);
+    res.stiff_held = ((0..scan.len()).map(|k| held(k, 0) as usize + held(k, 1) as usize).sum(), 2 * scan.len());
 
     // Fig. 7: the roll response to one lateral push, PR on and off.
     let f7 = 200.0;
@@ -512,13 +529,16 @@ fn summary_rows(res: &Results, quick: bool) -> Vec<Row> {
         });
     }
     rows.push(Row {
-        experiment: "Lateral push: all forces held up to (scan)".into(),
+        experiment: "Lateral push, 1 s, both pairs: every push held up to (50 N scan)".into(),
         paper: "PR + KA ≥ 600 N, PR only ≥ 500 N, neither < 400 N".into(),
         measured: format!(
-            "PR + KA {:.0} N, PR only {:.0} N, neither {:.0} N{}",
+            "PR + KA {:.0} N ({} held), PR only {:.0} N ({}), neither {:.0} N ({}){}",
             res.lateral_margin[0],
+            frac(res.lateral_held[0]),
             res.lateral_margin[1],
+            frac(res.lateral_held[1]),
             res.lateral_margin[2],
+            frac(res.lateral_held[2]),
             if quick { " (quick scan)" } else { "" }
         ),
         matches: res.lateral_margin[0] >= 600.0 && res.lateral_margin[1] >= 500.0,
@@ -694,14 +714,18 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
     }
     let _ = writeln!(
         s,
-        "\nUnpushed control trials (same warm-up, no force): {}.\n\nLargest force up to which every push of the \
-         scan (50 N steps) was held: PR + KA {:.0} N, PR only {:.0} N, neither {:.0} N.\n",
+        "\nUnpushed control trials (same warm-up, no force): {}.\n\nScan of 1 s pushes in 50 N steps, each at the \
+         start of swing of LF/RH and of RF/LH: held {} (PR + KA), {} (PR only), {} (neither); every push held up \
+         to PR + KA {:.0} N, PR only {:.0} N, neither {:.0} N.\n",
         CONFIGS
             .iter()
             .zip(res.control_fell)
             .map(|(c, f)| format!("{} {}", c.0, if f { "fell" } else { "stayed up" }))
             .collect::<Vec<_>>()
             .join(", "),
+        frac(res.lateral_held[0]),
+        frac(res.lateral_held[1]),
+        frac(res.lateral_held[2]),
         res.lateral_margin[0],
         res.lateral_margin[1],
         res.lateral_margin[2]
@@ -851,8 +875,9 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
     }
     let _ = writeln!(
         s,
-        "\nLargest 1 s lateral push up to which every push of the scan was held, with the stiff-stance \
-         capture point and KA: **{:.0} N** (paper's capture point with KA: {:.0} N; PR off, KA off: {:.0} N).\n\n\
+        "\nThe 1 s lateral-push scan (both pairs) with the stiff-stance capture point and KA: held {}, every push \
+         held up to **{:.0} N** (paper's capture point with KA: held {}, up to {:.0} N; PR off, KA off: held {}, \
+         up to {:.0} N).\n\n\
          **Foot slip.** A planned-stance foot used to enter the inverse dynamics' load distribution the \
          moment its trajectory reached the ground, loaded or not; a foot landing late was then asked for \
          its share of the weight and of the moment, slid (μ = 0.8), and the joint errors and torque \
@@ -871,8 +896,11 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
          measured foot); re-anchoring the lateral target at touchdown; dropping the trunk controller's \
          demand about the support line; ramping a new stance leg's load share over 30 ms; adding the lean \
          F̂ h / (m g) for an external force estimated from the IMU and the joint torques.\n",
+        frac(res.stiff_held),
         res.stiff_margin,
+        frac(res.lateral_held[0]),
         res.lateral_margin[0],
+        frac(res.lateral_held[2]),
         res.lateral_margin[2],
         yaw_txt(res.yaw.first().map(|y| &y.2)),
         yaw_txt(res.yaw.first().map(|y| &y.1)),
