@@ -11,6 +11,9 @@ fn main() {
     let t_to: f64 = a.get(3).map(|s| s.parse().unwrap()).unwrap_or(0.6);
     let mut p = ControllerParams::default();
     p.push_recovery.enabled = std::env::var("NOPR").is_err();
+    if std::env::var("STIFF").is_ok() {
+        p.push_recovery.model = rcf_control::push_recovery::CaptureModel::StiffStance;
+    }
     let mut cl = trotting_in_place(p).unwrap();
     let s = PushSpec::lateral(f);
     let id = cl

@@ -7,6 +7,9 @@ fn main() {
     let f: f64 = a.get(1).map(|s| s.parse().unwrap()).unwrap_or(100.0);
     let mut p = ControllerParams::default();
     p.push_recovery.enabled = a.get(2).map(|s| s == "1").unwrap_or(false);
+    if std::env::var("STIFF").is_ok() {
+        p.push_recovery.model = rcf_control::push_recovery::CaptureModel::StiffStance;
+    }
     let pair = a.get(3).map(|s| s.parse().unwrap()).unwrap_or(0);
     let dur: f64 = a.get(4).map(|s| s.parse().unwrap()).unwrap_or(1.0);
     let o = push_once(p, &PushSpec { pair_leg: pair, duration: dur, ..PushSpec::lateral(f) }, true).unwrap();
