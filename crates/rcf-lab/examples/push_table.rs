@@ -1,33 +1,51 @@
-//! Push outcomes over force × diagonal pair, push recovery off and on:
-//! `cargo run --release -p rcf-lab --example push_table -- [lateral|yaw]`.
+//! Push outcomes over size × diagonal pair, push recovery off and on, while trotting in place:
+//! `cargo run --release -p rcf-lab --example push_table -- [lateral|yaw|impulse]`.
+//! - `lateral`: 1 s forces 100–500 N at the trunk's side centre; `ok` held, `F` fell;
+//! - `yaw`: 1 s torques 50–300 N·m; the yaw displacement (`F` before it: fell);
+//! - `impulse`: 0.1 s lateral forces giving 10–80 N·s.
+//!
+//! Environment switches for experiments: `STIFF` (stiff-stance capture point), `NOKA` (kinematic
+//! adjustment off), `PRGAIN=k` (scale of the offsets), `KP_STANCE=k`, `NO_ID` (no inverse dynamics).
 use rcf_control::controller::ControllerParams;
 use rcf_lab::experiments::{push_once, PushSpec};
 
+fn params(pr: bool) -> ControllerParams {
+    let mut p = ControllerParams::default();
+    p.push_recovery.enabled = pr;
+    p.kinematic_adjustment = std::env::var("NOKA").is_err();
+    if std::env::var("STIFF").is_ok() {
+        p.push_recovery.model = rcf_control::push_recovery::CaptureModel::StiffStance;
+    }
+    p.push_recovery.gain = std::env::var("PRGAIN").map(|x| x.parse().unwrap()).unwrap_or(1.0);
+    if let Ok(k) = std::env::var("KP_STANCE") {
+        p.kp_stance = k.parse().unwrap();
+    }
+    p.inverse_dynamics = std::env::var("NO_ID").is_err();
+    p
+}
+
 fn main() {
-    let yaw = std::env::args().nth(1).as_deref() == Some("yaw");
-    let levels: Vec<f64> =
-        if yaw { vec![50.0, 100.0, 150.0, 200.0, 300.0] } else { (2..=10).map(|k| 50.0 * k as f64).collect() };
+    let mode = std::env::args().nth(1).unwrap_or_else(|| "lateral".into());
+    let levels: Vec<f64> = match mode.as_str() {
+        "yaw" => vec![50.0, 100.0, 150.0, 200.0, 300.0],
+        "impulse" => (1..=8).map(|k| 10.0 * k as f64).collect(),
+        _ => (2..=10).map(|k| 50.0 * k as f64).collect(),
+    };
     for pr in [false, true] {
         for pair in [0usize, 1] {
             let mut row = format!("PR {pr:5} pair {pair}:");
             for &f in &levels {
-                let mut p = ControllerParams::default();
-                p.push_recovery.enabled = pr;
-                p.kinematic_adjustment = std::env::var("NOKA").is_err();
-                if std::env::var("STIFF").is_ok() {
-                    p.push_recovery.model = rcf_control::push_recovery::CaptureModel::StiffStance;
-                }
-                p.push_recovery.gain = std::env::var("PRGAIN").map(|x| x.parse().unwrap()).unwrap_or(1.0);
-                if let Ok(k) = std::env::var("KP_STANCE") {
-                    p.kp_stance = k.parse().unwrap();
-                }
-                p.inverse_dynamics = std::env::var("NO_ID").is_err();
-                let s = PushSpec { pair_leg: pair, ..if yaw { PushSpec::yaw(f) } else { PushSpec::lateral(f) } };
-                let o = push_once(p, &s, false).unwrap();
-                row += &if yaw {
-                    format!(" {f}:{}{:.0}°", if o.fell { "F" } else { "" }, o.yaw_displacement.to_degrees())
-                } else {
-                    format!(" {f}:{}", if o.fell { "F" } else { "ok" })
+                let s = match mode.as_str() {
+                    "yaw" => PushSpec::yaw(f),
+                    "impulse" => PushSpec { duration: 0.1, ..PushSpec::lateral(f / 0.1) },
+                    _ => PushSpec::lateral(f),
+                };
+                let o = push_once(params(pr), &PushSpec { pair_leg: pair, ..s }, false).unwrap();
+                let mark = if o.fell { "F" } else { "ok" };
+                row += &match mode.as_str() {
+                    "yaw" => format!(" {f}:{}{:.0}°", if o.fell { "F" } else { "" }, o.yaw_displacement.to_degrees()),
+                    "impulse" => format!(" {f}N·s:{mark}"),
+                    _ => format!(" {f}:{mark}"),
                 };
             }
             println!("{row}");

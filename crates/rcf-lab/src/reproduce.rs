@@ -891,7 +891,7 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
          which starts at zero wherever the foot lands. At 100 N·m: PR off {}, paper's capture point {}, \
          stiff-stance capture point {}. Our displacement without PR (about 54° at 100 N·m, close to linear in the torque, like the \
          paper's) depends on the stance stiffness, which the paper does not give.\n\n\
-         **Tried and measured worse** (`examples/push_table.rs`, `examples/impulse_table.rs`): updating the \
+         **Tried and measured worse** (`examples/push_table.rs`): updating the \
          stance legs' offsets every tick; laterally compliant stance feet (the lateral target following the \
          measured foot); re-anchoring the lateral target at touchdown; dropping the trunk controller's \
          demand about the support line; ramping a new stance leg's load share over 30 ms; adding the lean \
