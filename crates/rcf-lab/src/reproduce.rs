@@ -691,15 +691,12 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
     if !yaw_ok {
         let _ = writeln!(
             s,
-            "\n**Does not match.** Push recovery does not reduce the yaw displacement here. Why, as far as we \
-             have found: gravity has no moment about the vertical, so a foot placed at the yaw capture point \
-             resists yaw only through the horizontal force the stance leg then exerts. In the paper's model \
-             (Fig. 5) that force is the leg's axial force tilted by the offset; in our controller a stance foot \
-             is position-controlled (joint PD anchored at the touchdown configuration plus inverse dynamics), \
-             so the horizontal force comes from the PD error, which is the same whether or not the foot landed \
-             offset. Updating the stance legs' offsets every tick too (`PushRecoveryParams::stance_legs`) makes \
-             it worse (falls at 100 N·m). Without PR our yaw displacement is also larger than the paper's \
-             (≈ 54° vs 31.5° at 100 N·m): the yaw resistance of our stance legs is softer."
+            "\n**Does not match.** Push recovery does not reduce the yaw displacement here, and without it our \
+             displacement is larger than the paper's (about 1.7× at 100 N·m; close to linear in the torque, as \
+             the paper's is). The section *Beyond the paper* below gives what we found: with position-controlled \
+             stance legs a foot placed at the yaw capture point exerts no more yaw-resisting force than one \
+             placed at the nominal position, and the displacement without PR depends on the stance stiffness, \
+             which the paper does not give."
         );
     }
 
@@ -746,8 +743,8 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
          feet ≥ {:.2} m from the midline) shifts the middle of a diagonal pair by at most {:.3} m, which balances \
          {:.0} N; even four feet with the outer pair stepped out fully ({:.3} m) balance {:.0} N. A 1 s push above \
          these values must be survived dynamically: the robot gathers lateral momentum during the push and has \
-         to catch it with its steps afterwards. In our runs the failure mode is a roll about the support line \
-         that grows within one stance phase.\n",
+         to catch it with its steps afterwards. In the runs we traced (`examples/push_trace.rs`) the robot rocks about the alternating diagonal \
+         support lines (roll of 10–40° within single stances) until it tips.\n",
         p.push_recovery.max_offset,
         p.push_recovery.min_midline_distance,
         d_diag,
