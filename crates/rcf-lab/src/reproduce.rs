@@ -743,8 +743,9 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
          feet ≥ {:.2} m from the midline) shifts the middle of a diagonal pair by at most {:.3} m, which balances \
          {:.0} N; even four feet with the outer pair stepped out fully ({:.3} m) balance {:.0} N. A 1 s push above \
          these values must be survived dynamically: the robot gathers lateral momentum during the push and has \
-         to catch it with its steps afterwards. In the runs we traced (`examples/push_trace.rs`) the robot rocks about the alternating diagonal \
-         support lines (roll of 10–40° within single stances) until it tips.\n",
+         to catch it with its steps afterwards. In the runs we traced (`examples/push_trace.rs`) the robot \
+         rocks about the alternating diagonal support lines (roll of 10–40° within single stances) until it \
+         tips.\n",
         p.push_recovery.max_offset,
         p.push_recovery.min_midline_distance,
         d_diag,
