@@ -814,9 +814,9 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
                 format!(
                     " **Differs in part:** {fixed_past} of our {n} fixed-z_td runs get past x = 1 m (adaptive: \
                      {adaptive_past} of {n}). With a fixed step depth the foot target keeps descending to the \
-                     floor's height even where the foot has met an obstacle (by construction, Fig. 4); our \
-                     robot survives that on some seeds (its paths are in the bird's-eye view) where the paper's \
-                     stalled. We have not analysed why. The direction of the paper's result holds: the adaptive filter goes \
+                     floor's height even where the foot has met an obstacle (by construction, Fig. 4); on some \
+                     seeds our fixed-z_td robot still gets past x = 1 m before it falls. We have not analysed \
+                     why. The direction of the paper's result holds: the adaptive filter goes \
                      further on average."
                 )
             } else {
