@@ -13,7 +13,7 @@ use crate::inverse_dynamics::contact_consistent_torques;
 use crate::kinematic_adjustment::{horizontal_to_base, Attitude};
 use crate::leg_ik::{hyq_legs, LegError, LegGeometry};
 use crate::output_filter::{FilterParams, LegFilter, StepDepthMode};
-use crate::push_recovery::{capture_offsets, capture_offsets_with, capture_time, CaptureModel, PushRecoveryParams};
+use crate::push_recovery::{capture_offsets_with, capture_time, CaptureModel, PushRecoveryParams};
 use crate::touchdown::{foot_force_from_torques, TouchdownParams};
 use crate::trunk::{leg_odometry, stance_jacobian, trunk_torques, TrunkParams};
 use nalgebra::{DMatrix, SMatrix, SVector, UnitQuaternion, Vector3};
@@ -407,20 +407,24 @@ impl Controller {
         }
         if !params.push_recovery.leg_lateral_stiffness.is_finite() {
             // (J⁻ᵀ K_p J⁻¹)_yy = k_p ((J Jᵀ)⁻¹)_yy at the nominal stance, averaged over the legs.
-            let mut k = 0.0;
+            let (mut k, mut n) = (0.0, 0.0);
             for leg in legs.iter() {
                 let ql = [q_stand[leg.idx_q], q_stand[leg.idx_q + 1], q_stand[leg.idx_q + 2]];
                 let j = leg.jacobian(&ql);
                 if let Some(inv) = (j * j.transpose()).try_inverse() {
-                    k += params.kp_stance * inv[(1, 1)] / 4.0;
+                    k += params.kp_stance * inv[(1, 1)];
+                    n += 1.0;
                 }
             }
-            params.push_recovery.leg_lateral_stiffness = k;
+            // No invertible leg Jacobian: no stiffness (the pendulum of the paper).
+            params.push_recovery.leg_lateral_stiffness = if n > 0.0 { k / n } else { 0.0 };
         }
         if !params.push_recovery.yaw_lever.is_finite() {
-            if let Ok(m) = dy::crba(&model, &mut d0, &q_stand) {
-                params.push_recovery.yaw_lever = m[(5, 5)] / (model.total_mass() * params.stance_length);
-            }
+            // Without a CRBA (never for a valid model) the yaw term is dropped rather than NaN.
+            params.push_recovery.yaw_lever = match dy::crba(&model, &mut d0, &q_stand) {
+                Ok(m) => m[(5, 5)] / (model.total_mass() * params.stance_length),
+                Err(_) => 0.0,
+            };
         }
         let command = Command::default();
         let cpg = Cpg::new(cpg_params(&command))?;
@@ -571,21 +575,22 @@ impl Controller {
         // Push recovery, Eqs. (28)–(29): new offsets only for the swing legs (stance legs keep
         // theirs, so a planted foot is not dragged sideways).
         if walking && self.params.push_recovery.enabled {
-            let z0 = [-self.params.stance_height; 4];
             let v = &self.state.base_velocity_h;
             let pr = &self.params.push_recovery;
             let g = self.model.gravity.norm();
-            let d = match pr.model {
-                CaptureModel::Lip => capture_offsets(v.y, yaw_rate, &z0, g, pr),
+            let t = match pr.model {
+                // Eqs. (28)–(29): √(−z_0 / g), z_0 = −stance_height.
+                CaptureModel::Lip => (self.params.stance_height / g).sqrt(),
                 CaptureModel::StiffStance => {
                     // The stance after this leg lands: about 4·D_f legs (a trot's pair) for D_f/f.
                     let c = &self.command;
                     let n_stance = (4.0 * c.duty_factor).floor().max(1.0);
                     let k_over_m = n_stance * pr.leg_lateral_stiffness / self.mass;
-                    let t = capture_time(self.params.stance_height, g, k_over_m, c.duty_factor / c.step_frequency_hz);
-                    capture_offsets_with(v.y, yaw_rate, &[t; 4], pr)
+                    capture_time(self.params.stance_height, g, k_over_m, c.duty_factor / c.step_frequency_hz)
                 }
             };
+            // The scale acts before the clamp to the workspace.
+            let d = capture_offsets_with(v.y, yaw_rate, &[t * pr.gain; 4], pr);
             let m = self.params.push_recovery.min_midline_distance;
             for i in 0..4 {
                 if !self.state.stance[i] || self.params.push_recovery.stance_legs {
@@ -593,8 +598,7 @@ impl Controller {
                     // foot across the midline makes a support line under the CoM with no lateral
                     // margin, and the legs would collide).
                     let y0 = origins[i].y;
-                    let di = d[i] * self.params.push_recovery.gain;
-                    let dy = if y0 > 0.0 { di.max(m - y0) } else { di.min(-m - y0) };
+                    let dy = if y0 > 0.0 { d[i].max(m - y0) } else { d[i].min(-m - y0) };
                     self.state.capture_offsets[i] = dy;
                 }
             }

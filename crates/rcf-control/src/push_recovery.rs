@@ -12,8 +12,9 @@ pub struct PushRecoveryParams {
     /// On/off.
     pub enabled: bool,
     /// `I_bz / (m_b r)` \[m\]: the trunk's yaw inertia over mass times the hip lever arm. NaN (the
-    /// default): computed by the controller from the model's CRBA at the nominal stance, with
-    /// `r` = half the hip distance (0.395 m for HyQ; the notes estimate ≈ 0.3 m).
+    /// default): computed by the controller from the model's CRBA at the nominal stance, with `r`
+    /// the ellipse origins' longitudinal distance from the centre (`stance_length`, 0.3735 m for
+    /// HyQ); the lever comes out at 0.395 m for HyQ (the notes estimate ≈ 0.3 m).
     pub yaw_lever: f64,
     /// Largest lateral offset \[m\] (the lab used ±0.25 m).
     pub max_offset: f64,
@@ -104,12 +105,22 @@ pub fn capture_offsets(vy: f64, yaw_rate: f64, z0: &[f64; 4], g: f64, p: &PushRe
 }
 
 /// Eqs. (28)–(29) with a given factor `Δy / v` per leg \[s\] (see [`capture_time`]).
+///
+/// Defined fallbacks: a non-finite velocity, yaw rate or factor gives no offset (0), a non-finite
+/// `yaw_lever` (the unset default) drops the yaw term.
 pub fn capture_offsets_with(vy: f64, yaw_rate: f64, t: &[f64; 4], p: &PushRecoveryParams) -> [f64; 4] {
     let mut out = [0.0; 4];
+    if !(vy.is_finite() && yaw_rate.is_finite()) {
+        return out;
+    }
+    let lever = if p.yaw_lever.is_finite() { p.yaw_lever } else { 0.0 };
     for j in 0..4 {
+        if !t[j].is_finite() {
+            continue;
+        }
         // Legs 1, 2 (front) take +, legs 3, 4 (hind) take − (Eqs. 28, 29).
         let sign = if j < 2 { 1.0 } else { -1.0 };
-        out[j] = (t[j] * (vy + sign * p.yaw_lever * yaw_rate)).clamp(-p.max_offset, p.max_offset);
+        out[j] = (t[j] * (vy + sign * lever * yaw_rate)).clamp(-p.max_offset, p.max_offset);
     }
     out
 }
@@ -165,5 +176,17 @@ mod tests {
             x += xd * dt;
         }
         assert!(xd.abs() < 1e-4, "velocity at T: {xd}");
+    }
+
+    #[test]
+    fn non_finite_inputs_give_defined_offsets() {
+        let p = PushRecoveryParams::default();
+        // The unset (NaN) lever drops the yaw term instead of returning NaN.
+        let d = capture_offsets(0.2, 0.5, &[-0.58; 4], 9.81, &p);
+        let t = (0.58f64 / 9.81).sqrt();
+        assert!(d.iter().all(|x| (x - 0.2 * t).abs() < 1e-15), "{d:?}");
+        assert_eq!(capture_offsets(f64::NAN, 0.0, &[-0.58; 4], 9.81, &p), [0.0; 4]);
+        assert_eq!(capture_offsets(0.1, f64::INFINITY, &[-0.58; 4], 9.81, &p), [0.0; 4]);
+        assert_eq!(capture_offsets_with(0.1, 0.0, &[f64::NAN; 4], &p), [0.0; 4]);
     }
 }

@@ -2,9 +2,10 @@
 //! trunk for a given time from the start of swing of a diagonal pair, and what ground truth saw.
 
 use crate::closed_loop::{hyq_on_flat_ground, ClosedLoop};
+use anyhow::{bail, ensure, Result};
 use nalgebra::Vector3;
 use rcf_control::controller::{Command, ControllerParams};
-use rcf_sim::{Axes, Disturbance, DisturbanceKind, SimError, Start};
+use rcf_sim::{Axes, Disturbance, DisturbanceKind, Start};
 
 /// The application point of the lateral push: the centre of the trunk's right side, in the trunk
 /// frame \[m\] (the trunk box is 1.0 × 0.34 × 0.18 m).
@@ -81,21 +82,27 @@ pub struct PushOutcome {
 
 /// A trotting HyQ (in place, the default gait: 1.6 Hz, D_f 0.55, H_s 8 cm) after 2 s standing and
 /// 3 s of trot, ready for a push.
-pub fn trotting_in_place(params: ControllerParams) -> Result<ClosedLoop, SimError> {
+/// An error if the robot falls before the push.
+pub fn trotting_in_place(params: ControllerParams) -> Result<ClosedLoop> {
     let mut cl = hyq_on_flat_ground(params);
-    cl.run_and_measure(2.0, 2.0)?;
-    // The command is valid by construction.
-    let _ = cl.controller.set_command(Command { walk: true, forward_velocity: 0.0, ..Command::default() });
-    cl.run_and_measure(5.0, 5.0)?;
+    let stand = cl.run_and_measure(2.0, 2.0)?;
+    ensure!(!stand.fell, "the robot fell while standing up, before the push");
+    cl.controller.set_command(Command { walk: true, forward_velocity: 0.0, ..Command::default() })?;
+    let trot = cl.run_and_measure(5.0, 5.0)?;
+    ensure!(!trot.fell, "the robot fell while starting to trot, before the push");
     Ok(cl)
 }
 
-/// Runs one push on a loop prepared by [`trotting_in_place`] (or any walking loop).
-pub fn push_trial(cl: &mut ClosedLoop, push: &PushSpec, record: bool) -> Result<PushOutcome, SimError> {
-    let kind = if push.force.norm() > 0.0 {
-        DisturbanceKind::Force { force: push.force, point: push.point }
-    } else {
-        DisturbanceKind::Torque { torque: push.torque }
+/// Runs one push on a loop prepared by [`trotting_in_place`] (or any walking loop). An error if
+/// the push asks for a force and a torque at once, or if no swing start of the pair comes within
+/// 2 s.
+pub fn push_trial(cl: &mut ClosedLoop, push: &PushSpec, record: bool) -> Result<PushOutcome> {
+    let kind = match (push.force.norm() > 0.0, push.torque.norm() > 0.0) {
+        (true, true) => {
+            bail!("a push is a force or a torque, not both: force {:?}, torque {:?}", push.force, push.torque)
+        }
+        (true, false) => DisturbanceKind::Force { force: push.force, point: push.point },
+        _ => DisturbanceKind::Torque { torque: push.torque },
     };
     let id = cl.world.add_disturbance(Disturbance {
         body: "trunk".into(),
@@ -105,7 +112,11 @@ pub fn push_trial(cl: &mut ClosedLoop, push: &PushSpec, record: bool) -> Result<
         duration: push.duration,
     })?;
     let t_max = cl.world.time() + 2.0;
-    cl.step_until_swing_start(push.pair_leg, t_max)?;
+    ensure!(
+        cl.step_until_swing_start(push.pair_leg, t_max)?,
+        "no swing start of leg {} within 2 s (is the robot walking?)",
+        push.pair_leg
+    );
     let t_delay = cl.world.time() + push.delay;
     while cl.world.time() < t_delay - 1e-12 {
         cl.step()?;
@@ -144,7 +155,7 @@ pub fn push_trial(cl: &mut ClosedLoop, push: &PushSpec, record: bool) -> Result<
 }
 
 /// Prepares a trotting loop with `params` and runs one push on it.
-pub fn push_once(params: ControllerParams, push: &PushSpec, record: bool) -> Result<PushOutcome, SimError> {
+pub fn push_once(params: ControllerParams, push: &PushSpec, record: bool) -> Result<PushOutcome> {
     let mut cl = trotting_in_place(params)?;
     push_trial(&mut cl, push, record)
 }

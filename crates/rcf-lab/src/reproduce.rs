@@ -54,8 +54,12 @@ pub struct Results {
     /// For each configuration, the largest force of the scan up to which every push was held at
     /// both diagonal pairs' swing start \[N\] (0: the smallest already fell).
     pub lateral_margin: [f64; 3],
+    /// The forces of the lateral scan \[N\].
+    pub scan: Vec<f64>,
     /// For each configuration, (pushes held, pushes tried) over the scan at both pairs.
     pub lateral_held: [(usize, usize); 3],
+    /// Narrow stance: each foot's distance from the centre line \[m\].
+    pub narrow_stance_width: f64,
     /// Narrow stance, PR off: the scan (force, held).
     pub narrow_scan: Vec<(f64, bool)>,
     /// Narrow stance: the largest force up to which every push of the scan was held \[N\].
@@ -75,6 +79,8 @@ pub struct Results {
     pub stiff_held: (usize, usize),
     /// Beyond the paper: 100 N·m of yaw torque with the stiff-stance capture point.
     pub stiff_yaw_100: PushOutcome,
+    /// Beyond the paper: the standing robot's net lateral stiffness (four feet) \[N/m\].
+    pub standing_stiffness: f64,
 }
 
 /// One rough-terrain walk.
@@ -126,7 +132,7 @@ fn bar(n: usize, msg: &str, on: bool) -> indicatif::ProgressBar {
 
 fn run_pushes(jobs: &[(ControllerParams, PushSpec, bool)], msg: &str, progress: bool) -> Result<Vec<PushOutcome>> {
     let b = bar(jobs.len(), msg, progress);
-    let out: Result<Vec<PushOutcome>, rcf_sim::SimError> = jobs
+    let out: Result<Vec<PushOutcome>> = jobs
         .par_iter()
         .map(|(p, s, rec)| {
             let r = push_once(*p, s, *rec);
@@ -179,17 +185,38 @@ pub fn rough_walk(seed: u64, adaptive: bool, walk_time: f64) -> Result<(RoughRun
         cl.step()?;
         k += 1;
         let t = cl.world.truth();
-        let (r, pch, _) = t.base_orientation.euler_angles();
         run.max_x = run.max_x.max(t.base_position.x);
         if k % 50 == 0 {
             run.path.push((cl.world.time() - t0, t.base_position.x, t.base_position.y));
         }
-        if t.base_position.z < 0.3 || r.abs() > 0.785 || pch.abs() > 0.785 {
+        if crate::closed_loop::has_fallen(t) {
             run.fell = true;
             break;
         }
     }
     Ok((run, boxes))
+}
+
+/// The standing robot's net lateral stiffness on four feet \[N/m\]: a 50 N lateral force at the trunk
+/// origin from 3.5 s, the trunk's displacement at 6 s.
+pub fn standing_lateral_stiffness() -> Result<f64> {
+    use rcf_sim::{Axes, Disturbance, DisturbanceKind, Start};
+    let mut cl = crate::closed_loop::hyq_on_flat_ground(ControllerParams::default());
+    cl.run_and_measure(3.0, 3.0)?;
+    let y0 = cl.world.truth().base_position.y;
+    let f = 50.0;
+    let kind = DisturbanceKind::Force { force: nalgebra::Vector3::new(0.0, f, 0.0), point: nalgebra::Vector3::zeros() };
+    cl.world.add_disturbance(Disturbance {
+        body: "trunk".into(),
+        kind,
+        axes: Axes::World,
+        start: Start::At(3.5),
+        duration: 10.0,
+    })?;
+    cl.run_and_measure(6.0, 6.0)?;
+    let dy = cl.world.truth().base_position.y - y0;
+    anyhow::ensure!(dy > 1e-6, "standing stiffness: the trunk did not move ({dy} m)");
+    Ok(f / dy)
 }
 
 /// Fig. 4's curves: the primitive (x̄, z̄) and the filter output, and LF's z_td at its first
@@ -224,6 +251,49 @@ pub fn step_trajectories() -> Result<StepCurves> {
         was_down = f.touched_down;
     }
     Ok((prim, filt, z_td))
+}
+
+/// Static limits of a sustained lateral push for the push-recovery workspace (see the report's
+/// "What the physics allows").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PushBounds {
+    /// Height of the push and of the CoM above the ground \[m\].
+    pub h: f64,
+    /// Largest shift of the middle of a diagonal pair toward the push \[m\].
+    pub d_diag: f64,
+    /// The push the shifted diagonal balances statically, `m g d / h` \[N\].
+    pub f_static_diag: f64,
+    /// Estimated largest 1 s push that can still be caught afterwards with that shift,
+    /// `F_static (1 + τ / T)`, `τ = √(h/g)`, `T` = 1 s (a LIP estimate) \[N\].
+    pub f_1s_diag: f64,
+    /// The outer feet stepped out fully: their distance from the centre line \[m\].
+    pub d_outer: f64,
+    /// The push four feet with the outer pair stepped out balance statically \[N\].
+    pub f_static_outer: f64,
+}
+
+/// [`PushBounds`] for controller parameters `p`, robot mass `m` \[kg\] and gravity `g` \[m/s²\]. Two
+/// diagonal feet cannot make a moment about the line through them: a sustained lateral push F at
+/// height h needs the support line `F h / (m g)` beside the CoM. The outer foot can step out by
+/// `max_offset`, the inner one in by `max_offset` or until it is `min_midline_distance` from the
+/// centre line.
+pub fn push_bounds(p: &ControllerParams, m: f64, g: f64) -> PushBounds {
+    let pr = &p.push_recovery;
+    let h = p.stance_height + rcf_dynamics::hyq::FOOT_RADIUS;
+    let outer = pr.max_offset;
+    let inner = pr.max_offset.min((p.stance_width - pr.min_midline_distance).max(0.0));
+    let d_diag = (outer + inner) / 2.0;
+    let f_static_diag = m * g * d_diag / h;
+    let tau = (h / g).sqrt();
+    let d_outer = p.stance_width + pr.max_offset;
+    PushBounds {
+        h,
+        d_diag,
+        f_static_diag,
+        f_1s_diag: f_static_diag * (1.0 + tau / 1.0),
+        d_outer,
+        f_static_outer: m * g * d_outer / h,
+    }
 }
 
 fn frac((a, b): (usize, usize)) -> String {
@@ -286,6 +356,7 @@ pub fn reproduce(opts: &Options) -> Result<Report> {
         }
     }
     let o = run_pushes(&jobs, "Fig. 6 (lateral pushes)", opts.progress)?;
+    res.scan = scan.clone();
     let nf = forces.len() * 3;
     res.lateral = forces.iter().enumerate().map(|(i, &f)| (f, [0, 1, 2].map(|c| o[3 * i + c].clone()))).collect();
     res.control_fell = [0, 1, 2].map(|c| o[nf + c].fell);
@@ -301,7 +372,10 @@ pub fn reproduce(opts: &Options) -> Result<Report> {
     // Narrow stance (legs parallel: feet under the hip joints), PR off.
     let model = rcf_dynamics::hyq::model();
     let legs = rcf_control::leg_ik::hyq_legs(&model).context("HyQ legs")?;
-    let parallel_width = 2.0 * legs[0].hip.y.abs();
+    // `stance_width` is each foot's distance from the centre line; under the hip joint it is the
+    // hip's lateral position.
+    let parallel_width = legs[0].hip.y.abs();
+    res.narrow_stance_width = parallel_width;
     let step = if quick { 60.0 } else { 20.0 };
     let nscan: Vec<f64> = (1..=(300.0 / step) as usize).map(|k| step * k as f64).collect();
     let jobs: Vec<_> = nscan
@@ -366,6 +440,7 @@ pub fn reproduce(opts: &Options) -> Result<Report> {
         .collect();
     let walks = walks?;
     let (prim, filt, z_td) = step_trajectories()?;
+    res.standing_stiffness = standing_lateral_stiffness()?;
     b.finish_and_clear();
     res.step_z_td = z_td;
     res.rough =
@@ -529,7 +604,10 @@ fn summary_rows(res: &Results, quick: bool) -> Vec<Row> {
         });
     }
     rows.push(Row {
-        experiment: "Lateral push, 1 s, both pairs: every push held up to (50 N scan)".into(),
+        experiment: format!(
+            "Lateral push, 1 s, both pairs: every push held up to ({:.0} N steps)",
+            scan_step_of(&res.scan)
+        ),
         paper: "PR + KA ≥ 600 N, PR only ≥ 500 N, neither < 400 N".into(),
         measured: format!(
             "PR + KA {:.0} N ({} held), PR only {:.0} N ({}), neither {:.0} N ({}){}",
@@ -595,6 +673,14 @@ fn summary_rows(res: &Results, quick: bool) -> Vec<Row> {
     rows
 }
 
+fn scan_step_of(f: &[f64]) -> f64 {
+    if f.len() >= 2 {
+        f[1] - f[0]
+    } else {
+        0.0
+    }
+}
+
 fn scan_step(scan: &[(f64, bool)]) -> f64 {
     if scan.len() >= 2 {
         scan[1].0 - scan[0].0
@@ -630,8 +716,9 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
     let _ = writeln!(
         s,
         "Barasuol et al., *A reactive controller framework for quadrupedal locomotion on challenging terrain*, \
-         ICRA 2013, Sec. V-A. Written by `rcf reproduce{}` in {:.1} s of wall time ({} threads). Every number \
-         below was measured in this run; the simulator is deterministic, so the same command gives the same report.\n",
+         ICRA 2013, Sec. V-A. Written by `rcf reproduce{}` in {:.1} s of wall time ({} threads). Every number in \
+         the tables, figures and verdicts was measured in this run (the simulator is deterministic: the same \
+         command gives the same report); the explanations also cite what was found while developing, and say so.\n",
         if opts.quick { " --quick (reduced sizes)" } else { "" },
         seconds,
         rayon::current_num_threads()
@@ -658,7 +745,7 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
          paper changes (push recovery, kinematic adjustment, step-depth mode, stance width). Trunk controller \
          roll/pitch PD {}/{} (and height {}/{}), joint PD stance {}/{} swing {}/{}, push recovery clamp ±{} m with \
          the feet ≥ {} m from the midline, yaw lever I_bz/(m r) from the model.\n\
-         * Narrow stance: feet under the hip joints (stance width {:.3} m, legs parallel), PR off.\n\
+         * Narrow stance: feet under the hip joints, {:.3} m from the centre line instead of {:.2} m (legs parallel), PR off.\n\
          * Rough terrain: `RoughConfig::default()` (boxes 2–10 cm high, 5–40 cm footprints, coverage 0.3, from \
          x = 0.5 m), seeds {}; H_s = L_s = 0.12 m, D_f 0.55, 0.35 m/s ({:.3} Hz), no heading control.\n",
         c.step_frequency_hz,
@@ -675,6 +762,7 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
         p.push_recovery.max_offset,
         p.push_recovery.min_midline_distance,
         parallel_width,
+        p.stance_width,
         res.rough.iter().map(|r| r.0.to_string()).collect::<Vec<_>>().join(", "),
         0.35 * 0.55 / 0.12
     );
@@ -691,12 +779,20 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
     if !yaw_ok {
         let _ = writeln!(
             s,
-            "\n**Does not match.** Push recovery does not reduce the yaw displacement here, and without it our \
-             displacement is larger than the paper's (about 1.7× at 100 N·m; close to linear in the torque, as \
-             the paper's is). The section *Beyond the paper* below gives what we found: with position-controlled \
+            "\n**Does not match.** Push recovery does not reduce the yaw displacement here{}. The section *Beyond the paper* below gives what we found: with position-controlled \
              stance legs a foot placed at the yaw capture point exerts no more yaw-resisting force than one \
              placed at the nominal position, and the displacement without PR depends on the stance stiffness, \
-             which the paper does not give."
+             which the paper does not give.",
+            match res.yaw.first() {
+                Some((t, _, off)) if !off.fell => {
+                    let paper = TABLE_I.iter().find(|r| r.0 == *t).map(|r| r.2).unwrap_or(f64::NAN);
+                    format!(
+                        ", and without it our displacement is {:.1}× the paper's at {t:.0} N·m",
+                        deg(off.yaw_displacement.abs()) / paper
+                    )
+                }
+                _ => String::new(),
+            }
         );
     }
 
@@ -711,7 +807,7 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
     }
     let _ = writeln!(
         s,
-        "\nUnpushed control trials (same warm-up, no force): {}.\n\nScan of 1 s pushes in 50 N steps, each at the \
+        "\nUnpushed control trials (same warm-up, no force): {}.\n\nScan of 1 s pushes ({}), each at the \
          start of swing of LF/RH and of RF/LH: held {} (PR + KA), {} (PR only), {} (neither); every push held up \
          to PR + KA {:.0} N, PR only {:.0} N, neither {:.0} N.\n",
         CONFIGS
@@ -720,6 +816,7 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
             .map(|(c, f)| format!("{} {}", c.0, if f { "fell" } else { "stayed up" }))
             .collect::<Vec<_>>()
             .join(", "),
+        res.scan.iter().map(|f| format!("{f:.0}")).collect::<Vec<_>>().join(", ") + " N",
         frac(res.lateral_held[0]),
         frac(res.lateral_held[1]),
         frac(res.lateral_held[2]),
@@ -730,28 +827,25 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
     for (f, _) in &res.lateral {
         let _ = writeln!(s, "![lateral push {f:.0} N](fig6_lateral_{f:.0}N.svg)\n");
     }
-    // A static bound: on two diagonal feet, a sustained push F at height h is balanced only if the
-    // support line is m g d / F ... i.e. d = F h / (m g) beside the CoM.
-    let h = 0.595;
-    let d_diag = (p.push_recovery.max_offset + (p.stance_width / 2.0 - p.push_recovery.min_midline_distance)) / 2.0;
-    let d_outer = p.stance_width / 2.0 + p.push_recovery.max_offset;
+    let b = push_bounds(&p, mass, g);
     let _ = writeln!(
         s,
         "**What the physics allows.** With two diagonal feet (a trot) the ground forces have no moment about \
-         the line through the feet, so a sustained lateral push F at the trunk's height h ≈ {h:.2} m is balanced \
+         the line through the feet, so a sustained lateral push F at the trunk's height h = {:.3} m is balanced \
          only if the support line lies d = F h / (m g) beside the CoM. The push-recovery workspace (±{:.2} m, \
          feet ≥ {:.2} m from the midline) shifts the middle of a diagonal pair by at most {:.3} m, which balances \
-         {:.0} N; even four feet with the outer pair stepped out fully ({:.3} m) balance {:.0} N. A 1 s push above \
-         these values must be survived dynamically: the robot gathers lateral momentum during the push and has \
-         to catch it with its steps afterwards. In the runs we traced (`examples/push_trace.rs`) the robot \
-         rocks about the alternating diagonal support lines (roll of 10–40° within single stances) until it \
-         tips.\n",
+         {:.0} N; a 1 s push can then be caught afterwards up to about {:.0} N (a linear-inverted-pendulum \
+         estimate, `push_bounds`). Four feet with the outer pair stepped out fully ({:.3} m from the centre \
+         line) balance {:.0} N. In the runs we traced (`examples/push_trace.rs`) our robot falls well below \
+         these limits, rocking about the alternating diagonal support lines until it tips.\n",
+        b.h,
         p.push_recovery.max_offset,
         p.push_recovery.min_midline_distance,
-        d_diag,
-        mass * g * d_diag / h,
-        d_outer,
-        mass * g * d_outer / h
+        b.d_diag,
+        b.f_static_diag,
+        b.f_1s_diag,
+        b.d_outer,
+        b.f_static_outer
     );
     let lat_ok = rows.iter().filter(|r| r.experiment.starts_with("Fig. 6")).all(|r| r.matches);
     if !lat_ok {
@@ -810,14 +904,23 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
             let n = res.rough.len();
             let fixed_past = res.rough.iter().filter(|r| r.2.max_x > 1.0).count();
             let adaptive_past = res.rough.iter().filter(|r| r.1.max_x > 1.0).count();
+            let mean_a = res.rough.iter().map(|r| r.1.max_x).sum::<f64>() / n.max(1) as f64;
+            let mean_f = res.rough.iter().map(|r| r.2.max_x).sum::<f64>() / n.max(1) as f64;
             if fixed_past > 0 {
                 format!(
                     " **Differs in part:** {fixed_past} of our {n} fixed-z_td runs get past x = 1 m (adaptive: \
                      {adaptive_past} of {n}). With a fixed step depth the foot target keeps descending to the \
                      floor's height even where the foot has met an obstacle (by construction, Fig. 4); on some \
                      seeds our fixed-z_td robot still gets past x = 1 m before it falls. We have not analysed \
-                     why. The direction of the paper's result holds: the adaptive filter goes \
-                     further on average."
+                     why.{}",
+                    if mean_a > mean_f {
+                        format!(
+                            " The direction of the paper's result holds: the adaptive filter goes further on \
+                             average ({mean_a:.2} m vs {mean_f:.2} m)."
+                        )
+                    } else {
+                        String::new()
+                    }
                 )
             } else {
                 String::new()
@@ -848,17 +951,23 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
         s,
         "## Beyond the paper: why our push recovery differs\n\n\
          **Stance stiffness.** The stance joint PD ({:.0} N·m/rad) through the leg Jacobian at the nominal \
-         stance gives each stance leg a lateral stiffness of {k_leg:.0} N/m (`examples/lateral_stiffness.rs` \
-         measures 4100 N/m net for the standing robot on four legs). Two stance legs ({:.0} N/m) are stiffer \
-         than gravity's destabilising m g / h = {:.0} N/m: within one stance our trunk is not an inverted \
-         pendulum but a (weakly) stable spring, and the legs already brake a lateral motion. The capture \
+         stance gives each stance leg a lateral stiffness of {k_leg:.0} N/m; standing on four legs, the robot's \
+         measured net lateral stiffness is {:.0} N/m (50 N at the trunk, `standing_lateral_stiffness`). Two \
+         stance legs ({:.0} N/m) against gravity's destabilising m g / h = {:.0} N/m: {} The capture \
          point of Eqs. 28–29 (Δy = τ v, τ = √(h/g) = {:.3} s) adds a step that assumes no such braking. \
          `CaptureModel::StiffStance` (ours, a DEVIATION) solves the same pendulum with the legs' stiffness \
          for zero velocity when the other pair lands ({t_st:.3} s later): Δy = v (h/g) λ coth(λT), \
          λ² = g/h − K/m, which gives Δy/v = {f_stiff:.3} s instead of {:.3} s.\n",
         p.kp_stance,
+        res.standing_stiffness,
         2.0 * k_leg,
         mass * g / h0,
+        if 2.0 * k_leg > mass * g / h0 {
+            "the legs are the stiffer, so within one stance our trunk is not an inverted pendulum but a \
+             (weakly) stable spring, and the legs already brake a lateral motion."
+        } else {
+            "gravity wins, so within one stance the trunk is an inverted pendulum as the paper assumes."
+        },
         (h0 / g).sqrt(),
         (h0 / g).sqrt()
     );
@@ -876,7 +985,7 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
         "\nThe 1 s lateral-push scan (both pairs) with the stiff-stance capture point and KA: held {}, every push \
          held up to **{:.0} N** (paper's capture point with KA: held {}, up to {:.0} N; PR off, KA off: held {}, \
          up to {:.0} N).\n\n\
-         **Foot slip.** A planned-stance foot used to enter the inverse dynamics' load distribution the \
+         **Foot slip** (found while developing, session 5; not re-run here). A planned-stance foot used to enter the inverse dynamics' load distribution the \
          moment its trajectory reached the ground, loaded or not; a foot landing late was then asked for \
          its share of the weight and of the moment, slid (μ = 0.8), and the joint errors and torque \
          saturation that followed felled the robot after pushes as small as 10 N·s. The inverse dynamics \
@@ -887,9 +996,9 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
          yaw only through the horizontal force the stance leg then exerts. In the paper's model that force is \
          the leg's axial force tilted by the offset; in our controller it comes from the stance PD's error, \
          which starts at zero wherever the foot lands. At 100 N·m: PR off {}, paper's capture point {}, \
-         stiff-stance capture point {}. Our displacement without PR (about 54° at 100 N·m, close to linear in the torque, like the \
-         paper's) depends on the stance stiffness, which the paper does not give.\n\n\
-         **Tried and measured worse** (`examples/push_table.rs`): updating the \
+         stiff-stance capture point {}. Our displacement without PR depends on the stance stiffness, which the \
+         paper does not give.\n\n\
+         **Tried and measured worse** while developing (`examples/push_table.rs`): updating the \
          stance legs' offsets every tick; laterally compliant stance feet (the lateral target following the \
          measured foot); re-anchoring the lateral target at touchdown; dropping the trunk controller's \
          demand about the support line; ramping a new stance leg's load share over 30 ms; adding the lean \

@@ -6,7 +6,7 @@
 //! Every trial starts from one shared warm-up ([`Warmup`]): the robot stands up for 2 s, is
 //! commanded to trot in place (`Command { walk: true, forward_velocity: 0, .. }`, the default trot
 //! at 1.604 Hz), settles until t = 5 s and runs on to the next start of swing of the LF/RH pair
-//! (leg 0), as `examples/push.rs` does. A trial at `phase` then steps on for
+//! (leg 0), as `rcf_lab::experiments::push_trial` does. A trial at `phase` then steps on for
 //! `round(phase · T / dt)` ticks (`T` the gait period) and starts a force of `force` \[N\] in the
 //! horizontal world direction `direction_deg` (0° = +x forward, 90° = +y left) for `duration`
 //! \[s\]. It ends [`RECOVERY_WINDOW_S`] after the push ends, or as soon as the robot falls (the
@@ -38,9 +38,10 @@
 //! already falls, or the upper bound is held, the result says so ([`Bracket`]).
 //!
 //! In this closed loop the assumption does not hold: trotting in place with push recovery off, a
-//! lateral push at the start of swing of LF/RH is held up to 40 N, falls at 50–90 N, is held again
-//! at 100, 120, 160, 190 and 220 N and falls at every force tested above (10 N steps; see
-//! `examples/push_scan.rs`). So a sweep tests the result in every cell
+//! lateral push at the start of swing of LF/RH was held up to 100 N, fell at 110 and 120 N, was
+//! held again at 130 and 180 N and fell from 190 N on (10 N steps, `examples/push_scan.rs -- 90 0
+//! 300 10 off`, measured in session 5 after the inverse dynamics' contact set became the loaded
+//! legs). So a sweep tests the result in every cell
 //! ([`largest_push_held_checked`], [`SweepGrid::checks`]): it pushes at a few forces evenly below
 //! the force found, and when one of them falls, bisects again below it. The result is then a force
 //! held next to one that fell, with every checked force below it held; the number of such
@@ -69,7 +70,7 @@ pub const STAND_UP_S: f64 = 2.0;
 pub const SETTLE_UNTIL_S: f64 = 5.0;
 
 /// How long a trial goes on after the push has ended \[s\] (with a 1 s push the trial lasts 4 s
-/// from the start of the push, as in `examples/push.rs`).
+/// from the start of the push, as in `rcf reproduce`).
 pub const RECOVERY_WINDOW_S: f64 = 3.0;
 
 /// Names the scenario in the grid header of the CSV files, so that shards of a changed scenario
@@ -475,8 +476,8 @@ pub const MAX_RESTARTS: usize = 32;
 /// [`largest_push_held`] with a test of the monotonicity assumption: after each bisection, pushes
 /// at `checks` forces evenly spaced strictly between `bisection.lo` and the largest force held, in
 /// increasing order; when one falls, bisects again between `lo` and that force. Ends when every
-/// check push is held (or after [`MAX_RESTARTS`] restarts, with the checks of the last bisection
-/// failing). With `checks == 0` it is [`largest_push_held`].
+/// check push is held, or after [`MAX_RESTARTS`] restarts, in which case the last bisection's
+/// result is returned unchecked. With `checks == 0` it is [`largest_push_held`].
 pub fn largest_push_held_checked(
     warmup: &Warmup,
     direction_deg: f64,

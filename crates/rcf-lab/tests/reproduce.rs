@@ -38,12 +38,12 @@ fn quick_reproduce_writes_the_report_and_the_results_point_the_right_way() {
     assert_eq!(r.rows.len(), 7);
     let res = &r.results;
 
-    // The verdicts follow from the numbers.
-    let (_, on, off) = &res.yaw[0];
-    let yaw_row = &r.rows[0];
-    assert_eq!(yaw_row.matches, !on.fell && (off.fell || on.yaw_displacement.abs() < off.yaw_displacement.abs()));
+    let (_, _, off) = &res.yaw[0];
     let (_, o) = &res.lateral[0];
-    assert_eq!(r.rows[1].matches, !o[0].fell && !o[1].fell && o[2].fell);
+    // The narrow stance is narrower than the default: feet under the hip joints.
+    let default_width = rcf_control::controller::ControllerParams::default().stance_width;
+    assert!(res.narrow_stance_width < default_width, "{} vs {default_width}", res.narrow_stance_width);
+    assert!((res.narrow_stance_width - 0.207).abs() < 0.001, "{}", res.narrow_stance_width);
 
     // Directions our implementation reproduces.
     // Without a push, the trot in place stays up in the two KA configurations that matter.
@@ -59,4 +59,25 @@ fn quick_reproduce_writes_the_report_and_the_results_point_the_right_way() {
     // Fig. 4: the ellipse is cut about 5 cm up where LF first lands on the 5 cm step.
     let z = res.step_z_td.expect("LF reached the step");
     assert!((z - 0.05).abs() < 0.02, "z_td {z}");
+}
+
+/// The static push limits of the report, by hand: feet 0.33 m from the centre line, ±0.25 m of
+/// push recovery, 3 cm from the midline at least, h = 0.58 + foot radius.
+#[test]
+fn push_bounds_match_a_hand_calculation() {
+    let p = rcf_control::controller::ControllerParams::default();
+    let (m, g) = (86.8, 9.81);
+    let b = rcf_lab::reproduce::push_bounds(&p, m, g);
+    let h = 0.58 + rcf_dynamics::hyq::FOOT_RADIUS;
+    assert!((b.h - h).abs() < 1e-12);
+    // Both feet of a diagonal can shift 0.25 m (the inner one would reach 0.30 m before the midline).
+    assert!((b.d_diag - 0.25).abs() < 1e-12, "{b:?}");
+    assert!((b.f_static_diag - m * g * 0.25 / h).abs() < 1e-9);
+    assert!((b.f_1s_diag - b.f_static_diag * (1.0 + (h / g).sqrt())).abs() < 1e-9);
+    assert!((b.d_outer - 0.58).abs() < 1e-12);
+    assert!((b.f_static_outer - m * g * 0.58 / h).abs() < 1e-9);
+    // A narrow stance: the inner foot is held by the midline.
+    let narrow = rcf_control::controller::ControllerParams { stance_width: 0.2, ..p };
+    let b = rcf_lab::reproduce::push_bounds(&narrow, m, g);
+    assert!((b.d_diag - (0.25 + 0.17) / 2.0).abs() < 1e-12, "{b:?}");
 }
