@@ -5,9 +5,10 @@
 //! - `impulse`: 0.1 s lateral forces giving 10–80 N·s.
 //!
 //! Environment switches for experiments: `STIFF` (stiff-stance capture point), `NOKA` (kinematic
-//! adjustment off), `PRGAIN=k` (scale of the offsets), `KP_STANCE=k`, `NO_ID` (no inverse dynamics).
+//! adjustment off), `PRGAIN=k` (scale of the offsets), `KP_STANCE=k`, `NO_ID` (no inverse dynamics),
+//! `MU=μ` (ground friction).
 use rcf_control::controller::ControllerParams;
-use rcf_lab::experiments::{push_once, PushSpec};
+use rcf_lab::experiments::{push_once_with, PushSpec};
 
 fn params(pr: bool) -> ControllerParams {
     let mut p = ControllerParams::default();
@@ -40,7 +41,11 @@ fn main() {
                     "impulse" => PushSpec { duration: 0.1, ..PushSpec::lateral(f / 0.1) },
                     _ => PushSpec::lateral(f),
                 };
-                let o = push_once(params(pr), &PushSpec { pair_leg: pair, ..s }, false).unwrap();
+                let mut cfg = rcf_sim::SimConfig::default();
+                if let Ok(mu) = std::env::var("MU") {
+                    cfg.contact.friction = mu.parse().unwrap();
+                }
+                let o = push_once_with(params(pr), cfg, &PushSpec { pair_leg: pair, ..s }, false).unwrap();
                 let mark = if o.fell { "F" } else { "ok" };
                 row += &match mode.as_str() {
                     "yaw" => format!(" {f}:{}{:.0}°", if o.fell { "F" } else { "" }, o.yaw_displacement.to_degrees()),

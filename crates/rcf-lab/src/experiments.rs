@@ -1,7 +1,7 @@
 //! The paper's push experiments (Sec. V-A) as functions: a trot in place, a force or torque on the
 //! trunk for a given time from the start of swing of a diagonal pair, and what ground truth saw.
 
-use crate::closed_loop::{hyq_on_flat_ground, ClosedLoop};
+use crate::closed_loop::ClosedLoop;
 use anyhow::{bail, ensure, Result};
 use nalgebra::Vector3;
 use rcf_control::controller::{Command, ControllerParams};
@@ -84,7 +84,12 @@ pub struct PushOutcome {
 /// 3 s of trot, ready for a push.
 /// An error if the robot falls before the push.
 pub fn trotting_in_place(params: ControllerParams) -> Result<ClosedLoop> {
-    let mut cl = hyq_on_flat_ground(params);
+    trotting_in_place_with(params, rcf_sim::SimConfig::default())
+}
+
+/// [`trotting_in_place`] with a simulator configuration (contact, friction, sensors).
+pub fn trotting_in_place_with(params: ControllerParams, config: rcf_sim::SimConfig) -> Result<ClosedLoop> {
+    let mut cl = crate::closed_loop::hyq_on_flat_ground_with(params, config);
     let stand = cl.run_and_measure(2.0, 2.0)?;
     ensure!(!stand.fell, "the robot fell while standing up, before the push");
     cl.controller.set_command(Command { walk: true, forward_velocity: 0.0, ..Command::default() })?;
@@ -156,6 +161,16 @@ pub fn push_trial(cl: &mut ClosedLoop, push: &PushSpec, record: bool) -> Result<
 
 /// Prepares a trotting loop with `params` and runs one push on it.
 pub fn push_once(params: ControllerParams, push: &PushSpec, record: bool) -> Result<PushOutcome> {
-    let mut cl = trotting_in_place(params)?;
+    push_once_with(params, rcf_sim::SimConfig::default(), push, record)
+}
+
+/// [`push_once`] with a simulator configuration.
+pub fn push_once_with(
+    params: ControllerParams,
+    config: rcf_sim::SimConfig,
+    push: &PushSpec,
+    record: bool,
+) -> Result<PushOutcome> {
+    let mut cl = trotting_in_place_with(params, config)?;
     push_trial(&mut cl, push, record)
 }

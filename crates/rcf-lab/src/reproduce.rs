@@ -6,7 +6,7 @@
 //! (`rayon`), so the results do not depend on the number of threads.
 
 use crate::closed_loop::hyq_on;
-use crate::experiments::{push_once, PushOutcome, PushSpec};
+use crate::experiments::{push_once_with, PushOutcome, PushSpec};
 use crate::plot::{plot, Extras, Segment, Segments, Series};
 use anyhow::{Context, Result};
 use rayon::prelude::*;
@@ -79,6 +79,9 @@ pub struct Results {
     pub stiff_held: (usize, usize),
     /// Beyond the paper: 100 N·m of yaw torque with the stiff-stance capture point.
     pub stiff_yaw_100: PushOutcome,
+    /// Beyond the paper: the lateral scan at μ = 2, \[PR off, PR + KA\]: (every push held up to \[N\],
+    /// (held, tried)).
+    pub grippy: [(f64, (usize, usize)); 2],
     /// Beyond the paper: the standing robot's net lateral stiffness (four feet) \[N/m\].
     pub standing_stiffness: f64,
 }
@@ -131,11 +134,20 @@ fn bar(n: usize, msg: &str, on: bool) -> indicatif::ProgressBar {
 }
 
 fn run_pushes(jobs: &[(ControllerParams, PushSpec, bool)], msg: &str, progress: bool) -> Result<Vec<PushOutcome>> {
+    let jobs: Vec<_> = jobs.iter().map(|&(p, s, r)| (p, SimConfig::default(), s, r)).collect();
+    run_pushes_with(&jobs, msg, progress)
+}
+
+fn run_pushes_with(
+    jobs: &[(ControllerParams, SimConfig, PushSpec, bool)],
+    msg: &str,
+    progress: bool,
+) -> Result<Vec<PushOutcome>> {
     let b = bar(jobs.len(), msg, progress);
     let out: Result<Vec<PushOutcome>> = jobs
         .par_iter()
-        .map(|(p, s, rec)| {
-            let r = push_once(*p, s, *rec);
+        .map(|(p, c, s, rec)| {
+            let r = push_once_with(*p, *c, s, *rec);
             b.inc(1);
             r
         })
@@ -418,6 +430,26 @@ pub fn reproduce(opts: &Options) -> Result<Report> {
     let s: Vec<(f64, bool)> = scan.iter().enumerate().map(|(k, &f)| (f, held(k, 0) && held(k, 1))).collect();
     res.stiff_margin = margin(&s);
     res.stiff_held = ((0..scan.len()).map(|k| held(k, 0) as usize + held(k, 1) as usize).sum(), 2 * scan.len());
+
+    // Beyond the paper: the same lateral scan on grippier ground (μ = 2), PR off and PR + KA.
+    let mut grippy = SimConfig::default();
+    grippy.contact.friction = 2.0;
+    let mut jobs = Vec::new();
+    for pr in [false, true] {
+        for &f in &scan {
+            for pair_leg in [0, 1] {
+                jobs.push((params(pr, true), grippy, PushSpec { pair_leg, ..PushSpec::lateral(f) }, false));
+            }
+        }
+    }
+    let o = run_pushes_with(&jobs, "lateral scan at μ = 2", opts.progress)?;
+    for c in 0..2 {
+        let base = c * 2 * scan.len();
+        let held = |k: usize, pair: usize| !o[base + 2 * k + pair].fell;
+        let s: Vec<(f64, bool)> = scan.iter().enumerate().map(|(k, &f)| (f, held(k, 0) && held(k, 1))).collect();
+        res.grippy[c] =
+            (margin(&s), ((0..scan.len()).map(|k| held(k, 0) as usize + held(k, 1) as usize).sum(), 2 * scan.len()));
+    }
 
     // Fig. 7: the roll response to one lateral push, PR on and off.
     let f7 = 200.0;
@@ -984,7 +1016,9 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
         s,
         "\nThe 1 s lateral-push scan (both pairs) with the stiff-stance capture point and KA: held {}, every push \
          held up to **{:.0} N** (paper's capture point with KA: held {}, up to {:.0} N; PR off, KA off: held {}, \
-         up to {:.0} N).\n\n\
+         up to {:.0} N). On grippier ground (μ = 2 instead of 0.8) the same scan holds {} with PR off (every \
+         push up to {:.0} N) and {} with PR + KA (up to {:.0} N): friction matters, and the paper does not give \
+         its simulator's.\n\n\
          **Foot slip** (found while developing, session 5; not re-run here). A planned-stance foot used to enter the inverse dynamics' load distribution the \
          moment its trajectory reached the ground, loaded or not; a foot landing late was then asked for \
          its share of the weight and of the moment, slid (μ = 0.8), and the joint errors and torque \
@@ -1009,6 +1043,10 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
         res.lateral_margin[0],
         frac(res.lateral_held[2]),
         res.lateral_margin[2],
+        frac(res.grippy[0].1),
+        res.grippy[0].0,
+        frac(res.grippy[1].1),
+        res.grippy[1].0,
         yaw_txt(res.yaw.first().map(|y| &y.2)),
         yaw_txt(res.yaw.first().map(|y| &y.1)),
         yaw_txt(Some(&res.stiff_yaw_100)),
