@@ -57,12 +57,24 @@ enum Regime {
     },
 }
 
+/// A slipping contact's force is updated between passes when its direction turns by more than
+/// this (≈ 0.6°) or its magnitude changes by more than [`SLIP_MAG_TOL`] (relative).
+const SLIP_DIR_TOL: f64 = 1e-2;
+/// See [`SLIP_DIR_TOL`].
+const SLIP_MAG_TOL: f64 = 2e-2;
+
 impl Regime {
-    fn kind(&self) -> u8 {
-        match self {
-            Regime::Off => 0,
-            Regime::Stick => 1,
-            Regime::Slip { .. } => 2,
+    /// Whether `wanted` (evaluated at the latest `v⁺`) differs enough from `self` to solve again:
+    /// another kind, or a slip force that turned or changed size. Without the slip check the
+    /// Coulomb force would keep the direction of the onset of sliding while the sliding velocity
+    /// turns, and could push a sliding point forwards.
+    fn differs(&self, wanted: &Regime) -> bool {
+        match (self, wanted) {
+            (Regime::Off, Regime::Off) | (Regime::Stick, Regime::Stick) => false,
+            (Regime::Slip { dir: d0, mag: m0 }, Regime::Slip { dir: d1, mag: m1 }) => {
+                (d1 - d0).norm() > SLIP_DIR_TOL || (m1 - m0).abs() > SLIP_MAG_TOL * m0.max(1.0)
+            }
+            _ => true,
         }
     }
 }
@@ -688,7 +700,7 @@ impl World {
                         Regime::Slip { dir: ft / nft, mag: cone }
                     }
                 };
-                if wanted.kind() != c.regime.kind() {
+                if c.regime.differs(&wanted) {
                     self.cands[ci].regime = wanted;
                     changed = true;
                 }

@@ -198,6 +198,84 @@ fn friction_sticks_below_atan_mu_and_slides_above() {
     }
 }
 
+/// Coulomb friction opposes the sliding velocity, also when the sliding reverses: a box on flat
+/// ground is driven along +x by 300 N (above μ m g) for 0.3 s, then along −x by 400 N. After the
+/// reversal it must decelerate at (400 + μ m g)/m, stop, and slide back at (400 − μ m g)/m; at
+/// every step the friction of a slipping contact does no positive work on the box. (A slip force
+/// whose direction stayed that of the onset of sliding would drive the box backwards at
+/// (400 + μ m g)/m.)
+#[test]
+fn sliding_friction_follows_a_reversal() {
+    let cfg = SimConfig::default();
+    let mu = cfg.contact.friction;
+    let (m, size) = (20.0, Vector3::new(0.4, 0.3, 0.1));
+    let model = single_body(m, [0.17, 0.28, 0.42], Shape::Box { size });
+    let mut w = World::new(model, Terrain::Flat { height: 0.0 }, cfg).unwrap();
+    let mut q = rd::neutral(w.model());
+    q[2] = 0.5 * size.z - 1e-4;
+    w.set_state(&q, &[0.0; 6]).unwrap();
+    let centre = Vector3::zeros();
+    w.add_disturbance(Disturbance::force("body", centre, Vector3::new(300.0, 0.0, 0.0), Start::At(0.2), 0.3)).unwrap();
+    w.add_disturbance(Disturbance::force("body", centre, Vector3::new(-400.0, 0.0, 0.0), Start::At(0.5), 10.0))
+        .unwrap();
+    let mut worst_power: f64 = 0.0;
+    let mut v_at = |w: &World| w.truth().base_linear_velocity.x;
+    let (mut v1, mut v2) = (0.0, 0.0);
+    for k in 0..1100 {
+        w.step(&[]).unwrap();
+        let t = w.truth();
+        for c in t.contacts.iter().filter(|c| c.touching && c.slipping) {
+            let ft = c.force - c.normal * c.normal.dot(&c.force);
+            worst_power = worst_power.max(ft.dot(&t.base_linear_velocity));
+        }
+        if k == 799 {
+            v1 = v_at(&w);
+        }
+        if k == 1099 {
+            v2 = v_at(&w);
+        }
+    }
+    let a_back = (v2 - v1) / 0.3;
+    let a_theory = -(400.0 - mu * m * G) / m;
+    eprintln!("sliding back: a {a_back:.3} m/s^2 (theory {a_theory:.3}); largest friction power {worst_power:.3} W");
+    assert!(v2 < -0.5, "slides back: v {v2}");
+    assert!((a_back / a_theory - 1.0).abs() < 0.02, "a {a_back} vs {a_theory}");
+    assert!(worst_power <= 1e-6, "friction did positive work: {worst_power} W");
+}
+
+/// The sliding direction turns without the contact ever sticking: a box sliding along +x at
+/// 2 m/s is pushed along +y by 400 N (above μ m g). Coulomb friction turns with the velocity: it
+/// never does positive work, the box never moves backwards along x, and its speed along x decays.
+/// (A slip force frozen at the direction of the onset of sliding, −x, would keep braking x after
+/// the x motion has died out and drive the box backwards.)
+#[test]
+fn sliding_friction_turns_with_the_velocity() {
+    let cfg = SimConfig::default();
+    let (m, size) = (20.0, Vector3::new(0.4, 0.3, 0.1));
+    let model = single_body(m, [0.17, 0.28, 0.42], Shape::Box { size });
+    let mut w = World::new(model, Terrain::Flat { height: 0.0 }, cfg).unwrap();
+    let mut q = rd::neutral(w.model());
+    q[2] = 0.5 * size.z - m * G / 4e5;
+    w.set_state(&q, &[2.0, 0.0, 0.0, 0.0, 0.0, 0.0]).unwrap();
+    w.add_disturbance(Disturbance::force("body", Vector3::zeros(), Vector3::new(0.0, 400.0, 0.0), Start::At(0.0), 10.0))
+        .unwrap();
+    let (mut worst_power, mut min_vx): (f64, f64) = (0.0, f64::INFINITY);
+    for _ in 0..1000 {
+        w.step(&[]).unwrap();
+        let t = w.truth();
+        for c in t.contacts.iter().filter(|c| c.touching && c.slipping) {
+            let ft = c.force - c.normal * c.normal.dot(&c.force);
+            worst_power = worst_power.max(ft.dot(&t.base_linear_velocity));
+        }
+        min_vx = min_vx.min(t.base_linear_velocity.x);
+    }
+    let v = w.truth().base_linear_velocity;
+    eprintln!("after 1 s: v ({:.3}, {:.3}) m/s, lowest vx {min_vx:.4}, largest friction power {worst_power:.3} W", v.x, v.y);
+    assert!(worst_power <= 1e-6, "friction did positive work: {worst_power} W");
+    assert!(min_vx > -1e-6, "the box moved backwards: vx {min_vx}");
+    assert!(v.x < 0.5 && v.y > 5.0, "v {v:?}");
+}
+
 /// A foot sphere pushed (50 N, no gravity) against the side face of a box gets a horizontal
 /// normal force; one resting on the box's top gets a vertical one.
 #[test]
@@ -246,9 +324,13 @@ fn box_face_pushes_horizontally_and_box_top_vertically() {
 
 /// HyQ with zero joint torques collapses (its joints stop at their limits) and lies on the
 /// ground: the trunk and shank samples carry it, nothing sinks deeper than a few millimetres.
+/// On slippery ground (μ = 0.3), so that the feet slide apart: at the default μ = 0.8 friction
+/// holds the feet and the robot comes to rest on its folded legs, at their joint limits.
 #[test]
 fn limp_robot_falls_and_lies_on_the_ground() {
-    let mut w = hyq_world(SimConfig::default(), 0.0);
+    let mut cfg = SimConfig::default();
+    cfg.contact.friction = 0.3;
+    let mut w = hyq_world(cfg, 0.0);
     let zero = [0.0; 12];
     let mut deepest: f64 = 0.0;
     for _ in 0..4000 {
