@@ -62,6 +62,22 @@ fn main() {
                 a.x, a.y, a.z, d.x, d.y, d.z, vel.x, vel.y, vel.z, vd.x, vd.y, vd.z, tr.contacts[feet[i]].slipping
             );
         }
+        if std::env::var("WORLD").is_ok() {
+            let c = &tr.contacts[feet[std::env::var("WLEG").map(|s| s.parse().unwrap()).unwrap_or(0)]];
+            println!(
+                "   base y {:.3} z {:.3}; foot point ({:.3},{:.3},{:.3}) pen {:.4} slip {} f ({:.0},{:.0},{:.0})",
+                tr.base_position.y,
+                tr.base_position.z,
+                c.point.x,
+                c.point.y,
+                c.point.z,
+                c.penetration,
+                c.slipping,
+                c.force.x,
+                c.force.y,
+                c.force.z
+            );
+        }
         if std::env::var("PARTS").is_ok() {
             // Foot force (base frame) each torque source asks for, per stance leg: τ = Jᵀ f.
             let tp = &st.torque_parts;

@@ -6,7 +6,8 @@
 //!
 //! Environment switches for experiments: `STIFF` (stiff-stance capture point), `NOKA` (kinematic
 //! adjustment off), `PRGAIN=k` (scale of the offsets), `KP_STANCE=k`, `NO_ID` (no inverse dynamics),
-//! `MU=μ` (ground friction).
+//! `MU=μ` (ground friction),
+//! `KA_GAIN=k` (kinematic adjustment gain).
 use rcf_control::controller::ControllerParams;
 use rcf_lab::experiments::{push_once_with, PushSpec};
 
@@ -22,6 +23,9 @@ fn params(pr: bool) -> ControllerParams {
         p.kp_stance = k.parse().unwrap();
     }
     p.inverse_dynamics = std::env::var("NO_ID").is_err();
+    if let Ok(k) = std::env::var("KA_GAIN") {
+        p.kinematic_adjustment_gain = k.parse().unwrap();
+    }
     p
 }
 

@@ -1,7 +1,8 @@
 //! Motion control in the closed loop (paper Sec. IV): the trunk controller, the leg-odometry
-//! estimate and push recovery, measured against ground truth. The paper's push outcomes (400 N
-//! held with PR, Table I) are not reproduced; `rcf reproduce` reports them and why. What is tested
-//! here is what holds in our loop.
+//! estimate and push recovery, measured against ground truth, and the paper's push outcomes as
+//! checks of direction (the full tables are `rcf reproduce`). The push-recovery checks run with the
+//! kinematic adjustment off ("PR only" in the paper's Fig. 6): with it on, our loop holds less (see
+//! the report), which is the opposite of the paper's finding.
 
 use rcf_control::controller::{Command, ControllerParams};
 use rcf_lab::closed_loop::{hyq_on_flat_ground, hyq_on_flat_ground_with};
@@ -135,20 +136,42 @@ fn trot_catches_lateral_impulses() {
     }
 }
 
-/// Push recovery with the stiff-stance capture point holds more 1 s lateral pushes (100–200 N,
-/// both pairs) than no push recovery.
+/// Push recovery, kinematic adjustment off.
+fn pr_only(enabled: bool) -> ControllerParams {
+    let mut p = ControllerParams::default();
+    p.push_recovery.enabled = enabled;
+    p.kinematic_adjustment = false;
+    p
+}
+
+/// The paper's lateral push (Fig. 6): 400 N for 1 s at the trunk's side centre, from the start of
+/// swing of LF–RH. With push recovery the trot stays up; without it (with or without the kinematic
+/// adjustment) it falls. Also at 350 N, for a margin below the paper's force.
 #[test]
-fn stiff_stance_push_recovery_holds_more_sustained_pushes() {
-    let mut pr = ControllerParams::default();
-    pr.push_recovery.enabled = true;
-    pr.push_recovery.model = rcf_control::push_recovery::CaptureModel::StiffStance;
-    let (mut with, mut without) = (0, 0);
-    for pair in [0, 1] {
-        for f in [100.0, 150.0, 200.0] {
-            with += held(pr, f, 1.0, pair) as usize;
-            without += held(ControllerParams::default(), f, 1.0, pair) as usize;
-        }
+fn push_recovery_holds_a_400_n_lateral_push_that_fells_the_trot_without_it() {
+    for f in [350.0, 400.0] {
+        assert!(held(pr_only(true), f, 1.0, 0), "PR on, {f} N");
+        assert!(!held(pr_only(false), f, 1.0, 0), "PR off, KA off, {f} N");
+        assert!(!held(ControllerParams::default(), f, 1.0, 0), "PR off, KA on, {f} N");
     }
-    eprintln!("1 s lateral pushes held (of 6): stiff-stance PR {with}, PR off {without}");
-    assert!(with > without, "PR {with} vs off {without}");
+}
+
+/// Table I in direction: a 200 N·m yaw torque for 1 s (from the start of swing of LF–RH) turns the
+/// trot less with push recovery than without it; also at 150 N·m.
+#[test]
+fn push_recovery_reduces_the_yaw_displacement() {
+    for t in [150.0, 200.0] {
+        let s = rcf_lab::experiments::PushSpec::yaw(t);
+        let on = rcf_lab::experiments::push_once(pr_only(true), &s, false).unwrap();
+        let off = rcf_lab::experiments::push_once(pr_only(false), &s, false).unwrap();
+        eprintln!(
+            "yaw {t} N·m: PR on {:.1}° (fell {}), off {:.1}° (fell {})",
+            on.yaw_displacement.to_degrees(),
+            on.fell,
+            off.yaw_displacement.to_degrees(),
+            off.fell
+        );
+        assert!(!on.fell && !off.fell);
+        assert!(on.yaw_displacement.abs() < off.yaw_displacement.abs(), "{t} N·m");
+    }
 }

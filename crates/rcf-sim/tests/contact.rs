@@ -257,8 +257,14 @@ fn sliding_friction_turns_with_the_velocity() {
     let mut q = rd::neutral(w.model());
     q[2] = 0.5 * size.z - m * G / 4e5;
     w.set_state(&q, &[2.0, 0.0, 0.0, 0.0, 0.0, 0.0]).unwrap();
-    w.add_disturbance(Disturbance::force("body", Vector3::zeros(), Vector3::new(0.0, 400.0, 0.0), Start::At(0.0), 10.0))
-        .unwrap();
+    w.add_disturbance(Disturbance::force(
+        "body",
+        Vector3::zeros(),
+        Vector3::new(0.0, 400.0, 0.0),
+        Start::At(0.0),
+        10.0,
+    ))
+    .unwrap();
     let (mut worst_power, mut min_vx): (f64, f64) = (0.0, f64::INFINITY);
     for _ in 0..1000 {
         w.step(&[]).unwrap();
@@ -270,7 +276,10 @@ fn sliding_friction_turns_with_the_velocity() {
         min_vx = min_vx.min(t.base_linear_velocity.x);
     }
     let v = w.truth().base_linear_velocity;
-    eprintln!("after 1 s: v ({:.3}, {:.3}) m/s, lowest vx {min_vx:.4}, largest friction power {worst_power:.3} W", v.x, v.y);
+    eprintln!(
+        "after 1 s: v ({:.3}, {:.3}) m/s, lowest vx {min_vx:.4}, largest friction power {worst_power:.3} W",
+        v.x, v.y
+    );
     assert!(worst_power <= 1e-6, "friction did positive work: {worst_power} W");
     assert!(min_vx > -1e-6, "the box moved backwards: vx {min_vx}");
     assert!(v.x < 0.5 && v.y > 5.0, "v {v:?}");
