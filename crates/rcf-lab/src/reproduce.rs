@@ -47,6 +47,8 @@ pub struct Row {
 pub struct Results {
     /// Table I: (torque \[N·m\], PR on outcome, PR off outcome).
     pub yaw: Vec<(f64, PushOutcome, PushOutcome)>,
+    /// Table I with the kinematic adjustment off: (torque \[N·m\], PR on, PR off).
+    pub yaw_ka_off: Vec<(f64, PushOutcome, PushOutcome)>,
     /// Lateral pushes: (force \[N\], \[PR+KA, PR only, neither\] outcomes).
     pub lateral: Vec<(f64, [PushOutcome; 3])>,
     /// Each configuration's unpushed control trial fell.
@@ -342,10 +344,14 @@ pub fn reproduce(opts: &Options) -> Result<Report> {
     let torques: Vec<f64> = if quick { vec![100.0] } else { TABLE_I.iter().map(|r| r.0).collect() };
     let jobs: Vec<_> = torques
         .iter()
-        .flat_map(|&t| [(params(true, true), PushSpec::yaw(t), false), (params(false, true), PushSpec::yaw(t), false)])
+        .flat_map(|&t| {
+            [true, false].map(|ka| [(params(true, ka), PushSpec::yaw(t), false), (params(false, ka), PushSpec::yaw(t), false)])
+        })
+        .flatten()
         .collect();
     let o = run_pushes(&jobs, "Table I (yaw torque)", opts.progress)?;
-    res.yaw = torques.iter().enumerate().map(|(i, &t)| (t, o[2 * i].clone(), o[2 * i + 1].clone())).collect();
+    res.yaw = torques.iter().enumerate().map(|(i, &t)| (t, o[4 * i].clone(), o[4 * i + 1].clone())).collect();
+    res.yaw_ka_off = torques.iter().enumerate().map(|(i, &t)| (t, o[4 * i + 2].clone(), o[4 * i + 3].clone())).collect();
 
     // Fig. 6: lateral pushes in three configurations, plus an unpushed control trial each, plus
     // a force scan for each configuration's margin.
@@ -800,26 +806,53 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
     );
 
     // Table I.
-    let _ = writeln!(s, "## Table I: yaw torque for 1 s\n\n| torque [N·m] | paper PR on | paper PR off | PR on | PR off |\n|---|---|---|---|---|");
-    for (t, on, off) in &res.yaw {
+    let _ = writeln!(
+        s,
+        "## Table I: yaw torque for 1 s\n\nThe summary uses the full controller (KA on); the last two columns \
+         repeat the trials with the kinematic adjustment off.\n\n| torque [N·m] | paper PR on | paper PR off | PR on | PR off | \
+         PR on, KA off | PR off, KA off |\n|---|---|---|---|---|---|---|"
+    );
+    for ((t, on, off), (_, on_k, off_k)) in res.yaw.iter().zip(&res.yaw_ka_off) {
         let paper = TABLE_I.iter().find(|r| r.0 == *t).map(|r| (r.1, r.2)).unwrap_or((f64::NAN, f64::NAN));
         let show =
             |o: &PushOutcome| format!("{:.1}°{}", deg(o.yaw_displacement.abs()), if o.fell { " fell" } else { "" });
-        let _ = writeln!(s, "| {t:.0} | {:.1}° | {:.1}° | {} | {} |", paper.0, paper.1, show(on), show(off));
+        let _ = writeln!(
+            s,
+            "| {t:.0} | {:.1}° | {:.1}° | {} | {} | {} | {} |",
+            paper.0,
+            paper.1,
+            show(on),
+            show(off),
+            show(on_k),
+            show(off_k)
+        );
     }
     let yaw_ok = rows.iter().filter(|r| r.experiment.starts_with("Table I")).all(|r| r.matches);
     if !yaw_ok {
+        let reduced = |v: &[(f64, PushOutcome, PushOutcome)]| {
+            let l: Vec<String> = v
+                .iter()
+                .filter(|(_, on, off)| !on.fell && (off.fell || on.yaw_displacement.abs() < off.yaw_displacement.abs()))
+                .map(|(t, _, _)| format!("{t:.0}"))
+                .collect();
+            if l.is_empty() {
+                "none".to_string()
+            } else {
+                l.join(", ") + " N·m"
+            }
+        };
         let _ = writeln!(
             s,
-            "\n**Does not match.** Push recovery does not reduce the yaw displacement here{}. The section *Beyond the paper* below gives what we found: with position-controlled \
-             stance legs a foot placed at the yaw capture point exerts no more yaw-resisting force than one \
-             placed at the nominal position, and the displacement without PR depends on the stance stiffness, \
-             which the paper does not give.",
+            "\n**Does not match** (in part). With the full controller, push recovery reduces the yaw \
+             displacement at: {}; with the kinematic adjustment off, at: {}.{} Our displacements depend on the \
+             stance joint stiffness, which the paper does not give.",
+            reduced(&res.yaw),
+            reduced(&res.yaw_ka_off),
             match res.yaw.first() {
                 Some((t, _, off)) if !off.fell => {
                     let paper = TABLE_I.iter().find(|r| r.0 == *t).map(|r| r.2).unwrap_or(f64::NAN);
                     format!(
-                        ", and without it our displacement is {:.1}× the paper's at {t:.0} N·m",
+                        " Without push recovery our displacement is {:.1}× the paper's at {t:.0} N·m.",
                         deg(off.yaw_displacement.abs()) / paper
                     )
                 }
@@ -868,8 +901,7 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
          feet ≥ {:.2} m from the midline) shifts the middle of a diagonal pair by at most {:.3} m, which balances \
          {:.0} N; a 1 s push can then be caught afterwards up to about {:.0} N (a linear-inverted-pendulum \
          estimate, `push_bounds`). Four feet with the outer pair stepped out fully ({:.3} m from the centre \
-         line) balance {:.0} N. In the runs we traced (`examples/push_trace.rs`) our robot falls well below \
-         these limits, rocking about the alternating diagonal support lines until it tips.\n",
+         line) balance {:.0} N.\n",
         b.h,
         p.push_recovery.max_offset,
         p.push_recovery.min_midline_distance,
@@ -880,14 +912,20 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
         b.f_static_outer
     );
     let lat_ok = rows.iter().filter(|r| r.experiment.starts_with("Fig. 6")).all(|r| r.matches);
+    let held_list = |k: usize| {
+        res.lateral.iter().map(|(_, o)| if o[k].fell { "fell" } else { "held" }).collect::<Vec<_>>().join(" / ")
+    };
     if !lat_ok {
         let _ = writeln!(
             s,
-            "**Does not match.** Our trot is far less robust to sustained lateral pushes than the paper's, \
-             with or without push recovery; the section *Beyond the paper* below shows what we found about \
-             why. In short: our stance legs are position-controlled (joint PD anchored where the foot \
-             landed), which makes them laterally stiff, and the paper's capture point, derived for legs \
-             that push only along their axis (Fig. 5), then asks for steps that are too large.\n"
+            "**Does not match** (in part). Held at {}: PR + KA {}; PR only {}; neither {}. Push recovery \
+             helps as in the paper, but in our loop the kinematic adjustment lowers the margin instead of \
+             raising it (the scan above; *Beyond the paper* below), and 500–600 N for 1 s lie beyond the \
+             estimate above for our workspace.\n",
+            res.lateral.iter().map(|(f, _)| format!("{f:.0}")).collect::<Vec<_>>().join(" / ") + " N",
+            held_list(0),
+            held_list(1),
+            held_list(2)
         );
     }
 
@@ -981,26 +1019,35 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
     let f_stiff = capture_time(h0, g, k2m, t_st);
     let _ = writeln!(
         s,
-        "## Beyond the paper: why our push recovery differs\n\n\
-         **Stance stiffness.** The stance joint PD ({:.0} N·m/rad) through the leg Jacobian at the nominal \
-         stance gives each stance leg a lateral stiffness of {k_leg:.0} N/m; standing on four legs, the robot's \
-         measured net lateral stiffness is {:.0} N/m (50 N at the trunk, `standing_lateral_stiffness`). Two \
-         stance legs ({:.0} N/m) against gravity's destabilising m g / h = {:.0} N/m: {} The capture \
-         point of Eqs. 28–29 (Δy = τ v, τ = √(h/g) = {:.3} s) adds a step that assumes no such braking. \
-         `CaptureModel::StiffStance` (ours, a DEVIATION) solves the same pendulum with the legs' stiffness \
-         for zero velocity when the other pair lands ({t_st:.3} s later): Δy = v (h/g) λ coth(λT), \
-         λ² = g/h − K/m, which gives Δy/v = {f_stiff:.3} s instead of {:.3} s.\n",
+        "## Beyond the paper: what we found\n\n\
+         **Sliding friction (a simulator bug, fixed).** A slipping contact's Coulomb force kept the direction \
+         it had when the sliding began: when the sliding turned without the contact sticking again, friction \
+         pushed the foot along. In a 200 N push trace a loaded stance foot slid 0.5 m under the trunk within \
+         60 ms while the ground pushed it the same way; the robot rolled over it. The force now follows the \
+         sliding between the solver's passes (`rcf-sim` test `sliding_friction_turns_with_the_velocity`). \
+         Before the fix (previous report, not re-run) the scan held 7/24 (PR + KA), 8/24 (PR only) and 5/24 \
+         (neither); the numbers above are after it.\n\n\
+         **Kinematic adjustment.** With the kinematic adjustment the stance feet's targets stay fixed in the \
+         horizontal frame, so the stance legs follow the trunk's roll and only the trunk controller resists \
+         it; without it the stance PD also resists roll. In our loop the second holds more lateral pushes. \
+         A development scan of the adjustment's gain k at LF/RH (`examples/push_table.rs`, `KA_GAIN`) held \
+         every push up to 250–300 N at k = 1 and 0.75, 350 N at 0.5 and 400 N at 0. The paper's argument for \
+         the adjustment (a rolled trunk lets the swing foot touch down before the capture point) is real, but \
+         not the larger effect here; we have not found why the paper's balance goes the other way.\n\n\
+         **Stance stiffness and the stiff-stance capture point.** The stance joint PD ({:.0} N·m/rad) \
+         through the leg Jacobian at the nominal stance gives each stance leg a lateral stiffness of \
+         {k_leg:.0} N/m; standing on four legs, the robot's measured net lateral stiffness is {:.0} N/m (50 N at \
+         the trunk, `standing_lateral_stiffness`). Two stance legs ({:.0} N/m) compare with gravity's \
+         m g / h = {:.0} N/m. `CaptureModel::StiffStance` (ours, an option) solves the pendulum of Eqs. 18–29 \
+         with that stiffness for zero velocity when the other pair lands ({t_st:.3} s later): \
+         Δy = v (h/g) λ coth(λT), λ² = g/h − K/m, Δy/v = {f_stiff:.3} s instead of τ = √(h/g) = {:.3} s. Its \
+         premise, a trunk that translates without rolling, braked by the legs, ignores that two diagonal feet \
+         cannot resist toppling about the line through them whatever the legs' stiffness. The scan below \
+         compares it with the paper's capture point, which stays the default.\n",
         p.kp_stance,
         res.standing_stiffness,
         2.0 * k_leg,
         mass * g / h0,
-        if 2.0 * k_leg > mass * g / h0 {
-            "the legs are the stiffer, so within one stance our trunk is not an inverted pendulum but a \
-             (weakly) stable spring, and the legs already brake a lateral motion."
-        } else {
-            "gravity wins, so within one stance the trunk is an inverted pendulum as the paper assumes."
-        },
-        (h0 / g).sqrt(),
         (h0 / g).sqrt()
     );
     let _ = writeln!(
@@ -1019,7 +1066,7 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
          up to {:.0} N). On grippier ground (μ = 2 instead of 0.8) the same scan holds {} with PR off (every \
          push up to {:.0} N) and {} with PR + KA (up to {:.0} N): friction matters, and the paper does not give \
          its simulator's.\n\n\
-         **Foot slip** (found while developing, session 5; not re-run here). A planned-stance foot used to enter the inverse dynamics' load distribution the \
+         **Foot slip at touchdown** (found while developing, before the friction fix; not re-run here). A planned-stance foot used to enter the inverse dynamics' load distribution the \
          moment its trajectory reached the ground, loaded or not; a foot landing late was then asked for \
          its share of the weight and of the moment, slid (μ = 0.8), and the joint errors and torque \
          saturation that followed felled the robot after pushes as small as 10 N·s. The inverse dynamics \
@@ -1028,15 +1075,14 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
          μ = 2 the old controller held every impulse we tried.\n\n\
          **Yaw.** Gravity has no moment about the vertical, so a foot placed at the yaw capture point resists \
          yaw only through the horizontal force the stance leg then exerts. In the paper's model that force is \
-         the leg's axial force tilted by the offset; in our controller it comes from the stance PD's error, \
-         which starts at zero wherever the foot lands. At 100 N·m: PR off {}, paper's capture point {}, \
-         stiff-stance capture point {}. Our displacement without PR depends on the stance stiffness, which the \
-         paper does not give.\n\n\
-         **Tried and measured worse** while developing (`examples/push_table.rs`): updating the \
+         the leg's axial force tilted by the offset; in our controller it comes from the stance PD's error. \
+         At 100 N·m (KA on): PR off {}, paper's capture point {}, stiff-stance capture point {}.\n\n\
+         **Tried and measured worse** while developing, all before the friction fix (`examples/push_table.rs`): updating the \
          stance legs' offsets every tick; laterally compliant stance feet (the lateral target following the \
          measured foot); re-anchoring the lateral target at touchdown; dropping the trunk controller's \
          demand about the support line; ramping a new stance leg's load share over 30 ms; adding the lean \
-         F̂ h / (m g) for an external force estimated from the IMU and the joint torques.\n",
+         F̂ h / (m g) for an external force estimated from the IMU and the joint torques; lower stance \
+         gains (150, 80 N·m/rad); and, also after the fix, rejecting a touchdown whose foot stays unloaded.\n",
         frac(res.stiff_held),
         res.stiff_margin,
         frac(res.lateral_held[0]),
