@@ -345,13 +345,15 @@ pub fn reproduce(opts: &Options) -> Result<Report> {
     let jobs: Vec<_> = torques
         .iter()
         .flat_map(|&t| {
-            [true, false].map(|ka| [(params(true, ka), PushSpec::yaw(t), false), (params(false, ka), PushSpec::yaw(t), false)])
+            [true, false]
+                .map(|ka| [(params(true, ka), PushSpec::yaw(t), false), (params(false, ka), PushSpec::yaw(t), false)])
         })
         .flatten()
         .collect();
     let o = run_pushes(&jobs, "Table I (yaw torque)", opts.progress)?;
     res.yaw = torques.iter().enumerate().map(|(i, &t)| (t, o[4 * i].clone(), o[4 * i + 1].clone())).collect();
-    res.yaw_ka_off = torques.iter().enumerate().map(|(i, &t)| (t, o[4 * i + 2].clone(), o[4 * i + 3].clone())).collect();
+    res.yaw_ka_off =
+        torques.iter().enumerate().map(|(i, &t)| (t, o[4 * i + 2].clone(), o[4 * i + 3].clone())).collect();
 
     // Fig. 6: lateral pushes in three configurations, plus an unpushed control trial each, plus
     // a force scan for each configuration's margin.
