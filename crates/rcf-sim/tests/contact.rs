@@ -219,7 +219,7 @@ fn sliding_friction_follows_a_reversal() {
     w.add_disturbance(Disturbance::force("body", centre, Vector3::new(-400.0, 0.0, 0.0), Start::At(0.5), 10.0))
         .unwrap();
     let mut worst_power: f64 = 0.0;
-    let mut v_at = |w: &World| w.truth().base_linear_velocity.x;
+    let v_at = |w: &World| w.truth().base_linear_velocity.x;
     let (mut v1, mut v2) = (0.0, 0.0);
     for k in 0..1100 {
         w.step(&[]).unwrap();
