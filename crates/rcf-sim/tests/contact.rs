@@ -198,6 +198,17 @@ fn friction_sticks_below_atan_mu_and_slides_above() {
     }
 }
 
+/// The largest power of the friction of a slipping contact on a single translating body \[W\]
+/// (Coulomb friction never does positive work).
+fn friction_power(w: &World) -> f64 {
+    let t = w.truth();
+    t.contacts
+        .iter()
+        .filter(|c| c.touching && c.slipping)
+        .map(|c| (c.force - c.normal * c.normal.dot(&c.force)).dot(&t.base_linear_velocity))
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
 /// Coulomb friction opposes the sliding velocity, also when the sliding reverses: a box on flat
 /// ground is driven along +x by 300 N (above μ m g) for 0.3 s, then along −x by 400 N. After the
 /// reversal it must decelerate at (400 + μ m g)/m, stop, and slide back at (400 − μ m g)/m; at
@@ -223,11 +234,7 @@ fn sliding_friction_follows_a_reversal() {
     let (mut v1, mut v2) = (0.0, 0.0);
     for k in 0..1100 {
         w.step(&[]).unwrap();
-        let t = w.truth();
-        for c in t.contacts.iter().filter(|c| c.touching && c.slipping) {
-            let ft = c.force - c.normal * c.normal.dot(&c.force);
-            worst_power = worst_power.max(ft.dot(&t.base_linear_velocity));
-        }
+        worst_power = worst_power.max(friction_power(&w));
         if k == 799 {
             v1 = v_at(&w);
         }
@@ -269,10 +276,7 @@ fn sliding_friction_turns_with_the_velocity() {
     for _ in 0..1000 {
         w.step(&[]).unwrap();
         let t = w.truth();
-        for c in t.contacts.iter().filter(|c| c.touching && c.slipping) {
-            let ft = c.force - c.normal * c.normal.dot(&c.force);
-            worst_power = worst_power.max(ft.dot(&t.base_linear_velocity));
-        }
+        worst_power = worst_power.max(friction_power(&w));
         min_vx = min_vx.min(t.base_linear_velocity.x);
     }
     let v = w.truth().base_linear_velocity;
