@@ -208,7 +208,10 @@ pub struct ControllerParams {
     /// (otherwise zero).
     pub id_uses_velocity_estimate: bool,
     /// The inverse dynamics distributes the load only over planned-stance legs whose estimated
-    /// foot force is above the touchdown threshold.
+    /// foot force is above the touchdown threshold (default false: every planned-stance leg, as
+    /// in the paper). An option kept for comparison: it was the default while the simulator's
+    /// sliding friction was wrong, and with the friction fixed it holds fewer pushes
+    /// (docs/paper-map.md).
     pub id_loaded_legs_only: bool,
 }
 
@@ -238,7 +241,7 @@ impl Default for ControllerParams {
             odometry_gate: 0.5,
             odometry_settle_time: 0.04,
             max_acceleration: 0.5,
-            id_loaded_legs_only: true,
+            id_loaded_legs_only: false,
         }
     }
 }
@@ -794,8 +797,8 @@ impl Controller {
             // Touchdown detection: the vertical foot force estimated from the joint torques.
             for i in 0..4 {
                 let fz = foot_force_from_torques(&jl[i], &b, &meas.joint_torque, i).z;
-                // DEVIATION (docs/paper-map.md): the contact set of the inverse dynamics is the
-                // planned-stance legs whose foot is loaded, not every planned-stance leg.
+                // The contact set of the inverse dynamics: the planned-stance legs (optionally only
+                // those whose foot is loaded, docs/paper-map.md).
                 let loaded = fz > self.params.touchdown.force_threshold;
                 if self.state.stance[i] && (!self.params.id_loaded_legs_only || loaded) {
                     jc[n] = jl[i];

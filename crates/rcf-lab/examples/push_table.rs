@@ -7,7 +7,8 @@
 //! Environment switches for experiments: `STIFF` (stiff-stance capture point), `NOKA` (kinematic
 //! adjustment off), `PRGAIN=k` (scale of the offsets), `KP_STANCE=k`, `NO_ID` (no inverse dynamics),
 //! `MU=μ` (ground friction),
-//! `KA_GAIN=k` (kinematic adjustment gain).
+//! `KA_GAIN=k` (kinematic adjustment gain), `ID_LOADED_ONLY` (the inverse dynamics' contact set: only the
+//! planned-stance legs whose foot is loaded).
 use rcf_control::controller::ControllerParams;
 use rcf_lab::experiments::{push_once_with, PushSpec};
 
@@ -23,6 +24,7 @@ fn params(pr: bool) -> ControllerParams {
         p.kp_stance = k.parse().unwrap();
     }
     p.inverse_dynamics = std::env::var("NO_ID").is_err();
+    p.id_loaded_legs_only = std::env::var("ID_LOADED_ONLY").is_ok();
     if let Ok(k) = std::env::var("KA_GAIN") {
         p.kinematic_adjustment_gain = k.parse().unwrap();
     }

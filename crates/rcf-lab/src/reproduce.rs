@@ -920,14 +920,20 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
     if !lat_ok {
         let _ = writeln!(
             s,
-            "**Does not match** (in part). Held at {}: PR + KA {}; PR only {}; neither {}. Push recovery \
-             helps as in the paper, but in our loop the kinematic adjustment lowers the margin instead of \
-             raising it (the scan above; *Beyond the paper* below), and 500–600 N for 1 s lie beyond the \
-             estimate above for our workspace.\n",
+            "**Does not match** (in part). Held at {}: PR + KA {}; PR only {}; neither {}. Over the scan \
+             the kinematic adjustment {} (every push held up to {:.0} N with it, {:.0} N without), and 500–600 N \
+             for 1 s lie beyond the estimate above for our workspace.\n",
             res.lateral.iter().map(|(f, _)| format!("{f:.0}")).collect::<Vec<_>>().join(" / ") + " N",
             held_list(0),
             held_list(1),
-            held_list(2)
+            held_list(2),
+            match res.lateral_margin[0].partial_cmp(&res.lateral_margin[1]) {
+                Some(std::cmp::Ordering::Greater) => "raises the margin, as in the paper",
+                Some(std::cmp::Ordering::Less) => "lowers the margin, unlike the paper",
+                _ => "leaves the margin unchanged",
+            },
+            res.lateral_margin[0],
+            res.lateral_margin[1]
         );
     }
 
@@ -982,9 +988,10 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
                 format!(
                     " **Differs in part:** {fixed_past} of our {n} fixed-z_td runs get past x = 1 m (adaptive: \
                      {adaptive_past} of {n}). With a fixed step depth the foot target keeps descending to the \
-                     floor's height even where the foot has met an obstacle (by construction, Fig. 4); on some \
-                     seeds our fixed-z_td robot still gets past x = 1 m before it falls. We have not analysed \
-                     why.{}",
+                     floor's height even where the foot has met an obstacle (by construction, Fig. 4); our \
+                     trot survives that: {} of the {n} fixed-z_td runs fell within the 20 s, the others only \
+                     went less far.{}",
+                    res.rough.iter().filter(|r| r.2.fell).count(),
                     if mean_a > mean_f {
                         format!(
                             " The direction of the paper's result holds: the adaptive filter goes further on \
@@ -1029,13 +1036,10 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
          sliding between the solver's passes (`rcf-sim` test `sliding_friction_turns_with_the_velocity`). \
          Before the fix (previous report, not re-run) the scan held 7/24 (PR + KA), 8/24 (PR only) and 5/24 \
          (neither); the numbers above are after it.\n\n\
-         **Kinematic adjustment.** With the kinematic adjustment the stance feet's targets stay fixed in the \
-         horizontal frame, so the stance legs follow the trunk's roll and only the trunk controller resists \
-         it; without it the stance PD also resists roll. In our loop the second holds more lateral pushes. \
-         A development scan of the adjustment's gain k at LF/RH (`examples/push_table.rs`, `KA_GAIN`) held \
-         every push up to 250–300 N at k = 1 and 0.75, 350 N at 0.5 and 400 N at 0. The paper's argument for \
-         the adjustment (a rolled trunk lets the swing foot touch down before the capture point) is real, but \
-         not the larger effect here; we have not found why the paper's balance goes the other way.\n\n\
+         **Kinematic adjustment.** A development scan of the adjustment's gain k (`examples/push_table.rs`, \
+         `KA_GAIN`; every 1 s push held up to, at LF/RH and RF/LH) gave 400 / 250 N at k = 1, 300 / 300 N at \
+         0.75, 350 / 300 N at 0.5 and 300 / 350 N at 0: no consistent effect. The paper found the adjustment \
+         decisive at 600 N, which our trot does not hold with any k.\n\n\
          **Stance stiffness and the stiff-stance capture point.** The stance joint PD ({:.0} N·m/rad) \
          through the leg Jacobian at the nominal stance gives each stance leg a lateral stiffness of \
          {k_leg:.0} N/m; standing on four legs, the robot's measured net lateral stiffness is {:.0} N/m (50 N at \
@@ -1068,13 +1072,12 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
          up to {:.0} N). On grippier ground (μ = 2 instead of 0.8) the same scan holds {} with PR off (every \
          push up to {:.0} N) and {} with PR + KA (up to {:.0} N): friction matters, and the paper does not give \
          its simulator's.\n\n\
-         **Foot slip at touchdown** (found while developing, before the friction fix; not re-run here). A planned-stance foot used to enter the inverse dynamics' load distribution the \
-         moment its trajectory reached the ground, loaded or not; a foot landing late was then asked for \
-         its share of the weight and of the moment, slid (μ = 0.8), and the joint errors and torque \
-         saturation that followed felled the robot after pushes as small as 10 N·s. The inverse dynamics \
-         now counts only stance legs whose foot force, estimated from the joint torques, exceeds the \
-         touchdown threshold (`ControllerParams::id_loaded_legs_only`); the cause was found because with \
-         μ = 2 the old controller held every impulse we tried.\n\n\
+         **Load distribution at touchdown.** Before the friction fix, a foot landing late slid as soon as \
+         the inverse dynamics asked it for its share of the weight, and the trot fell after 10 N·s \
+         impulses; counting only loaded stance legs (`ControllerParams::id_loaded_legs_only`) hid that. \
+         With the friction fixed, the paper's contact set (every planned-stance leg) holds more (short \
+         impulses with PR, and 400 N with PR + KA; development runs of `examples/push_table.rs` against \
+         `ID_LOADED_ONLY`), so it is the default again and the loaded set is an option.\n\n\
          **Yaw.** Gravity has no moment about the vertical, so a foot placed at the yaw capture point resists \
          yaw only through the horizontal force the stance leg then exerts. In the paper's model that force is \
          the leg's axial force tilted by the offset; in our controller it comes from the stance PD's error. \

@@ -1,8 +1,7 @@
 //! Motion control in the closed loop (paper Sec. IV): the trunk controller, the leg-odometry
 //! estimate and push recovery, measured against ground truth, and the paper's push outcomes as
-//! checks of direction (the full tables are `rcf reproduce`). The push-recovery checks run with the
-//! kinematic adjustment off ("PR only" in the paper's Fig. 6): with it on, our loop holds less (see
-//! the report), which is the opposite of the paper's finding.
+//! checks of direction (the full tables are `rcf reproduce`), with the full controller (kinematic
+//! adjustment on).
 
 use rcf_control::controller::{Command, ControllerParams};
 use rcf_lab::closed_loop::{hyq_on_flat_ground, hyq_on_flat_ground_with};
@@ -125,34 +124,38 @@ fn held(params: ControllerParams, force: f64, duration: f64, pair_leg: usize) ->
 }
 
 /// Short lateral impulses (0.1 s) of up to 80 N·s (Δv = 0.92 m/s) at either diagonal pair's swing
-/// start: the trot in place catches them with push recovery off. (Before the inverse dynamics
-/// counted only loaded stance legs, 10 N·s could fell it through a slip at touchdown.)
+/// start: the trot in place catches them, with push recovery off and on. (Before the simulator's sliding
+/// friction was fixed, 10 N·s could fell it through a slip at touchdown.)
 #[test]
 fn trot_catches_lateral_impulses() {
-    for pair in [0, 1] {
-        for j in [20.0, 40.0, 60.0, 80.0] {
-            assert!(held(ControllerParams::default(), j / 0.1, 0.1, pair), "{j} N·s at pair {pair}");
+    for pr in [false, true] {
+        for pair in [0, 1] {
+            for j in [20.0, 40.0, 60.0, 80.0] {
+                assert!(held(with_pr(pr), j / 0.1, 0.1, pair), "{j} N·s at pair {pair}, PR {pr}");
+            }
         }
     }
 }
 
-/// Push recovery, kinematic adjustment off.
-fn pr_only(enabled: bool) -> ControllerParams {
+/// The default controller with push recovery on or off (kinematic adjustment on).
+fn with_pr(enabled: bool) -> ControllerParams {
     let mut p = ControllerParams::default();
     p.push_recovery.enabled = enabled;
-    p.kinematic_adjustment = false;
     p
 }
 
 /// The paper's lateral push (Fig. 6): 400 N for 1 s at the trunk's side centre, from the start of
-/// swing of LF–RH. With push recovery the trot stays up; without it (with or without the kinematic
-/// adjustment) it falls. Also at 350 N, for a margin below the paper's force.
+/// swing of LF–RH. With push recovery (and the kinematic adjustment) the trot stays up; without it,
+/// with or without the kinematic adjustment, it falls. Also at 350 N, for a margin below the
+/// paper's force.
 #[test]
 fn push_recovery_holds_a_400_n_lateral_push_that_fells_the_trot_without_it() {
+    let mut neither = with_pr(false);
+    neither.kinematic_adjustment = false;
     for f in [350.0, 400.0] {
-        assert!(held(pr_only(true), f, 1.0, 0), "PR on, {f} N");
-        assert!(!held(pr_only(false), f, 1.0, 0), "PR off, KA off, {f} N");
-        assert!(!held(ControllerParams::default(), f, 1.0, 0), "PR off, KA on, {f} N");
+        assert!(held(with_pr(true), f, 1.0, 0), "PR on, {f} N");
+        assert!(!held(with_pr(false), f, 1.0, 0), "PR off, {f} N");
+        assert!(!held(neither, f, 1.0, 0), "PR off, KA off, {f} N");
     }
 }
 
@@ -162,8 +165,8 @@ fn push_recovery_holds_a_400_n_lateral_push_that_fells_the_trot_without_it() {
 fn push_recovery_reduces_the_yaw_displacement() {
     for t in [150.0, 200.0] {
         let s = rcf_lab::experiments::PushSpec::yaw(t);
-        let on = rcf_lab::experiments::push_once(pr_only(true), &s, false).unwrap();
-        let off = rcf_lab::experiments::push_once(pr_only(false), &s, false).unwrap();
+        let on = rcf_lab::experiments::push_once(with_pr(true), &s, false).unwrap();
+        let off = rcf_lab::experiments::push_once(with_pr(false), &s, false).unwrap();
         eprintln!(
             "yaw {t} N·m: PR on {:.1}° (fell {}), off {:.1}° (fell {})",
             on.yaw_displacement.to_degrees(),
