@@ -6,7 +6,7 @@
 //!
 //! Environment switches for experiments: `STIFF` (stiff-stance capture point), `NOKA` (kinematic
 //! adjustment off), `PRGAIN=k` (scale of the offsets), `KP_STANCE=k`, `NO_ID` (no inverse dynamics),
-//! `MU=μ` (ground friction),
+//! `MU=μ` (ground friction), `NOISE_SEED=s` (typical sensor noise, seed s),
 //! `KA_GAIN=k` (kinematic adjustment gain), `ID_LOADED_ONLY` (the inverse dynamics' contact set: only the
 //! planned-stance legs whose foot is loaded).
 use rcf_control::controller::ControllerParams;
@@ -50,6 +50,10 @@ fn main() {
                 let mut cfg = rcf_sim::SimConfig::default();
                 if let Ok(mu) = std::env::var("MU") {
                     cfg.contact.friction = mu.parse().unwrap();
+                }
+                if let Ok(seed) = std::env::var("NOISE_SEED") {
+                    cfg.sensors = rcf_sim::SensorConfig::typical();
+                    cfg.seed = seed.parse().unwrap();
                 }
                 let o = push_once_with(params(pr), cfg, &PushSpec { pair_leg: pair, ..s }, false).unwrap();
                 let mark = if o.fell { "F" } else { "ok" };

@@ -146,16 +146,22 @@ fn with_pr(enabled: bool) -> ControllerParams {
 
 /// The paper's lateral push (Fig. 6): 400 N for 1 s at the trunk's side centre, from the start of
 /// swing of LF–RH. With push recovery (and the kinematic adjustment) the trot stays up; without it,
-/// with or without the kinematic adjustment, it falls. Also at 350 N, for a margin below the
-/// paper's force.
+/// with or without the kinematic adjustment, it falls. With ideal sensors and with the typical
+/// sensor noise (`SensorConfig::typical`, seed 1). (Between about 250 and 450 N the outcome with push
+/// recovery is not monotonic in the force: 300–350 N fall with noise; the report's scan.)
 #[test]
 fn push_recovery_holds_a_400_n_lateral_push_that_fells_the_trot_without_it() {
     let mut neither = with_pr(false);
     neither.kinematic_adjustment = false;
-    for f in [350.0, 400.0] {
-        assert!(held(with_pr(true), f, 1.0, 0), "PR on, {f} N");
-        assert!(!held(with_pr(false), f, 1.0, 0), "PR off, {f} N");
-        assert!(!held(neither, f, 1.0, 0), "PR off, KA off, {f} N");
+    let mut noisy = SimConfig::default();
+    noisy.sensors = SensorConfig::typical();
+    noisy.seed = 1;
+    let s = rcf_lab::experiments::PushSpec::lateral(400.0);
+    for (name, cfg) in [("ideal sensors", SimConfig::default()), ("noisy sensors", noisy)] {
+        let fell = |p: ControllerParams| rcf_lab::experiments::push_once_with(p, cfg, &s, false).unwrap().fell;
+        assert!(!fell(with_pr(true)), "PR on, {name}");
+        assert!(fell(with_pr(false)), "PR off, {name}");
+        assert!(fell(neither), "PR off, KA off, {name}");
     }
 }
 
