@@ -49,6 +49,8 @@ pub struct Results {
     pub yaw: Vec<(f64, PushOutcome, PushOutcome)>,
     /// Table I with the kinematic adjustment off: (torque \[N·m\], PR on, PR off).
     pub yaw_ka_off: Vec<(f64, PushOutcome, PushOutcome)>,
+    /// Table I with the torque from the start of swing of the other pair, RF/LH (KA on).
+    pub yaw_pair1: Vec<(f64, PushOutcome, PushOutcome)>,
     /// Lateral pushes: (force \[N\], \[PR+KA, PR only, neither\] outcomes).
     pub lateral: Vec<(f64, [PushOutcome; 3])>,
     /// Each configuration's unpushed control trial fell.
@@ -345,15 +347,21 @@ pub fn reproduce(opts: &Options) -> Result<Report> {
     let jobs: Vec<_> = torques
         .iter()
         .flat_map(|&t| {
-            [true, false]
-                .map(|ka| [(params(true, ka), PushSpec::yaw(t), false), (params(false, ka), PushSpec::yaw(t), false)])
+            // (KA, pair): the paper's pair with KA on and off, then the other pair with KA on.
+            [(true, 0), (false, 0), (true, 1)].map(|(ka, pair_leg)| {
+                let y = PushSpec { pair_leg, ..PushSpec::yaw(t) };
+                [(params(true, ka), y, false), (params(false, ka), y, false)]
+            })
         })
         .flatten()
         .collect();
     let o = run_pushes(&jobs, "Table I (yaw torque)", opts.progress)?;
-    res.yaw = torques.iter().enumerate().map(|(i, &t)| (t, o[4 * i].clone(), o[4 * i + 1].clone())).collect();
-    res.yaw_ka_off =
-        torques.iter().enumerate().map(|(i, &t)| (t, o[4 * i + 2].clone(), o[4 * i + 3].clone())).collect();
+    let pick = |k: usize| -> Vec<(f64, PushOutcome, PushOutcome)> {
+        torques.iter().enumerate().map(|(i, &t)| (t, o[6 * i + 2 * k].clone(), o[6 * i + 2 * k + 1].clone())).collect()
+    };
+    res.yaw = pick(0);
+    res.yaw_ka_off = pick(1);
+    res.yaw_pair1 = pick(2);
 
     // Fig. 6: lateral pushes in three configurations, plus an unpushed control trial each, plus
     // a force scan for each configuration's margin.
@@ -810,23 +818,28 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
     // Table I.
     let _ = writeln!(
         s,
-        "## Table I: yaw torque for 1 s\n\nThe summary uses the full controller (KA on); the last two columns \
-         repeat the trials with the kinematic adjustment off.\n\n| torque [N·m] | paper PR on | paper PR off | PR on | PR off | \
-         PR on, KA off | PR off, KA off |\n|---|---|---|---|---|---|---|"
+        "## Table I: yaw torque for 1 s\n\nThe summary uses the full controller (KA on) with the torque from the \
+         start of swing of LF/RH; the next columns repeat the trials with the kinematic adjustment off, then \
+         from the start of swing of RF/LH (the paper does not say which pair it used).\n\n| torque [N·m] | \
+         paper PR on | paper PR off | PR on | PR off | PR on, KA off | PR off, KA off | PR on, RF/LH | \
+         PR off, RF/LH |\n|---|---|---|---|---|---|---|---|---|"
     );
-    for ((t, on, off), (_, on_k, off_k)) in res.yaw.iter().zip(&res.yaw_ka_off) {
+    for (((t, on, off), (_, on_k, off_k)), (_, on_p, off_p)) in res.yaw.iter().zip(&res.yaw_ka_off).zip(&res.yaw_pair1)
+    {
         let paper = TABLE_I.iter().find(|r| r.0 == *t).map(|r| (r.1, r.2)).unwrap_or((f64::NAN, f64::NAN));
         let show =
             |o: &PushOutcome| format!("{:.1}°{}", deg(o.yaw_displacement.abs()), if o.fell { " fell" } else { "" });
         let _ = writeln!(
             s,
-            "| {t:.0} | {:.1}° | {:.1}° | {} | {} | {} | {} |",
+            "| {t:.0} | {:.1}° | {:.1}° | {} | {} | {} | {} | {} | {} |",
             paper.0,
             paper.1,
             show(on),
             show(off),
             show(on_k),
-            show(off_k)
+            show(off_k),
+            show(on_p),
+            show(off_p)
         );
     }
     let yaw_ok = rows.iter().filter(|r| r.experiment.starts_with("Table I")).all(|r| r.matches);
@@ -846,10 +859,12 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
         let _ = writeln!(
             s,
             "\n**Does not match** (in part). With the full controller, push recovery reduces the yaw \
-             displacement at: {}; with the kinematic adjustment off, at: {}.{} Our displacements depend on the \
-             stance joint stiffness, which the paper does not give.",
+             displacement at: {}; with the kinematic adjustment off, at: {}; from the other pair's swing \
+             start, at: {}.{} Our displacements depend on the stance joint stiffness, which the paper does not \
+             give.",
             reduced(&res.yaw),
             reduced(&res.yaw_ka_off),
+            reduced(&res.yaw_pair1),
             match res.yaw.first() {
                 Some((t, _, off)) if !off.fell => {
                     let paper = TABLE_I.iter().find(|r| r.0 == *t).map(|r| r.2).unwrap_or(f64::NAN);

@@ -166,7 +166,9 @@ fn push_recovery_holds_a_400_n_lateral_push_that_fells_the_trot_without_it() {
 }
 
 /// Table I in direction: a 200 N·m yaw torque for 1 s (from the start of swing of LF–RH) turns the
-/// trot less with push recovery than without it; also at 150 N·m.
+/// trot less with push recovery than without it; also at 150 N·m. (From the start of swing of
+/// RF–LH push recovery turns it more: there the yaw offsets move both swing feet inwards; the
+/// report's Table I.)
 #[test]
 fn push_recovery_reduces_the_yaw_displacement() {
     for t in [150.0, 200.0] {
