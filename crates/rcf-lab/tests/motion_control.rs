@@ -153,9 +153,7 @@ fn with_pr(enabled: bool) -> ControllerParams {
 fn push_recovery_holds_a_400_n_lateral_push_that_fells_the_trot_without_it() {
     let mut neither = with_pr(false);
     neither.kinematic_adjustment = false;
-    let mut noisy = SimConfig::default();
-    noisy.sensors = SensorConfig::typical();
-    noisy.seed = 1;
+    let noisy = SimConfig { sensors: SensorConfig::typical(), seed: 1, ..SimConfig::default() };
     let s = rcf_lab::experiments::PushSpec::lateral(400.0);
     for (name, cfg) in [("ideal sensors", SimConfig::default()), ("noisy sensors", noisy)] {
         let fell = |p: ControllerParams| rcf_lab::experiments::push_once_with(p, cfg, &s, false).unwrap().fell;
