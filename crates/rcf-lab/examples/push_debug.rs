@@ -1,5 +1,6 @@
 //! Tick-level trace of a lateral push with push recovery (debugging aid):
-//! `cargo run --release -p rcf-lab --example push_debug -- FORCE T_FROM T_TO`.
+//! `cargo run --release -p rcf-lab --example push_debug -- FORCE T_FROM T_TO` (`YAW`: a yaw torque
+//! of FORCE N·m instead).
 use rcf_control::controller::ControllerParams;
 use rcf_lab::experiments::{trotting_in_place, PushSpec};
 use rcf_sim::{Axes, Disturbance, DisturbanceKind, Start};
@@ -20,7 +21,11 @@ fn main() {
         .world
         .add_disturbance(Disturbance {
             body: "trunk".into(),
-            kind: DisturbanceKind::Force { force: s.force, point: s.point },
+            kind: if std::env::var("YAW").is_ok() {
+                DisturbanceKind::Torque { torque: nalgebra::Vector3::new(0.0, 0.0, f) }
+            } else {
+                DisturbanceKind::Force { force: s.force, point: s.point }
+            },
             axes: Axes::World,
             start: Start::OnTrigger,
             duration: std::env::var("DUR").map(|d| d.parse().unwrap()).unwrap_or(1.0),
@@ -99,6 +104,10 @@ fn main() {
         }
         if std::env::var("JOINTS").is_ok() {
             println!("   qerr [{}]\n   tau  [{}]", err.join(","), tau.join(","));
+        }
+        let (_, _, yaw) = tr.base_orientation.euler_angles();
+        if std::env::var("YAW").is_ok() {
+            println!("   yaw {:6.1} wz {:5.2} est wz {:5.2}", yaw.to_degrees(), tr.base_angular_velocity.z, cl.world.sensors().imu.angular_velocity.z);
         }
         println!(
             "t {t:.3} roll {:5.1} vy {:5.2} est {:5.2} st {:?} dyc {:?} fz [{}] fy [{}] |tau| {taumax:5.0} clamp {} trunk {} fzest {:?} ztd {:?} zf {:?}",
