@@ -107,7 +107,12 @@ fn main() {
         }
         let (_, _, yaw) = tr.base_orientation.euler_angles();
         if std::env::var("YAW").is_ok() {
-            println!("   yaw {:6.1} wz {:5.2} est wz {:5.2}", yaw.to_degrees(), tr.base_angular_velocity.z, cl.world.sensors().imu.angular_velocity.z);
+            println!(
+                "   yaw {:6.1} wz {:5.2} est wz {:5.2}",
+                yaw.to_degrees(),
+                tr.base_angular_velocity.z,
+                cl.world.sensors().imu.angular_velocity.z
+            );
         }
         println!(
             "t {t:.3} roll {:5.1} vy {:5.2} est {:5.2} st {:?} dyc {:?} fz [{}] fy [{}] |tau| {taumax:5.0} clamp {} trunk {} fzest {:?} ztd {:?} zf {:?}",

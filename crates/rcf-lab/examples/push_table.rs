@@ -6,7 +6,7 @@
 //!
 //! Environment switches for experiments: `STIFF` (stiff-stance capture point), `NOKA` (kinematic
 //! adjustment off), `PRGAIN=k` (scale of the offsets), `KP_STANCE=k`, `NO_ID` (no inverse dynamics),
-//! `MU=μ` (ground friction), `NOISE_SEED=s` (typical sensor noise, seed s),
+//! `MU=μ` (ground friction), `NOISE_SEED=s` (typical sensor noise, seed s), `LEVELS=a,b,...` (the push sizes),
 //! `KA_GAIN=k` (kinematic adjustment gain), `ID_LOADED_ONLY` (the inverse dynamics' contact set: only the
 //! planned-stance legs whose foot is loaded).
 use rcf_control::controller::ControllerParams;
@@ -33,11 +33,11 @@ fn params(pr: bool) -> ControllerParams {
 
 fn main() {
     let mode = std::env::args().nth(1).unwrap_or_else(|| "lateral".into());
-    let levels: Vec<f64> = match mode.as_str() {
-        "yaw" => vec![50.0, 100.0, 150.0, 200.0, 300.0],
-        "impulse" => (1..=8).map(|k| 10.0 * k as f64).collect(),
-        _ => (2..=10).map(|k| 50.0 * k as f64).collect(),
+    let levels: Vec<f64> = match std::env::var("LEVELS") {
+        Ok(l) => l.split(',').map(|x| x.parse().unwrap()).collect(),
+        Err(_) => default_levels(&mode),
     };
+
     for pr in [false, true] {
         for pair in [0usize, 1] {
             let mut row = format!("PR {pr:5} pair {pair}:");
@@ -65,5 +65,13 @@ fn main() {
             }
             println!("{row}");
         }
+    }
+}
+
+fn default_levels(mode: &str) -> Vec<f64> {
+    match mode {
+        "yaw" => vec![50.0, 100.0, 150.0, 200.0, 300.0],
+        "impulse" => (1..=8).map(|k| 10.0 * k as f64).collect(),
+        _ => (2..=10).map(|k| 50.0 * k as f64).collect(),
     }
 }

@@ -53,6 +53,7 @@ pub struct GroundTruth {
     /// Torques of the passive joint effects during the last step (damping, friction, position
     /// limits) \[N·m\].
     pub joint_passive_torque: Vec<f64>,
-    /// Number of active-set passes (factorisations) the last step's contact solve took.
+    /// Number of active-set passes (factorisations) the last step's contact solve took; equal to
+    /// `SimConfig::max_contact_iterations` when the iteration stopped at the cap, unconverged.
     pub solver_passes: usize,
 }

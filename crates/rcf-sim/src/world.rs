@@ -15,8 +15,11 @@
 //! (backward Euler for the stiff parts): a contact in stick gives
 //! `f_c = k δ_k n − k_t s_k − \[(c + dt k) n nᵀ + (c_t + dt k_t)(I − n nᵀ)\] J_c v⁺`, i.e. the
 //! penetration `δ_{k+1} = δ_k + dt δ̇⁺` and the tangential stretch `s_{k+1} = s_k + dt u_t⁺` are
-//! those reached at the end of the step. A slipping contact keeps its normal spring implicit
-//! and its Coulomb force `μ f_n` explicit in magnitude (from the previous pass) and direction.
+//! those reached at the end of the step. A slipping contact keeps its normal spring implicit; its
+//! Coulomb force has the magnitude `μ f_n` of the previous pass and the direction of the trial
+//! stick force (the return mapping), linearised in the sliding velocity so that the direction turns
+//! with the sliding within the solve (`Regime::Slip`); a slip whose direction reverses between
+//! passes is tried as stick first.
 //! Joint damping, the regularised joint friction and the position-limit springs are implicit in
 //! the same way (diagonal terms). The matrix `M + dt Σ Jᵀ B J + dt D` keeps the sparsity of the
 //! kinematic tree, so it is factorised as `LᵀDL` without fill-in ([`crate::linalg`]).
@@ -24,8 +27,12 @@
 //! Which contacts are on, and which of them slip, is found by an active-set iteration: solve,
 //! evaluate each candidate's force at `v⁺` (a contact is on if `δ_{k+1} > 0` and
 //! `f_n = k δ_{k+1} + c δ̇⁺ > 0`, so it never pulls; it slips if its stick force leaves the cone),
-//! and solve again if any changed (at most `max_contact_iterations` passes; the regimes of the
-//! previous step are the first guess, so one pass is the rule). Without contacts and passive
+//! and solve again if any changed, or if a slipping contact's force turned or changed size (at most
+//! `max_contact_iterations` passes; the regimes of the previous step are the first guess, so one
+//! pass is the rule: 1.04 passes per step on average in a trot in place, 1.1–1.7 under 250–400 N
+//! pushes, `examples/solver_passes.rs` in rcf-lab). About 0.4 % of a trot's steps end at the cap,
+//! mostly a foot at touchdown alternating between on and off; [`crate::GroundTruth::solver_passes`]
+//! reports it. Without contacts and passive
 //! forces this is semi-implicit (symplectic) Euler. The measured consequences (energy drift,
 //! penetration error, stability limit, cost) are in the crate README.
 
@@ -50,10 +57,17 @@ const PREDICT_MARGIN: f64 = 0.05;
 enum Regime {
     Off,
     Stick,
-    /// Force on the cone: `mag` \[N\] along the unit `dir`.
+    /// Force on the cone: `mag` \[N\] along the unit tangent `dir`, evaluated at the tangential
+    /// velocity `u_ref`, linearised about it: `f_t(u) = mag dir − gamma (P_t − dir dirᵀ)(u − u_ref)`
+    /// (`P_t` the tangent projector). `gamma = β mag / |g|` is the derivative of the return
+    /// mapping `mag g/|g|`, `g = −k_t s − β u_t`, `β = c_t + dt k_t`: the Coulomb force turns with
+    /// the sliding velocity within the solve, so the passes converge (0 before the first pass has
+    /// evaluated it).
     Slip {
         dir: Vector3<f64>,
         mag: f64,
+        gamma: f64,
+        u_ref: Vector3<f64>,
     },
 }
 
@@ -71,7 +85,7 @@ impl Regime {
     fn differs(&self, wanted: &Regime) -> bool {
         match (self, wanted) {
             (Regime::Off, Regime::Off) | (Regime::Stick, Regime::Stick) => false,
-            (Regime::Slip { dir: d0, mag: m0 }, Regime::Slip { dir: d1, mag: m1 }) => {
+            (Regime::Slip { dir: d0, mag: m0, .. }, Regime::Slip { dir: d1, mag: m1, .. }) => {
                 (d1 - d0).norm() > SLIP_DIR_TOL || (m1 - m0).abs() > SLIP_MAG_TOL * m0.max(1.0)
             }
             _ => true,
@@ -589,7 +603,12 @@ impl World {
             let regime = if g.penetration <= 0.0 {
                 Regime::Off
             } else if mem.active && mem.slipping && stretch.norm() > 0.0 {
-                Regime::Slip { dir: -stretch.normalize(), mag: mu * mem.normal_force }
+                Regime::Slip {
+                    dir: -stretch.normalize(),
+                    mag: mu * mem.normal_force,
+                    gamma: 0.0,
+                    u_ref: Vector3::zeros(),
+                }
             } else {
                 Regime::Stick
             };
@@ -635,13 +654,18 @@ impl World {
             self.a.copy_from(&self.a0);
             self.v_new.copy_from_slice(&self.rhs0);
             for (ci, c) in self.cands.iter().enumerate() {
-                let (beta, ft0) = match c.regime {
+                // Tangential force `ft0 − B_t u`: stick `B_t = β P_t`; slip
+                // `B_t = γ (P_t − d dᵀ)` (the linearised Coulomb force, see `Regime::Slip`).
+                let n = c.normal;
+                let (beta, gamma_d, d, ft0) = match c.regime {
                     Regime::Off => continue,
-                    Regime::Stick => (ct + dt * kt, -kt * c.stretch),
-                    Regime::Slip { dir, mag } => (0.0, dir * mag),
+                    Regime::Stick => (ct + dt * kt, 0.0, Vector3::zeros(), -kt * c.stretch),
+                    Regime::Slip { dir, mag, gamma, u_ref } => {
+                        let u_perp = u_ref - n * n.dot(&u_ref) - dir * dir.dot(&u_ref);
+                        (gamma, gamma, dir, dir * mag + u_perp * gamma)
+                    }
                 };
                 let alpha = cn + dt * kn;
-                let n = c.normal;
                 let f0 = n * (kn * c.penetration) + ft0;
                 // dt Jᵀ B J and dt Jᵀ f0 over the body's dofs (deepest first: the entries of
                 // row dofs[ia] for its ancestors dofs[ia + 1..] are contiguous in `low`).
@@ -649,7 +673,7 @@ impl World {
                 let nd = dofs.len();
                 let jac = &self.jac[ci * nv..ci * nv + nd];
                 for (bj, jv) in self.bj[..nd].iter_mut().zip(jac) {
-                    *bj = jv * beta + n * ((alpha - beta) * n.dot(jv));
+                    *bj = jv * beta + n * ((alpha - beta) * n.dot(jv)) - d * (gamma_d * d.dot(jv));
                 }
                 for (ia, &ka) in dofs.iter().enumerate() {
                     let ja = jac[ia];
@@ -697,7 +721,13 @@ impl World {
                     if nft <= cone {
                         Regime::Stick
                     } else {
-                        Regime::Slip { dir: ft / nft, mag: cone }
+                        let dir = ft / nft;
+                        match c.regime {
+                            // The sliding reversed within the step: try sticking first (the
+                            // linearisation about the old direction cannot follow a reversal).
+                            Regime::Slip { dir: d0, .. } if d0.dot(&dir) < 0.0 => Regime::Stick,
+                            _ => Regime::Slip { dir, mag: cone, gamma: (ct + dt * kt) * cone / nft, u_ref: ut },
+                        }
                     }
                 };
                 if c.regime.differs(&wanted) {
@@ -736,7 +766,12 @@ impl World {
                     let ut = u - c.normal * un;
                     let fnorm = kn * c.penetration - (kn * dt + cn) * un;
                     match c.regime {
-                        Regime::Slip { dir, mag } => (fnorm, dir * mag, -(dir * mag) / kt),
+                        Regime::Slip { dir, mag, gamma, u_ref } => {
+                            // The linearised Coulomb force the solve applied (see `Regime::Slip`).
+                            let du = ut - u_ref + c.normal * c.normal.dot(&u_ref);
+                            let ft = dir * mag - (du - dir * dir.dot(&du)) * gamma;
+                            (fnorm, ft, -ft / kt)
+                        }
                         _ => (fnorm, -kt * c.stretch - (ct + dt * kt) * ut, c.stretch + ut * dt),
                     }
                 }

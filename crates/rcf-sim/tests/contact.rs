@@ -209,12 +209,11 @@ fn friction_power(w: &World) -> f64 {
         .fold(f64::NEG_INFINITY, f64::max)
 }
 
-/// Coulomb friction opposes the sliding velocity, also when the sliding reverses: a box on flat
-/// ground is driven along +x by 300 N (above μ m g) for 0.3 s, then along −x by 400 N. After the
-/// reversal it must decelerate at (400 + μ m g)/m, stop, and slide back at (400 − μ m g)/m; at
-/// every step the friction of a slipping contact does no positive work on the box. (A slip force
-/// whose direction stayed that of the onset of sliding would drive the box backwards at
-/// (400 + μ m g)/m.)
+/// Stick–slip through a reversal: a box on flat ground is driven along +x by 300 N (above μ m g) for
+/// 0.3 s, then along −x by 400 N. It must decelerate, stop, and slide back at (400 − μ m g)/m, and
+/// the friction of a slipping contact must never do positive work. (In one dimension the sliding
+/// velocity passes through zero, so the contact sticks on the way: this case passed with the frozen
+/// slip direction too; `sliding_friction_turns_with_the_velocity` is the one that caught it.)
 #[test]
 fn sliding_friction_follows_a_reversal() {
     let cfg = SimConfig::default();
@@ -252,41 +251,42 @@ fn sliding_friction_follows_a_reversal() {
 
 /// The sliding direction turns without the contact ever sticking: a box sliding along +x at
 /// 2 m/s is pushed along +y by 400 N (above μ m g). Coulomb friction turns with the velocity: it
-/// never does positive work, the box never moves backwards along x, and its speed along x decays.
-/// (A slip force frozen at the direction of the onset of sliding, −x, would keep braking x after
-/// the x motion has died out and drive the box backwards.)
+/// never does positive work, the box never moves backwards along x, and its velocity after 1 s
+/// matches the Coulomb ODE `m v̇ = F − μ m g v/|v|` (integrated here): within 10 % along x (0.36
+/// vs 0.39 m/s: the spring–damper contact is not rigid) and 1 % along y. (A slip force
+/// frozen at the direction of the onset of sliding, −x, kept braking x after the x motion had died
+/// out and drove the box backwards: vx −5.9 m/s after 1 s.)
 #[test]
 fn sliding_friction_turns_with_the_velocity() {
     let cfg = SimConfig::default();
+    let mu = cfg.contact.friction;
     let (m, size) = (20.0, Vector3::new(0.4, 0.3, 0.1));
     let model = single_body(m, [0.17, 0.28, 0.42], Shape::Box { size });
     let mut w = World::new(model, Terrain::Flat { height: 0.0 }, cfg).unwrap();
     let mut q = rd::neutral(w.model());
     q[2] = 0.5 * size.z - m * G / 4e5;
     w.set_state(&q, &[2.0, 0.0, 0.0, 0.0, 0.0, 0.0]).unwrap();
-    w.add_disturbance(Disturbance::force(
-        "body",
-        Vector3::zeros(),
-        Vector3::new(0.0, 400.0, 0.0),
-        Start::At(0.0),
-        10.0,
-    ))
-    .unwrap();
+    let push = Vector3::new(0.0, 400.0, 0.0);
+    w.add_disturbance(Disturbance::force("body", Vector3::zeros(), push, Start::At(0.0), 10.0)).unwrap();
     let (mut worst_power, mut min_vx): (f64, f64) = (0.0, f64::INFINITY);
     for _ in 0..1000 {
         w.step(&[]).unwrap();
-        let t = w.truth();
         worst_power = worst_power.max(friction_power(&w));
-        min_vx = min_vx.min(t.base_linear_velocity.x);
+        min_vx = min_vx.min(w.truth().base_linear_velocity.x);
     }
-    let v = w.truth().base_linear_velocity;
+    // The Coulomb ODE, explicit Euler at 10 µs.
+    let mut v = Vector3::new(2.0, 0.0, 0.0);
+    for _ in 0..100_000 {
+        v += (push / m - v.normalize() * (mu * G)) * 1e-5;
+    }
+    let sim = w.truth().base_linear_velocity;
     eprintln!(
-        "after 1 s: v ({:.3}, {:.3}) m/s, lowest vx {min_vx:.4}, largest friction power {worst_power:.3} W",
-        v.x, v.y
+        "after 1 s: v ({:.3}, {:.3}) m/s (Coulomb ODE ({:.3}, {:.3})), lowest vx {min_vx:.4}, largest friction power {worst_power:.3} W",
+        sim.x, sim.y, v.x, v.y
     );
     assert!(worst_power <= 1e-6, "friction did positive work: {worst_power} W");
     assert!(min_vx > -1e-6, "the box moved backwards: vx {min_vx}");
-    assert!(v.x < 0.5 && v.y > 5.0, "v {v:?}");
+    assert!((sim.x / v.x - 1.0).abs() < 0.1 && (sim.y / v.y - 1.0).abs() < 0.01, "v {sim:?} vs ODE {v:?}");
 }
 
 /// A foot sphere pushed (50 N, no gravity) against the side face of a box gets a horizontal
