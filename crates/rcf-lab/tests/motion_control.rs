@@ -144,23 +144,40 @@ fn with_pr(enabled: bool) -> ControllerParams {
     p
 }
 
-/// The paper's lateral push (Fig. 6): 400 N for 1 s at the trunk's side centre, from the start of
-/// swing of LF–RH. With push recovery (and the kinematic adjustment) the trot stays up; without it,
-/// with or without the kinematic adjustment, it falls. With ideal sensors and with the typical
-/// sensor noise (`SensorConfig::typical`, seed 1). (Between about 250 and 450 N the outcome with push
-/// recovery is not monotonic in the force: 300–350 N fall with noise; the report's scan.)
+/// Lateral pushes of 1 s at the trunk's side centre, from the start of swing of either pair: with
+/// push recovery (and the kinematic adjustment) the trot holds 250 N; without push recovery, with or
+/// without the kinematic adjustment, it falls. The largest force for which this holds at both
+/// pairs with ideal and with noisy sensors (`push_table lateral`).
 #[test]
-fn push_recovery_holds_a_400_n_lateral_push_that_fells_the_trot_without_it() {
+fn push_recovery_holds_250_n_lateral_pushes_that_fell_the_trot_without_it() {
     let mut neither = with_pr(false);
     neither.kinematic_adjustment = false;
-    let noisy = SimConfig { sensors: SensorConfig::typical(), seed: 1, ..SimConfig::default() };
-    let s = rcf_lab::experiments::PushSpec::lateral(400.0);
-    for (name, cfg) in [("ideal sensors", SimConfig::default()), ("noisy sensors", noisy)] {
-        let fell = |p: ControllerParams| rcf_lab::experiments::push_once_with(p, cfg, &s, false).unwrap().fell;
-        assert!(!fell(with_pr(true)), "PR on, {name}");
-        assert!(fell(with_pr(false)), "PR off, {name}");
-        assert!(fell(neither), "PR off, KA off, {name}");
+    for pair in [0, 1] {
+        assert!(held(with_pr(true), 250.0, 1.0, pair), "PR on, pair {pair}");
+        assert!(!held(with_pr(false), 250.0, 1.0, pair), "PR off, pair {pair}");
+        assert!(!held(neither, 250.0, 1.0, pair), "PR off, KA off, pair {pair}");
     }
+}
+
+/// The paper's lateral push (Fig. 6): 400 N for 1 s. Near our workspace's limit the outcome depends
+/// on small differences (it is not monotonic in the force), so this is a count: over typical sensor
+/// noise (`SensorConfig::typical`, seeds 1–6) at both pairs, push recovery holds most of the
+/// twelve trials (9 when written) and the trot without it holds none.
+#[test]
+fn push_recovery_holds_most_400_n_pushes_and_none_are_held_without_it() {
+    let (mut with, mut without) = (0, 0);
+    for seed in 1..=6 {
+        let cfg = SimConfig { sensors: SensorConfig::typical(), seed, ..SimConfig::default() };
+        for pair_leg in [0, 1] {
+            let s = rcf_lab::experiments::PushSpec { pair_leg, ..rcf_lab::experiments::PushSpec::lateral(400.0) };
+            let held = |p: ControllerParams| !rcf_lab::experiments::push_once_with(p, cfg, &s, false).unwrap().fell;
+            with += held(with_pr(true)) as usize;
+            without += held(with_pr(false)) as usize;
+        }
+    }
+    eprintln!("400 N, 12 noisy trials: held {with} with push recovery, {without} without");
+    assert!(with >= 7, "held {with} of 12 with push recovery");
+    assert_eq!(without, 0, "held {without} of 12 without push recovery");
 }
 
 /// Table I in direction: a 200 N·m yaw torque for 1 s (from the start of swing of LF–RH) turns the
@@ -168,7 +185,7 @@ fn push_recovery_holds_a_400_n_lateral_push_that_fells_the_trot_without_it() {
 /// RF–LH push recovery turns it more: there the yaw offsets move both swing feet inwards; the
 /// report's Table I.)
 #[test]
-fn push_recovery_reduces_the_yaw_displacement() {
+fn push_recovery_reduces_the_yaw_displacement_from_lf_rh_swing() {
     for t in [150.0, 200.0] {
         let s = rcf_lab::experiments::PushSpec::yaw(t);
         let on = rcf_lab::experiments::push_once(with_pr(true), &s, false).unwrap();
