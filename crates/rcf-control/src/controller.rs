@@ -209,8 +209,8 @@ pub struct ControllerParams {
     pub id_uses_velocity_estimate: bool,
     /// The inverse dynamics distributes the load only over planned-stance legs whose estimated
     /// foot force is above the touchdown threshold (default false: every planned-stance leg, as
-    /// in the paper). An option kept for comparison: it was the default while the simulator's
-    /// sliding friction was wrong, and with the friction fixed it holds fewer pushes
+    /// in the paper). An option: it was the default while the simulator's sliding friction was
+    /// wrong; with the friction fixed the two sets trade robustness to different pushes
     /// (docs/paper-map.md).
     pub id_loaded_legs_only: bool,
 }

@@ -62,6 +62,13 @@ pub struct Results {
     pub scan: Vec<f64>,
     /// For each configuration, (pushes held, pushes tried) over the scan at both pairs.
     pub lateral_held: [(usize, usize); 3],
+    /// Per configuration and pair (LF/RH, RF/LH): every push of the scan held up to \[N\].
+    pub lateral_margin_pair: [[f64; 2]; 3],
+    /// The 400 N push with typical sensor noise over several seeds at both pairs, per
+    /// configuration: (held, tried).
+    pub noisy_400: [(usize, usize); 3],
+    /// Length of each rough-terrain walk \[s\].
+    pub walk_time: f64,
     /// Narrow stance: each foot's distance from the centre line \[m\].
     pub narrow_stance_width: f64,
     /// Narrow stance, PR off: the scan (force, held).
@@ -393,9 +400,29 @@ pub fn reproduce(opts: &Options) -> Result<Report> {
         let held = |k: usize, pair: usize| !o[base + 2 * k + pair].fell;
         let s: Vec<(f64, bool)> = scan.iter().enumerate().map(|(k, &f)| (f, held(k, 0) && held(k, 1))).collect();
         res.lateral_margin[c] = margin(&s);
+        for pair in [0, 1] {
+            let sp: Vec<(f64, bool)> = scan.iter().enumerate().map(|(k, &f)| (f, held(k, pair))).collect();
+            res.lateral_margin_pair[c][pair] = margin(&sp);
+        }
         res.lateral_held[c] =
             ((0..scan.len()).map(|k| held(k, 0) as usize + held(k, 1) as usize).sum(), 2 * scan.len());
     }
+
+    // The paper's 400 N with typical sensor noise: near the workspace's limit the outcome depends on
+    // small differences, so a count over seeds and both pairs.
+    let seeds: Vec<u64> = if quick { vec![1] } else { (1..=6).collect() };
+    let mut jobs = Vec::new();
+    for &(_, pr, ka) in &CONFIGS {
+        for &seed in &seeds {
+            let cfg = SimConfig { sensors: rcf_sim::SensorConfig::typical(), seed, ..SimConfig::default() };
+            for pair_leg in [0, 1] {
+                jobs.push((params(pr, ka), cfg, PushSpec { pair_leg, ..PushSpec::lateral(400.0) }, false));
+            }
+        }
+    }
+    let o = run_pushes_with(&jobs, "Fig. 6 (400 N, noisy sensors)", opts.progress)?;
+    let per = 2 * seeds.len();
+    res.noisy_400 = [0, 1, 2].map(|c| (o[c * per..(c + 1) * per].iter().filter(|x| !x.fell).count(), per));
 
     // Narrow stance (legs parallel: feet under the hip joints), PR off.
     let model = rcf_dynamics::hyq::model();
@@ -476,6 +503,7 @@ pub fn reproduce(opts: &Options) -> Result<Report> {
     // Fig. 8: rough terrain, adaptive vs fixed step depth.
     let seeds: Vec<u64> = if quick { vec![1, 2] } else { (1..=5).collect() };
     let walk_time = if quick { 8.0 } else { 20.0 };
+    res.walk_time = walk_time;
     let jobs: Vec<(u64, bool)> = seeds.iter().flat_map(|&s| [(s, true), (s, false)]).collect();
     let b = bar(jobs.len() + 1, "Fig. 8 (rough terrain), Fig. 4", opts.progress);
     let walks: Result<Vec<(RoughRun, Vec<Aabb>)>> = jobs
@@ -651,6 +679,13 @@ fn summary_rows(res: &Results, quick: bool) -> Vec<Row> {
             matches: e == got,
         });
     }
+    let (a, b, c) = (res.noisy_400[0], res.noisy_400[1], res.noisy_400[2]);
+    rows.push(Row {
+        experiment: format!("Fig. 6: lateral push 400 N, 1 s, noisy sensors ({} trials: seeds × both pairs)", a.1),
+        paper: "PR + KA held, PR only held, neither fell".into(),
+        measured: format!("held: PR + KA {}, PR only {}, neither {}", frac(a), frac(b), frac(c)),
+        matches: 2 * a.0 > a.1 && 2 * b.0 > b.1 && c.0 == 0,
+    });
     rows.push(Row {
         experiment: format!(
             "Lateral push, 1 s, both pairs: every push held up to ({:.0} N steps)",
@@ -858,10 +893,11 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
         };
         let _ = writeln!(
             s,
-            "\n**Does not match** (in part). With the full controller, push recovery reduces the yaw \
+            "\n**Does not match**{}. With the full controller, push recovery reduces the yaw \
              displacement at: {}; with the kinematic adjustment off, at: {}; from the other pair's swing \
              start, at: {}.{} Our displacements depend on the stance joint stiffness, which the paper does not \
              give.",
+            if rows.iter().any(|r| r.experiment.starts_with("Table I") && r.matches) { " (in part)" } else { "" },
             reduced(&res.yaw),
             reduced(&res.yaw_ka_off),
             reduced(&res.yaw_pair1),
@@ -935,20 +971,37 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
     if !lat_ok {
         let _ = writeln!(
             s,
-            "**Does not match** (in part). Held at {}: PR + KA {}; PR only {}; neither {}. Over the scan \
-             the kinematic adjustment {} (every push held up to {:.0} N with it, {:.0} N without), and 500–600 N \
-             for 1 s lie beyond the estimate above for our workspace.\n",
+            "**Does not match** (in part). With ideal sensors, held at {}: PR + KA {}; PR only {}; neither {}. \
+             With typical sensor noise the 400 N push is held in {} trials with PR + KA, {} with PR only and {} \
+             without push recovery: near the limit the outcome depends on small differences. Over the scan the \
+             kinematic adjustment {} (every push held up to {:.0} N with it, {:.0} N without).{}\n",
             res.lateral.iter().map(|(f, _)| format!("{f:.0}")).collect::<Vec<_>>().join(" / ") + " N",
             held_list(0),
             held_list(1),
             held_list(2),
+            frac(res.noisy_400[0]),
+            frac(res.noisy_400[1]),
+            frac(res.noisy_400[2]),
             match res.lateral_margin[0].partial_cmp(&res.lateral_margin[1]) {
                 Some(std::cmp::Ordering::Greater) => "raises the margin, as in the paper",
                 Some(std::cmp::Ordering::Less) => "lowers the margin, unlike the paper",
                 _ => "leaves the margin unchanged",
             },
             res.lateral_margin[0],
-            res.lateral_margin[1]
+            res.lateral_margin[1],
+            {
+                let beyond: Vec<String> =
+                    res.lateral.iter().filter(|(f, _)| *f > b.f_1s_diag).map(|(f, _)| format!("{f:.0}")).collect();
+                if beyond.is_empty() {
+                    String::new()
+                } else {
+                    format!(
+                        " {} N for 1 s lie beyond the {:.0} N estimate above for our workspace.",
+                        beyond.join(" and "),
+                        b.f_1s_diag
+                    )
+                }
+            }
         );
     }
 
@@ -1003,10 +1056,18 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
                 format!(
                     " **Differs in part:** {fixed_past} of our {n} fixed-z_td runs get past x = 1 m (adaptive: \
                      {adaptive_past} of {n}). With a fixed step depth the foot target keeps descending to the \
-                     floor's height even where the foot has met an obstacle (by construction, Fig. 4); our \
-                     trot survives that: {} of the {n} fixed-z_td runs fell within the 20 s, the others only \
-                     went less far.{}",
-                    res.rough.iter().filter(|r| r.2.fell).count(),
+                     floor's height even where the foot has met an obstacle (by construction, Fig. 4); {}{}",
+                    {
+                        let fell = res.rough.iter().filter(|r| r.2.fell).count();
+                        let wt = res.walk_time;
+                        if fell == 0 {
+                            format!(
+                                "our trot survives that: none of the {n} fixed-z_td runs fell within the {wt:.0} s."
+                            )
+                        } else {
+                            format!("{fell} of the {n} fixed-z_td runs fell within the {wt:.0} s.")
+                        }
+                    },
                     if mean_a > mean_f {
                         format!(
                             " The direction of the paper's result holds: the adaptive filter goes further on \
@@ -1049,12 +1110,11 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
          pushed the foot along. In a 200 N push trace a loaded stance foot slid 0.5 m under the trunk within \
          60 ms while the ground pushed it the same way; the robot rolled over it. The force now follows the \
          sliding between the solver's passes (`rcf-sim` test `sliding_friction_turns_with_the_velocity`). \
-         Before the fix (previous report, not re-run) the scan held 7/24 (PR + KA), 8/24 (PR only) and 5/24 \
-         (neither); the numbers above are after it.\n\n\
-         **Kinematic adjustment.** A development scan of the adjustment's gain k (`examples/push_table.rs`, \
-         `KA_GAIN`; every 1 s push held up to, at LF/RH and RF/LH) gave 400 / 250 N at k = 1, 300 / 300 N at \
-         0.75, 350 / 300 N at 0.5 and 300 / 350 N at 0: no consistent effect. The paper found the adjustment \
-         decisive at 600 N, which our trot does not hold with any k.\n\n\
+         Before the fix, and with the loaded contact set below (the previous session's full report, not \
+         re-run), the full scan held 7/24 (PR + KA), 8/24 (PR only) and 5/24 (neither).\n\n\
+         **Kinematic adjustment.** Per pair (LF/RH / RF/LH), every push of the scan held up to: PR + KA \
+         {:.0} / {:.0} N, PR only {:.0} / {:.0} N. The paper found the adjustment decisive at 600 N, which our \
+         trot does not hold either way.\n\n\
          **Stance stiffness and the stiff-stance capture point.** The stance joint PD ({:.0} N·m/rad) \
          through the leg Jacobian at the nominal stance gives each stance leg a lateral stiffness of \
          {k_leg:.0} N/m; standing on four legs, the robot's measured net lateral stiffness is {:.0} N/m (50 N at \
@@ -1065,6 +1125,10 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
          premise, a trunk that translates without rolling, braked by the legs, ignores that two diagonal feet \
          cannot resist toppling about the line through them whatever the legs' stiffness. The scan below \
          compares it with the paper's capture point, which stays the default.\n",
+        res.lateral_margin_pair[0][0],
+        res.lateral_margin_pair[0][1],
+        res.lateral_margin_pair[1][0],
+        res.lateral_margin_pair[1][1],
         p.kp_stance,
         res.standing_stiffness,
         2.0 * k_leg,
@@ -1090,9 +1154,11 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
          **Load distribution at touchdown.** Before the friction fix, a foot landing late slid as soon as \
          the inverse dynamics asked it for its share of the weight, and the trot fell after 10 N·s \
          impulses; counting only loaded stance legs (`ControllerParams::id_loaded_legs_only`) hid that. \
-         With the friction fixed, the paper's contact set (every planned-stance leg) holds more (short \
-         impulses with PR, and 400 N with PR + KA; development runs of `examples/push_table.rs` against \
-         `ID_LOADED_ONLY`), so it is the default again and the loaded set is an option.\n\n\
+         With the friction fixed the two contact sets trade (development runs of `examples/push_table.rs` \
+         against `ID_LOADED_ONLY`, every push held up to, LF/RH / RF/LH): PR + KA 350 / 250 N with every \
+         planned-stance leg against 250 / 250 N with the loaded ones; PR only 300 / 350 against 300 / 450 N; \
+         short impulses with PR all held against two falls (60 and 80 N·s at LF/RH). The default is the \
+         paper's set, because it is the paper's; the loaded set is an option.\n\n\
          **Yaw.** Gravity has no moment about the vertical, so a foot placed at the yaw capture point resists \
          yaw only through the horizontal force the stance leg then exerts. In the paper's model that force is \
          the leg's axial force tilted by the offset; in our controller it comes from the stance PD's error. \

@@ -34,8 +34,8 @@ fn quick_reproduce_writes_the_report_and_the_results_point_the_right_way() {
         assert!(len > 5000, "{fig}: {len} bytes");
         assert!(md.contains(&format!("]({fig})")), "{fig} not linked from the report");
     }
-    // quick: 1 torque, 1 force, margin, narrow, Fig. 7, Fig. 8, Fig. 4.
-    assert_eq!(r.rows.len(), 7);
+    // quick: 1 torque, 1 force, 400 N with noise, margin, narrow, Fig. 7, Fig. 8, Fig. 4.
+    assert_eq!(r.rows.len(), 8);
     let res = &r.results;
 
     let (_, _, off) = &res.yaw[0];
@@ -50,8 +50,9 @@ fn quick_reproduce_writes_the_report_and_the_results_point_the_right_way() {
     assert!(!res.control_fell[0] && !res.control_fell[2], "control trials {:?}", res.control_fell);
     // A 100 N·m yaw torque for 1 s turns the robot by tens of degrees without PR (paper 31.5°).
     assert!(!off.fell && off.yaw_displacement.to_degrees() > 15.0, "{off:?}");
-    // Without push recovery, 400 N is not held (paper: falls).
+    // Without push recovery, 400 N is not held (paper: falls), with ideal or noisy sensors.
     assert!(o[2].fell);
+    assert_eq!(res.noisy_400[2].0, 0, "{:?}", res.noisy_400);
     // Rough terrain: the adaptive step depth goes further on average than the fixed one (the
     // paper's fixed-z_td robot never passes x = 1 m; ours sometimes does — the report says so).
     let mean = |a: bool| res.rough.iter().map(|r| if a { r.1.max_x } else { r.2.max_x }).sum::<f64>();
