@@ -1108,8 +1108,9 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
          **Sliding friction (a simulator bug, fixed).** A slipping contact's Coulomb force kept the direction \
          it had when the sliding began: when the sliding turned without the contact sticking again, friction \
          pushed the foot along. In a 200 N push trace a loaded stance foot slid 0.5 m under the trunk within \
-         60 ms while the ground pushed it the same way; the robot rolled over it. The force now follows the \
-         sliding between the solver's passes (`rcf-sim` test `sliding_friction_turns_with_the_velocity`). \
+         60 ms while the ground pushed it the same way; the robot rolled over it. The force now turns with the \
+         sliding: it is linearised in the sliding velocity within the solve and re-evaluated between the \
+         solver's passes (`rcf-sim` test `sliding_friction_turns_with_the_velocity`, against the Coulomb ODE). \
          Before the fix, and with the loaded contact set below (the previous session's full report, not \
          re-run), the full scan held 7/24 (PR + KA), 8/24 (PR only) and 5/24 (neither).\n\n\
          **Kinematic adjustment.** Per pair (LF/RH / RF/LH), every push of the scan held up to: PR + KA \
