@@ -209,6 +209,20 @@ fn friction_power(w: &World) -> f64 {
         .fold(f64::NEG_INFINITY, f64::max)
 }
 
+/// A 20 kg box (0.4 × 0.3 × 0.1 m) resting on flat ground at the default contact parameters,
+/// moving along x at `vx`; returns the world, the mass and μ.
+fn box_on_flat_ground(vx: f64) -> (World, f64, f64) {
+    let cfg = SimConfig::default();
+    let (m, size) = (20.0, Vector3::new(0.4, 0.3, 0.1));
+    let model = single_body(m, [0.17, 0.28, 0.42], Shape::Box { size });
+    let mut w = World::new(model, Terrain::Flat { height: 0.0 }, cfg).unwrap();
+    let mut q = rd::neutral(w.model());
+    // Sunk by its weight's share on the 9 bottom samples, m g / (9 k) ≈ 0.2 mm: about at rest.
+    q[2] = 0.5 * size.z - m * G / (9.0 * cfg.contact.stiffness);
+    w.set_state(&q, &[vx, 0.0, 0.0, 0.0, 0.0, 0.0]).unwrap();
+    (w, m, cfg.contact.friction)
+}
+
 /// Stick–slip through a reversal: a box on flat ground is driven along +x by 300 N (above μ m g) for
 /// 0.3 s, then along −x by 400 N. It must decelerate, stop, and slide back at (400 − μ m g)/m, and
 /// the friction of a slipping contact must never do positive work. (In one dimension the sliding
@@ -216,14 +230,7 @@ fn friction_power(w: &World) -> f64 {
 /// slip direction too; `sliding_friction_turns_with_the_velocity` is the one that caught it.)
 #[test]
 fn sliding_friction_follows_a_reversal() {
-    let cfg = SimConfig::default();
-    let mu = cfg.contact.friction;
-    let (m, size) = (20.0, Vector3::new(0.4, 0.3, 0.1));
-    let model = single_body(m, [0.17, 0.28, 0.42], Shape::Box { size });
-    let mut w = World::new(model, Terrain::Flat { height: 0.0 }, cfg).unwrap();
-    let mut q = rd::neutral(w.model());
-    q[2] = 0.5 * size.z - 1e-4;
-    w.set_state(&q, &[0.0; 6]).unwrap();
+    let (mut w, m, mu) = box_on_flat_ground(0.0);
     let centre = Vector3::zeros();
     w.add_disturbance(Disturbance::force("body", centre, Vector3::new(300.0, 0.0, 0.0), Start::At(0.2), 0.3)).unwrap();
     w.add_disturbance(Disturbance::force("body", centre, Vector3::new(-400.0, 0.0, 0.0), Start::At(0.5), 10.0))
@@ -258,14 +265,7 @@ fn sliding_friction_follows_a_reversal() {
 /// out and drove the box backwards: vx −5.9 m/s after 1 s.)
 #[test]
 fn sliding_friction_turns_with_the_velocity() {
-    let cfg = SimConfig::default();
-    let mu = cfg.contact.friction;
-    let (m, size) = (20.0, Vector3::new(0.4, 0.3, 0.1));
-    let model = single_body(m, [0.17, 0.28, 0.42], Shape::Box { size });
-    let mut w = World::new(model, Terrain::Flat { height: 0.0 }, cfg).unwrap();
-    let mut q = rd::neutral(w.model());
-    q[2] = 0.5 * size.z - m * G / 4e5;
-    w.set_state(&q, &[2.0, 0.0, 0.0, 0.0, 0.0, 0.0]).unwrap();
+    let (mut w, m, mu) = box_on_flat_ground(2.0);
     let push = Vector3::new(0.0, 400.0, 0.0);
     w.add_disturbance(Disturbance::force("body", Vector3::zeros(), push, Start::At(0.0), 10.0)).unwrap();
     let (mut worst_power, mut min_vx): (f64, f64) = (0.0, f64::INFINITY);
