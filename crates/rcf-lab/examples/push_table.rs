@@ -6,7 +6,8 @@
 //!
 //! Environment switches for experiments: `STIFF` (stiff-stance capture point), `NOKA` (kinematic
 //! adjustment off), `PRGAIN=k` (scale of the offsets), `KP_STANCE=k`, `NO_ID` (no inverse dynamics),
-//! `MU=μ` (ground friction), `NOISE_SEED=s` (typical sensor noise, seed s), `LEVELS=a,b,...` (the push sizes),
+//! `MU=μ` (ground friction), `NOISE_SEED=s` (typical sensor noise, seed s), `LEVELS=a,b,...` (the push sizes), `DIR=deg` (lateral mode: push along
+//! that direction at the sweep's point), `NO_YAW_PR` (push recovery without its yaw term),
 //! `KA_GAIN=k` (kinematic adjustment gain), `ID_LOADED_ONLY` (the inverse dynamics' contact set: only the
 //! planned-stance legs whose foot is loaded).
 use rcf_control::controller::ControllerParams;
@@ -25,6 +26,9 @@ fn params(pr: bool) -> ControllerParams {
     }
     p.inverse_dynamics = std::env::var("NO_ID").is_err();
     p.id_loaded_legs_only = std::env::var("ID_LOADED_ONLY").is_ok();
+    if std::env::var("NO_YAW_PR").is_ok() {
+        p.push_recovery.yaw_lever = 0.0;
+    }
     if let Ok(k) = std::env::var("KA_GAIN") {
         p.kinematic_adjustment_gain = k.parse().unwrap();
     }
@@ -45,7 +49,18 @@ fn main() {
                 let s = match mode.as_str() {
                     "yaw" => PushSpec::yaw(f),
                     "impulse" => PushSpec { duration: 0.1, ..PushSpec::lateral(f / 0.1) },
-                    _ => PushSpec::lateral(f),
+                    _ => match std::env::var("DIR") {
+                        // A push along `DIR` degrees (0 forward, 90 left) at the sweep's point.
+                        Ok(d) => {
+                            let a: f64 = d.parse::<f64>().unwrap().to_radians();
+                            PushSpec {
+                                force: nalgebra::Vector3::new(f * a.cos(), f * a.sin(), 0.0),
+                                point: rcf_lab::sweep::push_point(a.to_degrees()),
+                                ..PushSpec::lateral(0.0)
+                            }
+                        }
+                        Err(_) => PushSpec::lateral(f),
+                    },
                 };
                 let mut cfg = rcf_sim::SimConfig::default();
                 if let Ok(mu) = std::env::var("MU") {
