@@ -410,7 +410,7 @@ pub fn reproduce(opts: &Options) -> Result<Report> {
 
     // The paper's 400 N with typical sensor noise: near the workspace's limit the outcome depends on
     // small differences, so a count over seeds and both pairs.
-    let seeds: Vec<u64> = if quick { vec![1] } else { (1..=6).collect() };
+    let seeds: Vec<u64> = if quick { vec![1] } else { (1..=10).collect() };
     let mut jobs = Vec::new();
     for &(_, pr, ka) in &CONFIGS {
         for &seed in &seeds {

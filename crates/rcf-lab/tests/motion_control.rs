@@ -161,12 +161,13 @@ fn push_recovery_holds_250_n_lateral_pushes_that_fell_the_trot_without_it() {
 
 /// The paper's lateral push (Fig. 6): 400 N for 1 s. Near our workspace's limit the outcome depends
 /// on small differences (it is not monotonic in the force), so this is a count: over typical sensor
-/// noise (`SensorConfig::typical`, seeds 1–6) at both pairs, push recovery holds most of the
-/// twelve trials (9 when written) and the trot without it holds none.
+/// noise (`SensorConfig::typical`, seeds 1–10) at both pairs, push recovery holds at least 12 of the
+/// 20 trials (15 when written: 9 of 10 at LF/RH, 6 of 10 at RF/LH) and the trot without it holds
+/// none.
 #[test]
 fn push_recovery_holds_most_400_n_pushes_and_none_are_held_without_it() {
     let (mut with, mut without) = (0, 0);
-    for seed in 1..=6 {
+    for seed in 1..=10 {
         let cfg = SimConfig { sensors: SensorConfig::typical(), seed, ..SimConfig::default() };
         for pair_leg in [0, 1] {
             let s = rcf_lab::experiments::PushSpec { pair_leg, ..rcf_lab::experiments::PushSpec::lateral(400.0) };
@@ -175,9 +176,9 @@ fn push_recovery_holds_most_400_n_pushes_and_none_are_held_without_it() {
             without += held(with_pr(false)) as usize;
         }
     }
-    eprintln!("400 N, 12 noisy trials: held {with} with push recovery, {without} without");
-    assert!(with >= 7, "held {with} of 12 with push recovery");
-    assert_eq!(without, 0, "held {without} of 12 without push recovery");
+    eprintln!("400 N, 20 noisy trials: held {with} with push recovery, {without} without");
+    assert!(with >= 12, "held {with} of 20 with push recovery");
+    assert_eq!(without, 0, "held {without} of 20 without push recovery");
 }
 
 /// Table I in direction: a 200 N·m yaw torque for 1 s (from the start of swing of LF–RH) turns the

@@ -29,9 +29,11 @@
 //! `f_n = k δ_{k+1} + c δ̇⁺ > 0`, so it never pulls; it slips if its stick force leaves the cone),
 //! and solve again if any changed, or if a slipping contact's force turned or changed size (at most
 //! `max_contact_iterations` passes; the regimes of the previous step are the first guess, so one
-//! pass is the rule: 1.04 passes per step on average in a trot in place, 1.1–1.7 under 250–400 N
-//! pushes, `examples/solver_passes.rs` in rcf-lab). About 0.4 % of a trot's steps end at the cap,
-//! mostly a foot at touchdown alternating between on and off; [`crate::GroundTruth::solver_passes`]
+//! pass is the rule: 1.02 passes per step on average in a trot in place, 1.1–1.3 under 250–400 N
+//! pushes, `examples/solver_passes.rs` in rcf-lab). A point that approaches the surface and is
+//! switched on stays on while its force pushes, even if that force stops it just short of the
+//! surface within the step (otherwise on and off alternate until the cap). No step of a trot in
+//! place ends at the cap, 6 of 4000 under a 400 N push; [`crate::GroundTruth::solver_passes`]
 //! reports it. Without contacts and passive
 //! forces this is semi-implicit (symplectic) Euler. The measured consequences (energy drift,
 //! penetration error, stability limit, cost) are in the crate README.
@@ -712,7 +714,12 @@ impl World {
                 let un = c.normal.dot(&u);
                 let pen1 = c.penetration - dt * un;
                 let fnorm = kn * c.penetration - (kn * dt + cn) * un;
-                let wanted = if pen1 <= 0.0 || fnorm <= 0.0 {
+                // An approaching point (not yet penetrating at the start of the step) that the
+                // previous pass switched on stays on while its force pushes: on, its force may
+                // stop it just short of the surface (pen1 ≤ 0), off it would penetrate, and
+                // switching on that test alone alternates forever.
+                let approaching_on = c.penetration <= 0.0 && !matches!(c.regime, Regime::Off);
+                let wanted = if fnorm <= 0.0 || (pen1 <= 0.0 && !approaching_on) {
                     Regime::Off
                 } else {
                     let ut = u - c.normal * un;

@@ -56,14 +56,20 @@ fn drop_settles_with_the_penetration_of_the_weight() {
     let mut w = hyq_world(cfg, 0.10);
     let ctl = StandController::hyq(w.model(), 500.0, 20.0);
     let mut max_speed_late: f64 = 0.0;
+    let cap = cfg.max_contact_iterations;
+    let mut at_cap = 0;
     run_stand(&mut w, &ctl, 4.0, |w| {
         if w.time() > 3.0 {
             max_speed_late = max_speed_late.max(w.truth().base_linear_velocity.norm());
         }
+        at_cap += (w.truth().solver_passes >= cap) as usize;
     });
     let t = w.truth();
     let m = w.model().total_mass();
     let expected_mean = m * G / (4.0 * k);
+    // The contact iteration converges through the landing (an approaching foot that is switched
+    // on stays on while it pushes; it used to alternate between on and off until the cap).
+    assert_eq!(at_cap, 0, "steps that ended at the pass cap");
     let pen: Vec<f64> = (0..4).map(|i| t.contacts[i].penetration).collect();
     let mean = pen.iter().sum::<f64>() / 4.0;
     // Rigid body on four equal vertical springs: the planar (minimum-norm) load distribution.
