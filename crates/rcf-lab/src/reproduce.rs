@@ -1156,8 +1156,8 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
          the inverse dynamics asked it for its share of the weight, and the trot fell after 10 N·s \
          impulses; counting only loaded stance legs (`ControllerParams::id_loaded_legs_only`) hid that. \
          With the friction fixed the two contact sets trade (development runs of `examples/push_table.rs` \
-         against `ID_LOADED_ONLY`, every push held up to, LF/RH / RF/LH): PR + KA 350 / 250 N with every \
-         planned-stance leg against 250 / 250 N with the loaded ones; PR only 300 / 350 against 300 / 450 N; \
+         against `ID_LOADED_ONLY`, every push held up to, LF/RH / RF/LH): PR + KA 400 / 250 N with every \
+         planned-stance leg against 300 / 300 N with the loaded ones; PR only 300 / 350 against 350 / 450 N; \
          short impulses with PR all held against two falls (60 and 80 N·s at LF/RH). The default is the \
          paper's set, because it is the paper's; the loaded set is an option.\n\n\
          **Yaw.** Gravity has no moment about the vertical, so a foot placed at the yaw capture point resists \
