@@ -1,6 +1,6 @@
 //! Tick-level trace of a lateral push with push recovery (debugging aid):
 //! `cargo run --release -p rcf-lab --example push_debug -- FORCE T_FROM T_TO` (`YAW`: a yaw torque
-//! of FORCE N·m instead).
+//! of FORCE N·m instead; `DIR=deg`: a push along that direction at the sweep's point).
 use rcf_control::controller::ControllerParams;
 use rcf_lab::experiments::{trotting_in_place, PushSpec};
 use rcf_sim::{Axes, Disturbance, DisturbanceKind, Start};
@@ -16,7 +16,18 @@ fn main() {
         p.push_recovery.model = rcf_control::push_recovery::CaptureModel::StiffStance;
     }
     let mut cl = trotting_in_place(p).unwrap();
-    let s = PushSpec::lateral(f);
+    let s = match std::env::var("DIR") {
+        // A push along `DIR` degrees (0 forward, 90 left) at the sweep's point.
+        Ok(d) => {
+            let a: f64 = d.parse::<f64>().unwrap().to_radians();
+            PushSpec {
+                force: nalgebra::Vector3::new(f * a.cos(), f * a.sin(), 0.0),
+                point: rcf_lab::sweep::push_point(a.to_degrees()),
+                ..PushSpec::lateral(0.0)
+            }
+        }
+        Err(_) => PushSpec::lateral(f),
+    };
     let id = cl
         .world
         .add_disturbance(Disturbance {
