@@ -18,14 +18,7 @@ fn main() {
     let mut cl = trotting_in_place(p).unwrap();
     let s = match std::env::var("DIR") {
         // A push along `DIR` degrees (0 forward, 90 left) at the sweep's point.
-        Ok(d) => {
-            let a: f64 = d.parse::<f64>().unwrap().to_radians();
-            PushSpec {
-                force: nalgebra::Vector3::new(f * a.cos(), f * a.sin(), 0.0),
-                point: rcf_lab::sweep::push_point(a.to_degrees()),
-                ..PushSpec::lateral(0.0)
-            }
-        }
+        Ok(d) => PushSpec::along(f, d.parse().unwrap()),
         Err(_) => PushSpec::lateral(f),
     };
     let id = cl

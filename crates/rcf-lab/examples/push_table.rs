@@ -51,14 +51,7 @@ fn main() {
                     "impulse" => PushSpec { duration: 0.1, ..PushSpec::lateral(f / 0.1) },
                     _ => match std::env::var("DIR") {
                         // A push along `DIR` degrees (0 forward, 90 left) at the sweep's point.
-                        Ok(d) => {
-                            let a: f64 = d.parse::<f64>().unwrap().to_radians();
-                            PushSpec {
-                                force: nalgebra::Vector3::new(f * a.cos(), f * a.sin(), 0.0),
-                                point: rcf_lab::sweep::push_point(a.to_degrees()),
-                                ..PushSpec::lateral(0.0)
-                            }
-                        }
+                        Ok(d) => PushSpec::along(f, d.parse().unwrap()),
                         Err(_) => PushSpec::lateral(f),
                     },
                 };

@@ -50,6 +50,17 @@ impl PushSpec {
     pub fn yaw(torque: f64) -> Self {
         Self { force: Vector3::zeros(), torque: Vector3::new(0.0, 0.0, torque), ..Self::lateral(0.0) }
     }
+
+    /// A horizontal push of `force` N for 1 s along `direction_deg` (0 forward, 90 left), at the
+    /// point of the trunk that `rcf sweep` uses ([`crate::sweep::push_point`]).
+    pub fn along(force: f64, direction_deg: f64) -> Self {
+        let a = direction_deg.to_radians();
+        Self {
+            force: Vector3::new(force * a.cos(), force * a.sin(), 0.0),
+            point: crate::sweep::push_point(direction_deg),
+            ..Self::lateral(0.0)
+        }
+    }
 }
 
 /// One sample of a push trial's ground truth.
