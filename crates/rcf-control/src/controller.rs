@@ -4,24 +4,28 @@
 //! the output is joint torques plus the desired joint positions and velocities for logging. The
 //! controller never sees simulator ground truth.
 //!
-//! Per tick: attitude from the IMU → CPG (Eqs. 1–6) → output filters (Eqs. 7–9) with touchdown
-//! adaptation → foot targets in the horizontal frame → kinematic adjustment (Sec. III-B) → leg IK
-//! → joint PD + contact-consistent inverse dynamics (Sec. III-C) → torque saturation.
+//! [`Controller::step`] runs Fig. 2's blocks in order, one method each: the trunk attitude from the
+//! IMU; the status machine; *motion generation* (Sec. III): push recovery's capture points
+//! (Eqs. 28–29) feeding the CPG and its output filters (Eqs. 1–9), the kinematic adjustment
+//! (Sec. III-B) and the leg IK (`k⁻¹`); *motion control* (Sec. IV): the velocity estimate (Eq. 30),
+//! the trunk controller (Eqs. 10–17), the rigid-body terms with touchdown detection (Sec. III-A)
+//! and the inverse-dynamics feed-forward (Sec. III-C); and the joint PD with torque saturation.
 
-use crate::cpg::{derivative, Cpg, CpgError, CpgParams, Gait};
+use crate::coords::{config, dynamics, leg_joints, leg_values, trunk, NV};
+use crate::cpg::{derivative, Cpg, CpgError, CpgParams, CpgState, Gait};
 use crate::inverse_dynamics::contact_consistent_torques;
 use crate::kinematic_adjustment::{horizontal_to_base, Attitude};
 use crate::leg_ik::{hyq_legs, LegError, LegGeometry};
-use crate::output_filter::{FilterParams, LegFilter, StepDepthMode};
+use crate::output_filter::{sigma_f2, FilterParams, LegFilter, StepDepthMode};
 use crate::push_recovery::{capture_offsets_with, capture_time, CaptureModel, PushRecoveryParams};
 use crate::touchdown::{foot_force_from_torques, TouchdownParams};
-use crate::trunk::{leg_odometry, stance_jacobian, trunk_torques, TrunkParams};
-use nalgebra::{DMatrix, SMatrix, SVector, UnitQuaternion, Vector3};
-use rcf_dynamics::{self as dy, Model, ReferenceFrame};
+use crate::trunk::{leg_odometry, stance_jacobian, trunk_torques, BaseRotation, TrunkParams};
+use nalgebra::{DMatrix, Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
+use rcf_dynamics::{self as dy, DynamicsError, Model, ReferenceFrame};
 use thiserror::Error;
 
 /// Number of actuated joints (4 legs × HAA, HFE, KFE, paper leg order LF, RF, LH, RH).
-pub const NJ: usize = 12;
+pub use crate::coords::NJ;
 
 /// The IMU reading, as a robot gives it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -95,7 +99,7 @@ impl Default for Command {
     }
 }
 
-/// Why the controller refused a command or a configuration.
+/// Why the controller refused a command or a configuration, or failed a tick.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum ControlError {
     /// Bad CPG parameters.
@@ -124,6 +128,20 @@ pub enum ControlError {
         /// The valid range.
         expected: &'static str,
     },
+    /// A model whose velocity vector is not a free-flyer base and four 3-joint legs.
+    #[error(
+        "model with nv = {nv}: the controller expects {expected} (a free-flyer base and four legs of three joints)"
+    )]
+    ModelSize {
+        /// The model's number of generalised velocities.
+        nv: usize,
+        /// What the controller needs.
+        expected: usize,
+    },
+    /// A rigid-body algorithm of the controller's own model failed during a tick (the inverse
+    /// dynamics, the touchdown estimate or a foot Jacobian).
+    #[error("controller dynamics: {0}")]
+    Dynamics(#[from] DynamicsError),
 }
 
 /// What the controller is doing.
@@ -162,51 +180,45 @@ pub struct ControllerParams {
     /// Longitudinal position of the ellipse origins \[m\] (default 0.3735, under the hips).
     pub stance_length: f64,
     /// Horizontal offset of the centre of the four ellipse origins from the trunk origin \[m\].
-    /// NaN (the default) means: computed by [`Controller::new`] as the
-    /// horizontal position of the robot's centre of mass in the nominal stance, so that both
-    /// diagonal support lines of a trot pass under the CoM (HyQ's CoM is 3.9 cm ahead of and
-    /// 1.5 cm left of the trunk origin; uncentred, gravity rocks the trunk about each diagonal).
-    pub stance_offset: [f64; 2],
+    /// `None` (the default): computed by [`Controller::new`] as the horizontal position of the
+    /// robot's centre of mass in the nominal stance, so that both diagonal support lines of a trot
+    /// pass under the CoM (HyQ's CoM is 3.9 cm ahead of and 1.5 cm left of the trunk origin;
+    /// uncentred, gravity rocks the trunk about each diagonal). The value in force is
+    /// [`NominalStance::offset`].
+    pub stance_offset: Option<[f64; 2]>,
     /// Output filter.
     pub filter: FilterParams,
-    /// Kinematic adjustment on/off.
+    /// Kinematic adjustment on/off (default on).
     pub kinematic_adjustment: bool,
-    /// Scale of the compensated angles (1 = full, the paper's figures).
+    /// Scale of the compensated angles (default 1 = full, the paper's figures).
     pub kinematic_adjustment_gain: f64,
-    /// Joint PD stiffness in swing \[N·m/rad\].
+    /// Joint PD stiffness in swing \[N·m/rad\] (default 250).
     pub kp_swing: f64,
-    /// Joint PD damping in swing \[N·m·s/rad\].
+    /// Joint PD damping in swing \[N·m·s/rad\] (default 8).
     pub kd_swing: f64,
-    /// Joint PD stiffness in stance \[N·m/rad\].
+    /// Joint PD stiffness in stance \[N·m/rad\] (default 300).
     pub kp_stance: f64,
-    /// Joint PD damping in stance \[N·m·s/rad\].
+    /// Joint PD damping in stance \[N·m·s/rad\] (default 10).
     pub kd_stance: f64,
-    /// Inverse-dynamics feed-forward on/off.
+    /// Inverse-dynamics feed-forward on/off (default on).
     pub inverse_dynamics: bool,
-    /// Duration of the stand-up motion \[s\].
+    /// Duration of the stand-up motion \[s\] (default 1.5).
     pub stand_up_time: f64,
     /// Touchdown detection.
     pub touchdown: TouchdownParams,
     /// The null-space trunk controller (Sec. IV-A).
     pub trunk: TrunkParams,
-    /// Capture-point push recovery (Sec. IV-B). A NaN `yaw_lever` (the default) is computed from the model.
+    /// Capture-point push recovery (Sec. IV-B). Its `yaw_lever` and `leg_lateral_stiffness` left
+    /// `None` (the defaults) are computed from the model ([`NominalStance`]).
     pub push_recovery: PushRecoveryParams,
     /// Largest rate of change of the velocity command \[m/s² and rad/s²\] (default 0.5).
     pub max_acceleration: f64,
     /// A leg enters the odometry this long after its touchdown, once the impact has died out
     /// \[s\] (default 0.04).
     pub odometry_settle_time: f64,
-    /// Fuse the IMU's linear acceleration into the velocity estimate (prediction), the leg odometry
-    /// correcting it (default true).
-    pub imu_fusion: bool,
-    /// With IMU fusion, odometry samples that differ from the prediction by more than this are
-    /// rejected \[m/s\] (default 0.5).
-    pub odometry_gate: f64,
-    /// Time constant of the low-pass filter on the leg-odometry velocity \[s\] (default 0.05).
+    /// Time constant of the low-pass correction of the velocity estimate toward the leg odometry
+    /// \[s\] (default 0.05).
     pub velocity_filter_tau: f64,
-    /// Use the leg-odometry velocity (Eq. 30) as the base velocity of the inverse dynamics
-    /// (otherwise zero).
-    pub id_uses_velocity_estimate: bool,
     /// The inverse dynamics distributes the load only over planned-stance legs whose estimated
     /// foot force is above the touchdown threshold (default false: every planned-stance leg, as
     /// in the paper). An option: it was the default while the simulator's sliding friction was
@@ -222,7 +234,7 @@ impl Default for ControllerParams {
             stance_height: 0.58,
             stance_width: 0.33,
             stance_length: 0.3735,
-            stance_offset: [f64::NAN, f64::NAN],
+            stance_offset: None,
             filter: FilterParams::default(),
             kinematic_adjustment: true,
             kinematic_adjustment_gain: 1.0,
@@ -235,14 +247,99 @@ impl Default for ControllerParams {
             touchdown: TouchdownParams::default(),
             trunk: TrunkParams::default(),
             push_recovery: PushRecoveryParams::default(),
-            id_uses_velocity_estimate: false,
             velocity_filter_tau: 0.05,
-            imu_fusion: true,
-            odometry_gate: 0.5,
             odometry_settle_time: 0.04,
             max_acceleration: 0.5,
             id_loaded_legs_only: false,
         }
+    }
+}
+
+/// Odometry samples further than this from the IMU prediction of the velocity estimate are
+/// rejected as outliers (a slipping or still-moving stance foot) \[m/s\].
+pub const ODOMETRY_GATE: f64 = 0.5;
+
+/// What [`Controller::new`] derives from the model at the nominal stance: the values the
+/// parameters leave `None`, or the parameters' own values where they are set.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NominalStance {
+    /// Horizontal offset of the ellipse origins' centre from the trunk origin \[m\]
+    /// ([`ControllerParams::stance_offset`]; by default the CoM's).
+    pub offset: [f64; 2],
+    /// The ellipse origins relative to the trunk origin, paper leg order \[m\].
+    pub origins: [Vector3<f64>; 4],
+    /// `I_bz / (m_b r)` of Eqs. (28)–(29) \[m\] ([`PushRecoveryParams::yaw_lever`]).
+    pub yaw_lever: f64,
+    /// One stance leg's lateral stiffness \[N/m\] ([`PushRecoveryParams::leg_lateral_stiffness`]).
+    pub leg_lateral_stiffness: f64,
+}
+
+impl NominalStance {
+    /// Resolves the nominal stance of `params` for `model` (with its legs `legs`).
+    fn resolve(model: &Model, legs: &[LegGeometry; 4], params: &ControllerParams) -> Self {
+        let mut data = dy::Data::new(model);
+        let offset = params.stance_offset.unwrap_or_else(|| {
+            // The CoM of the pose with the origins centred on the trunk (the trunk origin if the
+            // CoM cannot be computed, never for a valid model).
+            let q0 = stand_pose(model, legs, &ellipse_origins(params, [0.0, 0.0]));
+            dy::center_of_mass(model, &mut data, &q0).map_or([0.0, 0.0], |c| [c.x, c.y])
+        });
+        let origins = ellipse_origins(params, offset);
+        let q_stand = stand_pose(model, legs, &origins);
+        let pr = &params.push_recovery;
+        let leg_lateral_stiffness =
+            pr.leg_lateral_stiffness.unwrap_or_else(|| leg_lateral_stiffness(legs, &q_stand, params.kp_stance));
+        // I_bz / (m_b r): the whole robot's yaw inertia about the base's vertical axis in the
+        // nominal standing pose (CRBA), its mass, and r = half the hip distance. Without a CRBA
+        // (never for a valid model) the yaw term is dropped rather than NaN.
+        let yaw_lever = pr.yaw_lever.unwrap_or_else(|| match dy::crba(model, &mut data, &q_stand) {
+            Ok(m) => {
+                m[(dynamics::BASE_ANGULAR.start + 2, dynamics::BASE_ANGULAR.start + 2)]
+                    / (model.total_mass() * params.stance_length)
+            }
+            Err(_) => 0.0,
+        });
+        Self { offset, origins, yaw_lever, leg_lateral_stiffness }
+    }
+}
+
+/// The ellipse origins of `p` around the centre `offset` (paper leg order, trunk frame) \[m\].
+fn ellipse_origins(p: &ControllerParams, offset: [f64; 2]) -> [Vector3<f64>; 4] {
+    let (x, y, z) = (p.stance_length, p.stance_width, -p.stance_height);
+    let (cx, cy) = (offset[0], offset[1]);
+    [
+        Vector3::new(cx + x, cy + y, z),
+        Vector3::new(cx + x, cy - y, z),
+        Vector3::new(cx - x, cy + y, z),
+        Vector3::new(cx - x, cy - y, z),
+    ]
+}
+
+/// The configuration with the base at the model's neutral pose and the feet at `feet` (leg IK).
+fn stand_pose(model: &Model, legs: &[LegGeometry; 4], feet: &[Vector3<f64>; 4]) -> Vec<f64> {
+    let mut q = dy::neutral(model);
+    for (leg, foot) in legs.iter().zip(feet) {
+        q[leg.idx_q..leg.idx_q + 3].copy_from_slice(&leg.inverse(foot).q);
+    }
+    q
+}
+
+/// One stance leg's lateral stiffness under the joint PD `kp` \[N/m\]: `(J⁻ᵀ K_p J⁻¹)_yy =
+/// k_p ((J Jᵀ)⁻¹)_yy` at the configuration `q`, averaged over the legs (0 with no invertible leg
+/// Jacobian: the pendulum of the paper).
+fn leg_lateral_stiffness(legs: &[LegGeometry; 4], q: &[f64], kp: f64) -> f64 {
+    let (mut k, mut n) = (0.0, 0.0);
+    for leg in legs {
+        let j = leg.jacobian(&[q[leg.idx_q], q[leg.idx_q + 1], q[leg.idx_q + 2]]);
+        if let Some(inv) = (j * j.transpose()).try_inverse() {
+            k += kp * inv[(1, 1)];
+            n += 1.0;
+        }
+    }
+    if n > 0.0 {
+        k / n
+    } else {
+        0.0
     }
 }
 
@@ -255,8 +352,8 @@ pub struct ControllerState {
     pub filters: [LegFilter; 4],
     /// Status.
     pub status: Status,
-    /// Time at which the current status began \[s\].
-    pub status_since: f64,
+    /// Time at which the current status began \[s\] (`None` before the first valid measurement).
+    pub status_since: Option<f64>,
     /// Foot positions (base frame) when standing up began.
     pub stand_start: [Vector3<f64>; 4],
     /// Last valid measurement.
@@ -267,8 +364,8 @@ pub struct ControllerState {
     pub touchdown: [bool; 4],
     /// Estimated vertical foot force \[N\], per leg.
     pub foot_force_z: [f64; 4],
-    /// The trunk's translational velocity in the horizontal frame from leg odometry (Eq. 30)
-    /// \[m/s\]; held when no leg is in stance.
+    /// The trunk's translational velocity in the horizontal frame (Eq. 30 leg odometry fused with
+    /// the IMU acceleration) \[m/s\]; predicted from the IMU alone when no leg is in the odometry.
     pub base_velocity_h: Vector3<f64>,
     /// Time since each leg's stance began \[s\].
     pub stance_time: [f64; 4],
@@ -313,11 +410,88 @@ pub struct Output {
     pub ik_clamped: bool,
 }
 
-impl Output {
-    /// No torque, no targets, in `status`.
-    fn idle(status: Status) -> Self {
-        Self { tau: [0.0; NJ], q_des: [0.0; NJ], qd_des: [0.0; NJ], status, ik_clamped: false }
+/// The trunk's attitude in one tick, read once from the IMU and shared by every block.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrunkAttitude {
+    /// Roll, pitch and their rates (no accelerations: they are not estimated).
+    pub attitude: Attitude,
+    /// Yaw rate ψ̇ \[rad/s\].
+    pub yaw_rate: f64,
+    /// `R_b^h(φ, θ, 0)` and its partials (the horizontal frame has the trunk's yaw).
+    pub rotation: BaseRotation,
+}
+
+impl TrunkAttitude {
+    /// Roll and pitch of `R = R_z(ψ) R_y(θ) R_x(φ)` from the IMU orientation, and the Euler rates
+    /// from the gyro.
+    pub fn from_imu(imu: &Imu) -> Self {
+        let r = imu.orientation.to_rotation_matrix().into_inner();
+        let roll = r[(2, 1)].atan2(r[(2, 2)]);
+        let pitch = (-r[(2, 0)]).clamp(-1.0, 1.0).asin();
+        let w = imu.angular_velocity;
+        let (sr, cr) = roll.sin_cos();
+        let (tp, cp) = (pitch.tan(), pitch.cos().max(1e-6));
+        let attitude = Attitude {
+            roll,
+            pitch,
+            roll_rate: w.x + sr * tp * w.y + cr * tp * w.z,
+            pitch_rate: cr * w.y - sr * w.z,
+            roll_acc: 0.0,
+            pitch_acc: 0.0,
+        };
+        let yaw_rate = (sr * w.y + cr * w.z) / cp;
+        Self { attitude, yaw_rate, rotation: BaseRotation::new(roll, pitch, 0.0) }
     }
+
+    /// `Φ̇_b = (φ̇, θ̇, ψ̇)` \[rad/s\].
+    pub fn euler_rates(&self) -> Vector3<f64> {
+        Vector3::new(self.attitude.roll_rate, self.attitude.pitch_rate, self.yaw_rate)
+    }
+}
+
+/// The feet's targets in one tick, horizontal frame, relative to the trunk origin.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FootTargets {
+    /// Positions \[m\].
+    pub pos: [Vector3<f64>; 4],
+    /// Velocities \[m/s\].
+    pub vel: [Vector3<f64>; 4],
+    /// Accelerations \[m/s²\].
+    pub acc: [Vector3<f64>; 4],
+    /// The leg swings (its primitive is above the step depth).
+    pub swing: [bool; 4],
+    /// The leg is well inside its stance (σ_f2 > 0.99), away from touchdown and lift-off.
+    pub deep_stance: [bool; 4],
+}
+
+impl FootTargets {
+    /// Feet held still at `pos`, every leg in stance.
+    pub fn still(pos: [Vector3<f64>; 4]) -> Self {
+        let zero = [Vector3::zeros(); 4];
+        Self { pos, vel: zero, acc: zero, swing: [false; 4], deep_stance: [true; 4] }
+    }
+}
+
+/// Desired joint motion in one tick (12 joints, paper leg order).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointTargets {
+    /// Positions \[rad\].
+    pub q: [f64; NJ],
+    /// Velocities \[rad/s\].
+    pub qd: [f64; NJ],
+    /// Accelerations \[rad/s²\].
+    pub qdd: [f64; NJ],
+    /// A target was out of reach or beyond a joint limit and was clamped.
+    pub clamped: bool,
+}
+
+/// The rigid-body terms of one tick, in the order of [`crate::coords::dynamics`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RigidBodyTerms {
+    /// `M q̈_des + h` from RNEA.
+    pub b: SVector<f64, NV>,
+    /// The feet's linear Jacobians (LocalWorldAligned), paper leg order.
+    pub foot_jacobians: [SMatrix<f64, 3, NV>; 4],
 }
 
 /// The Reactive Controller Framework's motion generation with joint-space control.
@@ -328,6 +502,7 @@ pub struct Controller {
     legs: [LegGeometry; 4],
     foot_frames: [usize; 4],
     params: ControllerParams,
+    nominal: NominalStance,
     command: Command,
     /// Carried between ticks.
     pub state: ControllerState,
@@ -379,78 +554,36 @@ impl Controller {
             return Err(ControlError::Param { field: "dt", value: params.dt, expected: "in (0, 0.01] s" });
         }
         let legs = hyq_legs(&model)?;
-        let foot_frames = [
-            model.frame_id("lf_foot").map_err(|e| LegError::Geometry { leg: "lf".into(), message: e.to_string() })?,
-            model.frame_id("rf_foot").map_err(|e| LegError::Geometry { leg: "rf".into(), message: e.to_string() })?,
-            model.frame_id("lh_foot").map_err(|e| LegError::Geometry { leg: "lh".into(), message: e.to_string() })?,
-            model.frame_id("rh_foot").map_err(|e| LegError::Geometry { leg: "rh".into(), message: e.to_string() })?,
-        ];
-        let mut params = params;
-        // I_bz / (m_b r) of Eqs. (28)–(29): the whole robot's yaw inertia about the base's vertical
-        // axis in the nominal standing pose (CRBA), its mass, and r = half the hip distance.
-        let mut q_stand = dy::neutral(&model);
-        for (i, leg) in legs.iter().enumerate() {
-            let sol = leg.inverse(&Self::origins_of(&params)[i]);
-            q_stand[leg.idx_q..leg.idx_q + 3].copy_from_slice(&sol.q);
+        if model.nv != NV {
+            return Err(ControlError::ModelSize { nv: model.nv, expected: NV });
         }
-        let mut d0 = dy::Data::new(&model);
-        if params.stance_offset.iter().any(|x| x.is_nan()) {
-            params.stance_offset = [0.0, 0.0];
-            for (i, leg) in legs.iter().enumerate() {
-                let sol = leg.inverse(&Self::origins_of(&params)[i]);
-                q_stand[leg.idx_q..leg.idx_q + 3].copy_from_slice(&sol.q);
-            }
-            if let Ok(c) = dy::center_of_mass(&model, &mut d0, &q_stand) {
-                params.stance_offset = [c.x, c.y];
-            }
-            for (i, leg) in legs.iter().enumerate() {
-                let sol = leg.inverse(&Self::origins_of(&params)[i]);
-                q_stand[leg.idx_q..leg.idx_q + 3].copy_from_slice(&sol.q);
-            }
+        let mut foot_frames = [0; 4];
+        for (frame, leg) in foot_frames.iter_mut().zip(["lf", "rf", "lh", "rh"]) {
+            *frame = model
+                .frame_id(&format!("{leg}_foot"))
+                .map_err(|e| LegError::Geometry { leg: leg.into(), message: e.to_string() })?;
         }
-        if !params.push_recovery.leg_lateral_stiffness.is_finite() {
-            // (J⁻ᵀ K_p J⁻¹)_yy = k_p ((J Jᵀ)⁻¹)_yy at the nominal stance, averaged over the legs.
-            let (mut k, mut n) = (0.0, 0.0);
-            for leg in legs.iter() {
-                let ql = [q_stand[leg.idx_q], q_stand[leg.idx_q + 1], q_stand[leg.idx_q + 2]];
-                let j = leg.jacobian(&ql);
-                if let Some(inv) = (j * j.transpose()).try_inverse() {
-                    k += params.kp_stance * inv[(1, 1)];
-                    n += 1.0;
-                }
-            }
-            // No invertible leg Jacobian: no stiffness (the pendulum of the paper).
-            params.push_recovery.leg_lateral_stiffness = if n > 0.0 { k / n } else { 0.0 };
-        }
-        if !params.push_recovery.yaw_lever.is_finite() {
-            // Without a CRBA (never for a valid model) the yaw term is dropped rather than NaN.
-            params.push_recovery.yaw_lever = match dy::crba(&model, &mut d0, &q_stand) {
-                Ok(m) => m[(5, 5)] / (model.total_mass() * params.stance_length),
-                Err(_) => 0.0,
-            };
-        }
+        let nominal = NominalStance::resolve(&model, &legs, &params);
         let command = Command::default();
         let cpg = Cpg::new(cpg_params(&command))?;
-        let data = dy::Data::new(&model);
         let mut effort = [0.0; NJ];
         for (k, e) in effort.iter_mut().enumerate() {
-            *e = model.joints[model.v_joint[6 + k]].limits.effort;
+            *e = model.joints[model.v_joint[dynamics::JOINTS.start + k]].limits.effort;
         }
-        let nq = model.nq;
-        let nv = model.nv;
-        let origins = Self::origins_of(&params);
+        let origins = nominal.origins;
         Ok(Self {
             mass: model.total_mass(),
-            data,
+            data: dy::Data::new(&model),
             legs,
             foot_frames,
             params,
+            nominal,
             command,
             state: ControllerState {
                 cpg,
                 filters: origins.map(|_| LegFilter::new(Vector3::zeros())),
                 status: Status::StandingUp,
-                status_since: f64::NAN,
+                status_since: None,
                 stand_start: origins,
                 last_measurement: None,
                 stance: [true; 4],
@@ -464,29 +597,24 @@ impl Controller {
                 trunk_active: false,
                 torque_parts: TorqueParts::default(),
             },
-            q: vec![0.0; nq],
-            v: vec![0.0; nv],
-            a: vec![0.0; nv],
-            jac: DMatrix::zeros(6, nv),
+            q: vec![0.0; model.nq],
+            v: vec![0.0; model.nv],
+            a: vec![0.0; model.nv],
+            jac: DMatrix::zeros(6, model.nv),
             effort,
             model,
         })
     }
 
-    fn origins_of(p: &ControllerParams) -> [Vector3<f64>; 4] {
-        let (x, y, z) = (p.stance_length, p.stance_width, -p.stance_height);
-        let (cx, cy) = (p.stance_offset[0], p.stance_offset[1]);
-        [
-            Vector3::new(cx + x, cy + y, z),
-            Vector3::new(cx + x, cy - y, z),
-            Vector3::new(cx - x, cy + y, z),
-            Vector3::new(cx - x, cy - y, z),
-        ]
-    }
-
-    /// The parameters.
+    /// The parameters, as given to [`Controller::new`].
     pub fn params(&self) -> &ControllerParams {
         &self.params
+    }
+
+    /// The nominal stance and the push-recovery constants in force (the parameters left `None`
+    /// resolved from the model).
+    pub fn nominal_stance(&self) -> &NominalStance {
+        &self.nominal
     }
 
     /// Sets the command (validated; on error the previous command stays in force).
@@ -502,357 +630,401 @@ impl Controller {
         &self.command
     }
 
-    /// One control tick. Never returns non-finite torques.
-    pub fn step(&mut self, m: &Measurement) -> Output {
-        let mut fault = None;
-        let meas = if m.is_finite() {
-            self.state.last_measurement = Some(*m);
-            *m
-        } else {
-            fault = Some(Fault::NonFiniteMeasurement);
-            match self.state.last_measurement {
-                Some(last) => last,
-                None => return self.damp_only(Fault::NonFiniteMeasurement),
-            }
+    /// One control tick: Fig. 2's blocks in order. Never returns non-finite torques; an error
+    /// only if a rigid-body algorithm of the controller's own model fails.
+    pub fn step(&mut self, m: &Measurement) -> Result<Output, ControlError> {
+        let Some((meas, fault)) = self.accept(m) else {
+            return Ok(self.damp_only(Fault::NonFiniteMeasurement));
         };
-        let dt = self.params.dt;
-        if self.state.status_since.is_nan() {
-            self.state.status_since = meas.time;
-            for i in 0..4 {
-                let l = &self.legs[i];
-                self.state.stand_start[i] = l.forward(&leg_q(&meas.joint_position, i));
+        self.start_clock(&meas);
+        let att = TrunkAttitude::from_imu(&meas.imu);
+        if let Some(next) = self.next_status(meas.time, fault) {
+            self.enter_status(next, meas.time);
+        }
+        // Motion generation (Sec. III).
+        self.state.capture_offsets = self.capture_offsets(att.yaw_rate);
+        let feet = self.foot_targets(meas.time);
+        self.update_stance(&feet.swing);
+        let joints = self.joint_targets(&att.attitude, &feet);
+        // Motion control (Sec. IV) and the joint-space controller (Sec. III-C).
+        self.state.base_velocity_h = self.estimate_velocity(&meas, &att, &feet.deep_stance);
+        let tau_tc = self.trunk_control(&meas.joint_position, &att);
+        self.state.trunk_active = tau_tc.is_some();
+        let rb = self.rigid_body_terms(&meas, &joints.qdd)?;
+        self.state.foot_force_z = foot_forces_z(&rb, &meas.joint_torque);
+        self.state.touchdown = self.detect_touchdowns(&feet.swing);
+        let tau_ff = self.feed_forward(&rb);
+        let tau = self.joint_control(&meas, &joints, &tau_ff, &tau_tc.unwrap_or([0.0; NJ]));
+        Ok(self.finish(tau, &joints, fault))
+    }
+}
+
+/// The phases of [`Controller::step`], in their order.
+impl Controller {
+    /// The measurement this tick acts on and its fault: `m` when every value is finite (it becomes
+    /// the last valid measurement), else the last valid measurement with
+    /// [`Fault::NonFiniteMeasurement`]; `None` when there is none yet.
+    fn accept(&mut self, m: &Measurement) -> Option<(Measurement, Option<Fault>)> {
+        if m.is_finite() {
+            self.state.last_measurement = Some(*m);
+            Some((*m, None))
+        } else {
+            self.state.last_measurement.map(|last| (last, Some(Fault::NonFiniteMeasurement)))
+        }
+    }
+
+    /// On the first valid measurement: the stand-up starts now, from the feet where they are.
+    fn start_clock(&mut self, meas: &Measurement) {
+        if self.state.status_since.is_none() {
+            self.state.status_since = Some(meas.time);
+            for (i, leg) in self.legs.iter().enumerate() {
+                self.state.stand_start[i] = leg.forward(&leg_values(&meas.joint_position, i));
             }
         }
-        // Attitude from the IMU: R = Rz(ψ) Ry(θ) Rx(φ), Euler rates from the gyro.
-        let r = meas.imu.orientation.to_rotation_matrix().into_inner();
-        let roll = r[(2, 1)].atan2(r[(2, 2)]);
-        let pitch = (-r[(2, 0)]).clamp(-1.0, 1.0).asin();
-        let w = meas.imu.angular_velocity;
-        let (sr, cr) = roll.sin_cos();
-        let (tp, cp) = (pitch.tan(), pitch.cos().max(1e-6));
-        let att = Attitude {
-            roll,
-            pitch,
-            roll_rate: w.x + sr * tp * w.y + cr * tp * w.z,
-            pitch_rate: cr * w.y - sr * w.z,
-            roll_acc: 0.0,
-            pitch_acc: 0.0,
-        };
-        let yaw_rate = (sr * w.y + cr * w.z) / cp;
+    }
 
-        // Status transitions.
-        let t_in = meas.time - self.state.status_since;
-        match self.state.status {
-            Status::StandingUp if t_in >= self.params.stand_up_time => self.set_status(Status::Standing, meas.time),
-            Status::Standing if self.command.walk => {
-                self.state.cpg.start_on_cycle(dt, 3.0);
-                for f in &mut self.state.filters {
-                    *f = LegFilter::new(Vector3::zeros());
-                    f.touched_down = true;
-                }
-                self.set_status(Status::Walking, meas.time)
-            }
-            Status::Walking if !self.command.walk => self.set_status(Status::Stopping, meas.time),
-            Status::Stopping if self.command.walk => self.set_status(Status::Walking, meas.time),
+    /// Time in the current status at `time` \[s\].
+    fn time_in_status(&self, time: f64) -> f64 {
+        time - self.state.status_since.unwrap_or(time)
+    }
+
+    /// The status machine: the status to enter at `time` (`None`: stay), given this tick's fault.
+    fn next_status(&self, time: f64, fault: Option<Fault>) -> Option<Status> {
+        let s = &self.state;
+        match s.status {
+            Status::StandingUp if self.time_in_status(time) >= self.params.stand_up_time => Some(Status::Standing),
+            Status::Standing if self.command.walk => Some(Status::Walking),
+            Status::Walking if !self.command.walk => Some(Status::Stopping),
+            Status::Stopping if self.command.walk => Some(Status::Walking),
             // Stopping: the velocity command ramps to zero while the legs keep stepping; once it is
             // zero and a full step period has passed (every foot has landed back on its ellipse
             // origin), the first instant with all four legs in stance ends the gait.
             Status::Stopping
-                if self.state.velocity_command.amax() < 1e-9
-                    && self.state.stopped_for >= 1.0 / self.command.step_frequency_hz
-                    && self.state.stance.iter().all(|&s| s) =>
+                if s.velocity_command.amax() < 1e-9
+                    && s.stopped_for >= 1.0 / self.command.step_frequency_hz
+                    && s.stance.iter().all(|&st| st) =>
             {
-                self.state.stopped_for = 0.0;
-                self.set_status(Status::Standing, meas.time)
+                Some(Status::Standing)
             }
-            Status::Fault(_) if fault.is_none() => self.set_status(Status::Standing, meas.time),
+            Status::Fault(_) if fault.is_none() => Some(Status::Standing),
+            _ => None,
+        }
+    }
+
+    /// Enters `next` at `time`: a gait starts on the CPG's limit cycle with fresh filters, and a
+    /// halt clears the stopping timer.
+    fn enter_status(&mut self, next: Status, time: f64) {
+        match (self.state.status, next) {
+            (Status::Standing, Status::Walking) => {
+                self.state.cpg.start_on_cycle(self.params.dt, 3.0);
+                for f in &mut self.state.filters {
+                    *f = LegFilter::new(Vector3::zeros());
+                    f.touched_down = true;
+                }
+            }
+            (Status::Stopping, Status::Standing) => self.state.stopped_for = 0.0,
             _ => {}
         }
+        self.set_status(next, time);
+    }
 
-        // Foot targets in the horizontal frame (relative to the trunk origin).
-        let origins = Self::origins_of(&self.params);
-        let mut x_h = origins;
-        let mut xd_h = [Vector3::zeros(); 4];
-        let mut xdd_h = [Vector3::zeros(); 4];
-        let walking = matches!(self.state.status, Status::Walking | Status::Stopping);
-        // Push recovery, Eqs. (28)–(29): new offsets only for the swing legs (stance legs keep
-        // theirs, so a planted foot is not dragged sideways).
-        if walking && self.params.push_recovery.enabled {
-            let v = &self.state.base_velocity_h;
-            let pr = &self.params.push_recovery;
-            let g = self.model.gravity.norm();
-            let t = match pr.model {
-                // Eqs. (28)–(29): √(−z_0 / g), z_0 = −stance_height.
-                CaptureModel::Lip => (self.params.stance_height / g).sqrt(),
-                CaptureModel::StiffStance => {
-                    // The stance after this leg lands: about 4·D_f legs (a trot's pair) for D_f/f.
-                    let c = &self.command;
-                    let n_stance = (4.0 * c.duty_factor).floor().max(1.0);
-                    let k_over_m = n_stance * pr.leg_lateral_stiffness / self.mass;
-                    capture_time(self.params.stance_height, g, k_over_m, c.duty_factor / c.step_frequency_hz)
-                }
-            };
-            // The scale acts before the clamp to the workspace.
-            let d = capture_offsets_with(v.y, yaw_rate, &[t * pr.gain; 4], pr);
-            let m = self.params.push_recovery.min_midline_distance;
-            for i in 0..4 {
-                if !self.state.stance[i] || self.params.push_recovery.stance_legs {
-                    // The foot stays at least `m` from the trunk's centre line on its own side (a
-                    // foot across the midline makes a support line under the CoM with no lateral
-                    // margin, and the legs would collide).
-                    let y0 = origins[i].y;
-                    let dy = if y0 > 0.0 { d[i].max(m - y0) } else { d[i].min(-m - y0) };
-                    self.state.capture_offsets[i] = dy;
-                }
-            }
-        } else {
-            self.state.capture_offsets = [0.0; 4];
+    /// Walking or stopping: the CPG runs.
+    fn stepping(&self) -> bool {
+        matches!(self.state.status, Status::Walking | Status::Stopping)
+    }
+
+    /// Push recovery, Eqs. (28)–(29): the capture-point offsets `Δy_c` for the CPG at the trunk's
+    /// estimated lateral velocity and yaw rate `yaw_rate`. Only the swing legs take new offsets
+    /// (stance legs keep theirs, so a planted foot is not dragged sideways); zero when push
+    /// recovery is off or the robot is not stepping.
+    fn capture_offsets(&self, yaw_rate: f64) -> [f64; 4] {
+        let pr = &self.params.push_recovery;
+        if !(self.stepping() && pr.enabled) {
+            return [0.0; 4];
         }
-        let mut swing_leg = [false; 4];
-        // Legs well inside their stance (σ_f2 > 0.99), away from touchdown and lift-off.
-        let mut deep_stance = [true; 4];
-        if walking {
-            let dy_c = self.state.capture_offsets;
-            self.state.cpg.step(dt, &dy_c);
-            let p = *self.state.cpg.params();
-            let d = derivative(&p, &self.state.cpg.state, &dy_c);
-            // The commanded velocity is approached at a bounded acceleration (a step command would
-            // ask the feet for a jump in stance velocity).
-            let c = self.command;
-            let target = if self.state.status == Status::Stopping {
-                Vector3::zeros()
-            } else {
-                Vector3::new(c.forward_velocity, c.lateral_velocity, c.yaw_rate)
-            };
-            let max_dv = self.params.max_acceleration * dt;
-            let dv = (target - self.state.velocity_command).map(|x| x.clamp(-max_dv, max_dv));
-            self.state.velocity_command += dv;
-            self.state.stopped_for =
-                if self.state.velocity_command.amax() < 1e-9 { self.state.stopped_for + dt } else { 0.0 };
-            let (vx, vy, wz) =
-                (self.state.velocity_command.x, self.state.velocity_command.y, self.state.velocity_command.z);
-            for i in 0..4 {
-                let o = origins[i];
-                // Stance velocity for omni-directional motion (notes): V_i = [V_x − ψ̇ y_i, V_y + ψ̇ x_i, 0].
-                let vi = Vector3::new(vx - wz * o.y, vy + wz * o.x, 0.0);
-                let speed = vi.norm();
-                let dir = if speed > 1e-9 { vi / speed } else { Vector3::x() };
-                let l_i = speed * c.duty_factor / c.step_frequency_hz;
-                let s = &self.state.cpg.state;
-                let xp = dir * (s.u[i] * l_i / 2.0) + Vector3::new(0.0, s.y[i], s.w[i] * c.step_height);
-                let xdp = dir * (d.u[i] * l_i / 2.0) + Vector3::new(0.0, d.y[i], d.w[i] * c.step_height);
-                let f = &mut self.state.filters[i];
-                if self.params.filter.mode == StepDepthMode::Adaptive {
-                    f.adapt(xp.z, xdp.z, c.step_height, self.state.touchdown[i]);
-                }
-                f.step(&self.params.filter, dt, &xp, &xdp, c.step_height, &vi);
-                let z_td = if self.params.filter.mode == StepDepthMode::Fixed { 0.0 } else { f.z_td };
-                swing_leg[i] = xp.z > z_td;
-                deep_stance[i] =
-                    crate::output_filter::sigma_f2(self.params.filter.b_f, xp.z, z_td, c.step_height) > 0.99;
-                x_h[i] = o + f.pos;
-                xd_h[i] = f.vel;
-                xdd_h[i] = f.acc;
-            }
-        } else if self.state.status == Status::StandingUp {
-            // Smooth interpolation from the initial feet to the nominal stance (in the base frame;
-            // the kinematic adjustment below is skipped while standing up).
-            let s = (t_in / self.params.stand_up_time).clamp(0.0, 1.0);
-            let (h, hd) = (s * s * (3.0 - 2.0 * s), 6.0 * s * (1.0 - s) / self.params.stand_up_time);
-            for i in 0..4 {
-                let a0 = self.state.stand_start[i];
-                x_h[i] = a0 + (origins[i] - a0) * h;
-                xd_h[i] = (origins[i] - a0) * hd;
-            }
-        }
+        let t = self.capture_factor();
+        // The scale acts before the clamp to the workspace.
+        let v = &self.state.base_velocity_h;
+        let d = capture_offsets_with(v.y, yaw_rate, &[t * pr.gain; 4], self.nominal.yaw_lever, pr.max_offset);
+        let mut offsets = self.state.capture_offsets;
         for i in 0..4 {
-            self.state.stance_time[i] = if swing_leg[i] { 0.0 } else { self.state.stance_time[i] + dt };
+            if !self.state.stance[i] {
+                // The foot stays at least `m` from the trunk's centre line on its own side (a foot
+                // across the midline makes a support line under the CoM with no lateral margin,
+                // and the legs would collide).
+                let (y0, m) = (self.nominal.origins[i].y, pr.min_midline_distance);
+                offsets[i] = if y0 > 0.0 { d[i].max(m - y0) } else { d[i].min(-m - y0) };
+            }
         }
-        self.state.stance = [!swing_leg[0], !swing_leg[1], !swing_leg[2], !swing_leg[3]];
+        offsets
+    }
 
-        // Kinematic adjustment (Sec. III-B) and leg IK.
+    /// The capture point's `Δy / v` \[s\] for the configured [`CaptureModel`].
+    fn capture_factor(&self) -> f64 {
+        let g = self.model.gravity.norm();
+        match self.params.push_recovery.model {
+            // Eqs. (28)–(29): √(−z_0 / g), z_0 = −stance_height.
+            CaptureModel::Lip => (self.params.stance_height / g).sqrt(),
+            CaptureModel::StiffStance => {
+                // The stance after this leg lands: about 4·D_f legs (a trot's pair) for D_f/f.
+                let c = &self.command;
+                let n_stance = (4.0 * c.duty_factor).floor().max(1.0);
+                let k_over_m = n_stance * self.nominal.leg_lateral_stiffness / self.mass;
+                capture_time(self.params.stance_height, g, k_over_m, c.duty_factor / c.step_frequency_hz)
+            }
+        }
+    }
+
+    /// The feet's targets at `time` in the horizontal frame: the CPG and its output filters while
+    /// stepping (Eqs. 1–9), the stand-up interpolation, or the feet held at the ellipse origins.
+    fn foot_targets(&mut self, time: f64) -> FootTargets {
+        if self.stepping() {
+            self.ramp_velocity_command();
+            self.state.cpg.step(self.params.dt, &self.state.capture_offsets);
+            self.filtered_primitives()
+        } else if self.state.status == Status::StandingUp {
+            self.stand_up_targets(self.time_in_status(time))
+        } else {
+            FootTargets::still(self.nominal.origins)
+        }
+    }
+
+    /// The velocity command approaches the user's (zero when stopping) at a bounded acceleration:
+    /// a step command would ask the feet for a jump in stance velocity.
+    fn ramp_velocity_command(&mut self) {
+        let dt = self.params.dt;
+        let c = &self.command;
+        let target = if self.state.status == Status::Stopping {
+            Vector3::zeros()
+        } else {
+            Vector3::new(c.forward_velocity, c.lateral_velocity, c.yaw_rate)
+        };
+        let max_dv = self.params.max_acceleration * dt;
+        let dv = (target - self.state.velocity_command).map(|x| x.clamp(-max_dv, max_dv));
+        self.state.velocity_command += dv;
+        self.state.stopped_for =
+            if self.state.velocity_command.amax() < 1e-9 { self.state.stopped_for + dt } else { 0.0 };
+    }
+
+    /// Each leg's CPG primitive through its output filter (Eqs. 7–9, with the adaptive step depth
+    /// fed by last tick's touchdowns), around its ellipse origin.
+    fn filtered_primitives(&mut self) -> FootTargets {
+        let (fp, dt, c) = (self.params.filter, self.params.dt, self.command);
+        let s = self.state.cpg.state;
+        let d = derivative(self.state.cpg.params(), &s, &self.state.capture_offsets);
+        let mut feet = FootTargets::still(self.nominal.origins);
+        for i in 0..4 {
+            let o = self.nominal.origins[i];
+            let vi = stance_velocity(&self.state.velocity_command, &o);
+            let (xp, xdp) = primitive(&s, &d, i, &vi, &c);
+            let f = &mut self.state.filters[i];
+            if fp.mode == StepDepthMode::Adaptive {
+                f.adapt(xp.z, xdp.z, c.step_height, self.state.touchdown[i]);
+            }
+            f.step(&fp, dt, &xp, &xdp, c.step_height, &vi);
+            let z_td = if fp.mode == StepDepthMode::Fixed { 0.0 } else { f.z_td };
+            feet.swing[i] = xp.z > z_td;
+            feet.deep_stance[i] = sigma_f2(fp.b_f, xp.z, z_td, c.step_height) > 0.99;
+            feet.pos[i] = o + f.pos;
+            feet.vel[i] = f.vel;
+            feet.acc[i] = f.acc;
+        }
+        feet
+    }
+
+    /// The stand-up, `t` \[s\] after it began: a smooth interpolation in the base frame from the
+    /// feet where they were to the ellipse origins (the kinematic adjustment is skipped meanwhile).
+    fn stand_up_targets(&self, t: f64) -> FootTargets {
+        let s = (t / self.params.stand_up_time).clamp(0.0, 1.0);
+        let (h, hd) = (s * s * (3.0 - 2.0 * s), 6.0 * s * (1.0 - s) / self.params.stand_up_time);
+        let mut feet = FootTargets::still(self.nominal.origins);
+        for i in 0..4 {
+            let (a0, o) = (self.state.stand_start[i], self.nominal.origins[i]);
+            feet.pos[i] = a0 + (o - a0) * h;
+            feet.vel[i] = (o - a0) * hd;
+        }
+        feet
+    }
+
+    /// The stance flags and stance timers from this tick's swing legs.
+    fn update_stance(&mut self, swing: &[bool; 4]) {
+        for i in 0..4 {
+            self.state.stance_time[i] = if swing[i] { 0.0 } else { self.state.stance_time[i] + self.params.dt };
+            self.state.stance[i] = !swing[i];
+        }
+    }
+
+    /// Kinematic adjustment (Sec. III-B) of the foot targets `feet` by the attitude `att`, then the
+    /// leg IK (`k⁻¹`) and the leg Jacobians for the joint rates and accelerations.
+    fn joint_targets(&self, att: &Attitude, feet: &FootTargets) -> JointTargets {
         let use_ka = self.params.kinematic_adjustment && self.state.status != Status::StandingUp;
         let k = if use_ka { self.params.kinematic_adjustment_gain } else { 0.0 };
-        let mut out = Output::idle(self.state.status);
-        let mut qdd_des = [0.0; NJ];
-        for i in 0..4 {
-            let (xb, xdb, xddb) = horizontal_to_base(&att, k, &x_h[i], &xd_h[i], &xdd_h[i]);
-            let leg = &self.legs[i];
+        let mut out = JointTargets { q: [0.0; NJ], qd: [0.0; NJ], qdd: [0.0; NJ], clamped: false };
+        for (i, leg) in self.legs.iter().enumerate() {
+            let (xb, xdb, xddb) = horizontal_to_base(att, k, &feet.pos[i], &feet.vel[i], &feet.acc[i]);
             let sol = leg.inverse(&xb);
-            out.ik_clamped |= sol.clamped_reach || sol.clamped_limits;
-            let j = leg.jacobian(&sol.q);
-            let (qd, qdd) = match j.try_inverse() {
+            out.clamped |= sol.clamped_reach || sol.clamped_limits;
+            let (qd, qdd) = match leg.jacobian(&sol.q).try_inverse() {
                 Some(ji) => (ji * xdb, ji * xddb),
                 None => (Vector3::zeros(), Vector3::zeros()),
             };
-            for c in 0..3 {
-                out.q_des[3 * i + c] = sol.q[c];
-                out.qd_des[3 * i + c] = qd[c];
-                qdd_des[3 * i + c] = qdd[c];
+            for (c, k) in leg_joints(i).enumerate() {
+                out.q[k] = sol.q[c];
+                out.qd[k] = qd[c];
+                out.qdd[k] = qdd[c];
             }
         }
+        out
+    }
 
-        // State estimation, Eq. (30): leg odometry over the stance legs that carry load (estimated
-        // vertical foot force above the touchdown threshold on the previous tick) and are well
-        // inside their stance: a foot near touchdown or lift-off is still moving, and its joint
-        // rates would be read as trunk motion.
-        let mut odometry_legs = [false; 4];
+    /// State estimation, Eq. (30): the trunk velocity in the horizontal frame, predicted with the
+    /// IMU's acceleration and corrected toward the leg odometry of the stance legs that carry load
+    /// (estimated vertical foot force above the touchdown threshold on the previous tick), have
+    /// settled after their touchdown and are well inside their stance (`deep_stance`): a foot near
+    /// touchdown or lift-off is still moving, and its joint rates would be read as trunk motion.
+    fn estimate_velocity(&self, meas: &Measurement, att: &TrunkAttitude, deep_stance: &[bool; 4]) -> Vector3<f64> {
+        let mut legs = [false; 4];
         for i in 0..4 {
-            odometry_legs[i] = deep_stance[i]
+            legs[i] = deep_stance[i]
                 && self.state.stance_time[i] >= self.params.odometry_settle_time
                 && self.state.foot_force_z[i] > self.params.touchdown.force_threshold;
         }
-        let phi = Vector3::new(att.roll, att.pitch, 0.0);
-        let phi_dot = Vector3::new(att.roll_rate, att.pitch_rate, yaw_rate);
-        // Fusion with the IMU (optional): predict with the measured acceleration in the horizontal
-        // frame, a_h = R_b^h f + g (f: specific force), then correct toward the odometry.
-        let odometry =
-            leg_odometry(&self.legs, &meas.joint_position, &meas.joint_velocity, &phi, &phi_dot, &odometry_legs);
-        if self.params.imu_fusion {
-            let r = crate::trunk::rotation_and_partials(att.roll, att.pitch, 0.0)[0];
-            let a_h = r * meas.imu.linear_acceleration + self.model.gravity;
-            self.state.base_velocity_h += a_h * dt;
-        }
-        if let Some(v) = odometry {
-            // The raw odometry jumps at touchdowns and slips: a first-order correction with time
-            // constant `velocity_filter_tau`; with the IMU prediction, samples further than
-            // `odometry_gate` from it are rejected as outliers.
-            let innovation = v - self.state.base_velocity_h;
-            if !self.params.imu_fusion || innovation.norm() <= self.params.odometry_gate {
-                let a = dt / (self.params.velocity_filter_tau + dt);
-                self.state.base_velocity_h += innovation * a;
-            }
-        }
+        let (q, qd) = (&meas.joint_position, &meas.joint_velocity);
+        let odometry = leg_odometry(&self.legs, q, qd, &att.rotation, &att.euler_rates(), &legs);
+        // The measured acceleration in the horizontal frame, a_h = R_b^h f + g (f: specific force).
+        let a_h = att.rotation.r * meas.imu.linear_acceleration + self.model.gravity;
+        fuse_velocity(&self.state.base_velocity_h, &a_h, odometry, self.params.dt, self.params.velocity_filter_tau)
+    }
 
-        // Trunk controller, Eqs. (10)–(17): Υ_des from a PD on roll and pitch (desired zero).
-        let mut tau_tc = [0.0; NJ];
-        self.state.trunk_active = false;
-        if self.params.trunk.enabled && self.state.status != Status::StandingUp {
-            let tp = &self.params.trunk;
-            let (jh, rows) = stance_jacobian(&self.legs, &meas.joint_position, &phi, &self.state.stance);
-            let mut ups = SVector::<f64, 18>::zeros();
-            ups[15] = -tp.kp_roll * att.roll - tp.kd_roll * att.roll_rate;
-            ups[16] = -tp.kp_pitch * att.pitch - tp.kd_pitch * att.pitch_rate;
-            // Optional height term (notes): a vertical base force toward the nominal height of the
-            // trunk above its stance feet (measured by the legs' kinematics in the horizontal frame).
-            if tp.kp_height > 0.0 && rows >= 6 {
-                let r = crate::trunk::rotation_and_partials(att.roll, att.pitch, 0.0)[0];
-                let (mut h, mut n) = (0.0, 0.0);
-                for i in 0..4 {
-                    if self.state.stance[i] {
-                        h -= (r * self.legs[i].forward(&leg_q(&meas.joint_position, i))).z;
-                        n += 1.0;
-                    }
-                }
-                h /= n;
-                ups[14] = tp.kp_height * (self.params.stance_height - h) - tp.kd_height * self.state.base_velocity_h.z;
-            }
-            if let Some(t) = trunk_torques(&jh, rows, &ups, tp) {
-                tau_tc.copy_from_slice(t.as_slice());
-                self.state.trunk_active = true;
-            }
+    /// Trunk controller, Eqs. (10)–(17): the joint torques of the desired generalised force
+    /// `Υ_des` projected through the stance legs (joint positions `q`, attitude `att`). `None`
+    /// when it is off, standing up, or has no torque to give (fewer than two stance legs or a
+    /// singular `J_H`).
+    fn trunk_control(&self, q: &[f64; NJ], att: &TrunkAttitude) -> Option<[f64; NJ]> {
+        let tp = &self.params.trunk;
+        if !tp.enabled || self.state.status == Status::StandingUp {
+            return None;
         }
+        let (jh, rows) = stance_jacobian(&self.legs, q, &att.rotation, &self.state.stance);
+        // The optional height term needs the trunk's height above at least two stance feet.
+        let height = (tp.kp_height > 0.0 && rows >= 6)
+            .then(|| stance_feet_depth(&self.legs, q, &att.rotation.r, &self.state.stance));
+        let ups =
+            desired_trunk_force(tp, &att.attitude, height, self.params.stance_height, &self.state.base_velocity_h);
+        trunk_torques(&jh, rows, &ups, tp).map(|t| t.into())
+    }
 
-        // Inverse dynamics feed-forward (Sec. III-C) and touchdown detection, in the controller's
-        // own model: base orientation from the IMU, base at the origin, base linear velocity zero
-        // from the leg-odometry estimate (Eq. 30).
-        let mut ff = [0.0; NJ];
-        let q = &mut self.q;
-        q[..3].copy_from_slice(&[0.0, 0.0, 0.0]);
+    /// The rigid-body terms for the inverse dynamics and the touchdown estimate, in the
+    /// controller's own model: base at the origin with its orientation and angular velocity from
+    /// the IMU and zero linear velocity and acceleration; joints at `meas` with the desired
+    /// accelerations `qdd_des`.
+    fn rigid_body_terms(&mut self, meas: &Measurement, qdd_des: &[f64; NJ]) -> Result<RigidBodyTerms, ControlError> {
         let c = meas.imu.orientation.coords;
-        q[3..7].copy_from_slice(&[c[0], c[1], c[2], c[3]]);
-        q[7..].copy_from_slice(&meas.joint_position);
-        // Base linear velocity in the base frame from the horizontal-frame estimate.
-        let v_local = if self.params.id_uses_velocity_estimate {
-            crate::trunk::rotation_and_partials(att.roll, att.pitch, 0.0)[0].transpose() * self.state.base_velocity_h
-        } else {
-            Vector3::zeros()
-        };
-        self.v[..3].copy_from_slice(v_local.as_slice());
-        self.v[3..6].copy_from_slice(meas.imu.angular_velocity.as_slice());
-        self.v[6..].copy_from_slice(&meas.joint_velocity);
-        self.a[..6].copy_from_slice(&[0.0; 6]);
-        self.a[6..].copy_from_slice(&qdd_des);
-        let ok = dy::rnea(&self.model, &mut self.data, q, &self.v, &self.a).is_ok()
-            && dy::compute_joint_jacobians(&self.model, &mut self.data, q).is_ok();
-        if ok {
-            let b = SVector::<f64, 18>::from_column_slice(self.data.tau.as_slice());
-            let mut jc = [SMatrix::<f64, 3, 18>::zeros(); 4];
-            let mut jl = [SMatrix::<f64, 3, 18>::zeros(); 4];
-            let mut n = 0;
-            for i in 0..4 {
-                let _ = dy::frame_jacobian(
-                    &self.model,
-                    &self.data,
-                    self.foot_frames[i],
-                    ReferenceFrame::LocalWorldAligned,
-                    &mut self.jac,
-                );
-                for r in 0..3 {
-                    for col in 0..18 {
-                        jl[i][(r, col)] = self.jac[(r, col)];
-                    }
-                }
-            }
-            // Touchdown detection: the vertical foot force estimated from the joint torques.
-            for i in 0..4 {
-                let fz = foot_force_from_torques(&jl[i], &b, &meas.joint_torque, i).z;
-                // The contact set of the inverse dynamics: the planned-stance legs (optionally only
-                // those whose foot is loaded, docs/paper-map.md).
-                let loaded = fz > self.params.touchdown.force_threshold;
-                if self.state.stance[i] && (!self.params.id_loaded_legs_only || loaded) {
-                    jc[n] = jl[i];
-                    n += 1;
-                }
-                self.state.foot_force_z[i] = fz;
-                let f = &self.state.filters[i];
-                self.state.touchdown[i] =
-                    walking && swing_leg[i] && f.vel.z < 0.0 && fz > self.params.touchdown.force_threshold;
-            }
-            if self.params.inverse_dynamics {
-                let (tau, _) = contact_consistent_torques(&b, &jc, n);
-                for k in 0..NJ {
-                    ff[k] = tau[k];
-                }
+        self.q[config::BASE_POSITION].copy_from_slice(&[0.0; 3]);
+        self.q[config::BASE_ORIENTATION].copy_from_slice(&[c[0], c[1], c[2], c[3]]);
+        self.q[config::JOINTS].copy_from_slice(&meas.joint_position);
+        self.v[dynamics::BASE_LINEAR].copy_from_slice(&[0.0; 3]);
+        self.v[dynamics::BASE_ANGULAR].copy_from_slice(meas.imu.angular_velocity.as_slice());
+        self.v[dynamics::JOINTS].copy_from_slice(&meas.joint_velocity);
+        self.a[dynamics::BASE].copy_from_slice(&[0.0; 6]);
+        self.a[dynamics::JOINTS].copy_from_slice(qdd_des);
+        dy::rnea(&self.model, &mut self.data, &self.q, &self.v, &self.a)?;
+        dy::compute_joint_jacobians(&self.model, &mut self.data, &self.q)?;
+        let b = SVector::<f64, NV>::from_column_slice(self.data.tau.as_slice());
+        let mut foot_jacobians = [SMatrix::<f64, 3, NV>::zeros(); 4];
+        for (j, &frame) in foot_jacobians.iter_mut().zip(&self.foot_frames) {
+            dy::frame_jacobian(&self.model, &self.data, frame, ReferenceFrame::LocalWorldAligned, &mut self.jac)?;
+            j.copy_from(&self.jac.fixed_view::<3, NV>(0, 0));
+        }
+        Ok(RigidBodyTerms { b, foot_jacobians })
+    }
+
+    /// Touchdown detection (Sec. III-A): a swing leg whose foot descends and whose estimated
+    /// vertical force (this tick's [`ControllerState::foot_force_z`]) is above the threshold, per
+    /// leg (`swing`: this tick's swing legs).
+    fn detect_touchdowns(&self, swing: &[bool; 4]) -> [bool; 4] {
+        let stepping = self.stepping();
+        let threshold = self.params.touchdown.force_threshold;
+        std::array::from_fn(|i| {
+            stepping && swing[i] && self.state.filters[i].vel.z < 0.0 && self.state.foot_force_z[i] > threshold
+        })
+    }
+
+    /// The inverse-dynamics feed-forward (Sec. III-C): contact-consistent torques for the desired
+    /// accelerations over the contact set, the planned-stance legs (optionally only those whose
+    /// foot is loaded, [`ControllerParams::id_loaded_legs_only`]). Zero when it is off.
+    fn feed_forward(&self, rb: &RigidBodyTerms) -> [f64; NJ] {
+        if !self.params.inverse_dynamics {
+            return [0.0; NJ];
+        }
+        let mut jc = [SMatrix::<f64, 3, NV>::zeros(); 4];
+        let mut n = 0;
+        for i in 0..4 {
+            let loaded = self.state.foot_force_z[i] > self.params.touchdown.force_threshold;
+            if self.state.stance[i] && (!self.params.id_loaded_legs_only || loaded) {
+                jc[n] = rb.foot_jacobians[i];
+                n += 1;
             }
         }
+        contact_consistent_torques(&rb.b, &jc, n).0.into()
+    }
 
-        // Joint PD (Sec. III-C), separate swing and stance gains, plus feed-forward; saturate.
+    /// Joint PD (Sec. III-C) with separate swing and stance gains on the targets `joints`, plus the
+    /// feed-forward `tau_ff` and the trunk torques `tau_tc`; records the parts in
+    /// [`ControllerState::torque_parts`] and returns the torques saturated at the effort limits.
+    fn joint_control(
+        &mut self,
+        meas: &Measurement,
+        joints: &JointTargets,
+        tau_ff: &[f64; NJ],
+        tau_tc: &[f64; NJ],
+    ) -> [f64; NJ] {
+        let mut tau = [0.0; NJ];
         for i in 0..4 {
             let (kp, kd) = if self.state.stance[i] {
                 (self.params.kp_stance, self.params.kd_stance)
             } else {
                 (self.params.kp_swing, self.params.kd_swing)
             };
-            for c in 0..3 {
-                let k = 3 * i + c;
-                let pd = kp * (out.q_des[k] - meas.joint_position[k]) + kd * (out.qd_des[k] - meas.joint_velocity[k]);
-                let t = ff[k] + tau_tc[k] + pd;
-                self.state.torque_parts.feed_forward[k] = ff[k];
-                self.state.torque_parts.trunk[k] = tau_tc[k];
-                self.state.torque_parts.pd[k] = pd;
-                out.tau[k] = t.clamp(-self.effort[k], self.effort[k]);
+            for k in leg_joints(i) {
+                let pd = kp * (joints.q[k] - meas.joint_position[k]) + kd * (joints.qd[k] - meas.joint_velocity[k]);
+                let parts = &mut self.state.torque_parts;
+                parts.feed_forward[k] = tau_ff[k];
+                parts.trunk[k] = tau_tc[k];
+                parts.pd[k] = pd;
+                tau[k] = (tau_ff[k] + tau_tc[k] + pd).clamp(-self.effort[k], self.effort[k]);
             }
         }
-        if out.tau.iter().any(|t| !t.is_finite()) {
+        tau
+    }
+
+    /// The tick's output: damping only if a torque is not finite; the measurement's fault, if
+    /// any, in the status.
+    fn finish(&mut self, tau: [f64; NJ], joints: &JointTargets, fault: Option<Fault>) -> Output {
+        if tau.iter().any(|t| !t.is_finite()) {
             return self.damp_only(Fault::NonFiniteTorque);
         }
         if let Some(f) = fault {
             self.state.status = Status::Fault(f);
         }
-        out.status = self.state.status;
-        out
+        Output { tau, q_des: joints.q, qd_des: joints.qd, status: self.state.status, ik_clamped: joints.clamped }
     }
 
     fn set_status(&mut self, s: Status, t: f64) {
         self.state.status = s;
-        self.state.status_since = t;
+        self.state.status_since = Some(t);
     }
 
     /// Damping only (a safe reaction to a fault with no valid measurement to hold).
     fn damp_only(&mut self, f: Fault) -> Output {
         self.state.status = Status::Fault(f);
-        let mut out = Output::idle(self.state.status);
+        let mut out = Output {
+            tau: [0.0; NJ],
+            q_des: [0.0; NJ],
+            qd_des: [0.0; NJ],
+            status: self.state.status,
+            ik_clamped: false,
+        };
         if let Some(m) = self.state.last_measurement {
             for k in 0..NJ {
                 out.q_des[k] = m.joint_position[k];
@@ -863,8 +1035,84 @@ impl Controller {
     }
 }
 
-fn leg_q(q: &[f64; NJ], i: usize) -> [f64; 3] {
-    [q[3 * i], q[3 * i + 1], q[3 * i + 2]]
+/// Stance velocity of the foot at ellipse origin `o` for omni-directional motion (notes):
+/// `V_i = [V_x − ψ̇ y_i, V_y + ψ̇ x_i, 0]` for the velocity command `v` (forward, lateral, yaw rate).
+fn stance_velocity(v: &Vector3<f64>, o: &Vector3<f64>) -> Vector3<f64> {
+    let (vx, vy, wz) = (v.x, v.y, v.z);
+    Vector3::new(vx - wz * o.y, vy + wz * o.x, 0.0)
+}
+
+/// Leg `i`'s primitive `X_p` and its rate (horizontal frame, relative to the ellipse origin) from
+/// the CPG state `s` and its derivative `d`: the normalised ellipse along the stance velocity `vi`,
+/// scaled by the leg's step length `|V_i| D_f / f` and the step height.
+fn primitive(s: &CpgState, d: &CpgState, i: usize, vi: &Vector3<f64>, c: &Command) -> (Vector3<f64>, Vector3<f64>) {
+    let speed = vi.norm();
+    let dir = if speed > 1e-9 { vi / speed } else { Vector3::x() };
+    let l_i = speed * c.duty_factor / c.step_frequency_hz;
+    let xp = dir * (s.u[i] * l_i / 2.0) + Vector3::new(0.0, s.y[i], s.w[i] * c.step_height);
+    let xdp = dir * (d.u[i] * l_i / 2.0) + Vector3::new(0.0, d.y[i], d.w[i] * c.step_height);
+    (xp, xdp)
+}
+
+/// The velocity estimate one tick `dt` \[s\] on: `v` predicted with the acceleration `a_h`, then
+/// corrected toward the odometry `odometry` (when there is one) with time constant `tau` \[s\];
+/// an odometry sample further than [`ODOMETRY_GATE`] from the prediction is rejected.
+pub fn fuse_velocity(
+    v: &Vector3<f64>,
+    a_h: &Vector3<f64>,
+    odometry: Option<Vector3<f64>>,
+    dt: f64,
+    tau: f64,
+) -> Vector3<f64> {
+    let mut v = *v;
+    v += a_h * dt;
+    if let Some(o) = odometry {
+        // The raw odometry jumps at touchdowns and slips: a first-order correction.
+        let innovation = o - v;
+        if innovation.norm() <= ODOMETRY_GATE {
+            v += innovation * (dt / (tau + dt));
+        }
+    }
+    v
+}
+
+/// The trunk origin's mean height above the stance feet \[m\], from the legs' kinematics at joint
+/// positions `q` rotated into the horizontal frame by `r` = `R_b^h`.
+fn stance_feet_depth(legs: &[LegGeometry; 4], q: &[f64; NJ], r: &Matrix3<f64>, stance: &[bool; 4]) -> f64 {
+    let (mut h, mut n) = (0.0, 0.0);
+    for i in 0..4 {
+        if stance[i] {
+            h -= (r * legs[i].forward(&leg_values(q, i))).z;
+            n += 1.0;
+        }
+    }
+    h / n
+}
+
+/// `Υ_des` of Eq. (16) in the order of [`crate::coords::trunk`]: a PD on roll and pitch toward zero
+/// (attitude `att`), and, with the trunk's measured `height` above its stance feet, the optional
+/// vertical base force toward `nominal_height` damped by the estimated vertical velocity of
+/// `base_velocity_h` (notes).
+fn desired_trunk_force(
+    tp: &TrunkParams,
+    att: &Attitude,
+    height: Option<f64>,
+    nominal_height: f64,
+    base_velocity_h: &Vector3<f64>,
+) -> SVector<f64, NV> {
+    let mut ups = SVector::<f64, NV>::zeros();
+    ups[trunk::ROLL] = -tp.kp_roll * att.roll - tp.kd_roll * att.roll_rate;
+    ups[trunk::PITCH] = -tp.kp_pitch * att.pitch - tp.kd_pitch * att.pitch_rate;
+    if let Some(h) = height {
+        ups[trunk::HEIGHT] = tp.kp_height * (nominal_height - h) - tp.kd_height * base_velocity_h.z;
+    }
+    ups
+}
+
+/// The vertical ground force on each foot \[N\] (paper leg order) from the measured joint
+/// torques `tau_meas` and the rigid-body terms `rb` (Sec. III-A).
+fn foot_forces_z(rb: &RigidBodyTerms, tau_meas: &[f64; NJ]) -> [f64; 4] {
+    std::array::from_fn(|i| foot_force_from_torques(&rb.foot_jacobians[i], &rb.b, tau_meas, i).z)
 }
 
 /// The oscillator parameters of a command. The network runs in normalised coordinates; the

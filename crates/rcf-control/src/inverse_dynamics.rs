@@ -15,32 +15,37 @@
 //! feet the base rows are met in the least-squares sense (what a robot can do). A 6 × 6 Cholesky
 //! solve on fixed-size matrices: nothing allocates.
 
+use crate::coords::{dynamics, NJ, NV};
 use nalgebra::{SMatrix, SVector};
+
+/// Stacked contact forces `λ`: three per foot, four feet.
+pub const FORCES: usize = 12;
 
 /// Contact-consistent joint torques.
 ///
-/// - `b`: `M q̈_des + h` (nv = 18: base wrench rows 0–5, joint rows 6–17), e.g. from RNEA;
+/// - `b`: `M q̈_des + h` (nv = 18 in the order of [`crate::coords::dynamics`]: base wrench rows,
+///   then joint rows), e.g. from RNEA;
 /// - `jc`: rows of the stance-foot Jacobians: `jc\[k\]` is the 3 × 18 linear Jacobian
 ///   (LocalWorldAligned) of stance foot `k`; only the first `n_stance` are used;
 /// - returns the 12 joint torques and the contact forces `λ` (world frame, zero for unused slots).
 pub fn contact_consistent_torques(
-    b: &SVector<f64, 18>,
-    jc: &[SMatrix<f64, 3, 18>; 4],
+    b: &SVector<f64, NV>,
+    jc: &[SMatrix<f64, 3, NV>; 4],
     n_stance: usize,
-) -> (SVector<f64, 12>, SVector<f64, 12>) {
+) -> (SVector<f64, NJ>, SVector<f64, FORCES>) {
     let n = n_stance.min(4);
     // A (18 × 12): the columns of J_cᵀ for the stance feet, zero elsewhere.
-    let mut a = SMatrix::<f64, 18, 12>::zeros();
+    let mut a = SMatrix::<f64, NV, FORCES>::zeros();
     for k in 0..n {
         let jt = jc[k].transpose();
-        a.fixed_view_mut::<18, 3>(0, 3 * k).copy_from(&jt);
+        a.fixed_view_mut::<NV, 3>(0, 3 * k).copy_from(&jt);
     }
     // Minimum-norm λ with the base rows exact: λ = Cᵀ (C Cᵀ)⁻¹ b_b, C = J_c,bᵀ (6 × 3n) — the
     // limit w → ∞ of the weighted problem above, by a 6 × 6 Cholesky solve. With fewer than two
     // stance feet C Cᵀ is singular; then the base rows are met in the least-squares sense,
     // λ = (Cᵀ C + ε I)⁻¹ Cᵀ b_b, which reduces to the same 6 × 6 system with ε I added.
-    let c = a.fixed_view::<6, 12>(0, 0).into_owned();
-    let bb = SVector::<f64, 6>::from_fn(|r, _| b[r]);
+    let c = a.fixed_view::<6, FORCES>(dynamics::BASE.start, 0).into_owned();
+    let bb = SVector::<f64, 6>::from_fn(|r, _| b[dynamics::BASE.start + r]);
     let mut cct = c * c.transpose();
     let scale = cct.diagonal().amax().max(1e-12);
     let eps = if n >= 2 { 1e-12 * scale } else { 1e-6 * scale };
@@ -49,12 +54,12 @@ pub fn contact_consistent_torques(
     }
     let lambda = match cct.cholesky() {
         Some(ch) => c.transpose() * ch.solve(&bb),
-        None => SVector::<f64, 12>::zeros(),
+        None => SVector::<f64, FORCES>::zeros(),
     };
     let full = a * lambda;
-    let mut tau = SVector::<f64, 12>::zeros();
-    for r in 0..12 {
-        tau[r] = b[6 + r] - full[6 + r];
+    let mut tau = SVector::<f64, NJ>::zeros();
+    for (r, k) in dynamics::JOINTS.enumerate() {
+        tau[r] = b[k] - full[k];
     }
     (tau, lambda)
 }

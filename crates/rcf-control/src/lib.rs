@@ -5,6 +5,7 @@
 #![warn(missing_docs)]
 
 pub mod controller;
+pub mod coords;
 pub mod cpg;
 pub mod inverse_dynamics;
 pub mod kinematic_adjustment;

@@ -9,29 +9,25 @@
 /// Push-recovery parameters (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PushRecoveryParams {
-    /// On/off.
+    /// On/off (default off, see [`PushRecoveryParams::default`]).
     pub enabled: bool,
-    /// `I_bz / (m_b r)` \[m\]: the trunk's yaw inertia over mass times the hip lever arm. NaN (the
-    /// default): computed by the controller from the model's CRBA at the nominal stance, with `r`
-    /// the ellipse origins' longitudinal distance from the centre (`stance_length`, 0.3735 m for
-    /// HyQ); the lever comes out at 0.395 m for HyQ (the notes estimate ≈ 0.3 m).
-    pub yaw_lever: f64,
-    /// Largest lateral offset \[m\] (the lab used ±0.25 m).
+    /// `I_bz / (m_b r)` \[m\]: the trunk's yaw inertia over mass times the hip lever arm. `None`
+    /// (the default): computed by the controller from the model's CRBA at the nominal stance, with
+    /// `r` the ellipse origins' longitudinal distance from the centre (`stance_length`, 0.3735 m
+    /// for HyQ); the lever comes out at 0.395 m for HyQ (the notes estimate ≈ 0.3 m).
+    pub yaw_lever: Option<f64>,
+    /// Largest lateral offset \[m\] (default 0.25, the lab's ±0.25 m).
     pub max_offset: f64,
-    /// Update the offsets of the stance legs too (the capture point of the current velocity,
-    /// every tick), not only those of the swing legs (default false: measured worse — with it the
-    /// trot falls under a 100 N·m yaw torque that it survives without push recovery).
-    pub stance_legs: bool,
-    /// Smallest distance of a foot from the trunk's centre line \[m\] (the lab kept 0.03 m).
+    /// Smallest distance of a foot from the trunk's centre line \[m\] (default 0.03, as the lab kept).
     pub min_midline_distance: f64,
-    /// Scale of the offsets (1: the capture point of Eqs. 28–29).
+    /// Scale of the offsets (default 1: the capture point of Eqs. 28–29).
     pub gain: f64,
-    /// Which pendulum the capture point is computed for.
+    /// Which pendulum the capture point is computed for (default [`CaptureModel::Lip`], the paper's).
     pub model: CaptureModel,
-    /// Lateral stiffness of one stance leg \[N/m\] for [`CaptureModel::StiffStance`]. NaN (the
+    /// Lateral stiffness of one stance leg \[N/m\] for [`CaptureModel::StiffStance`]. `None` (the
     /// default): computed by the controller from the stance joint PD gains and the leg Jacobian at
-    /// the nominal stance, `(J⁻ᵀ K_p J⁻¹)_yy`.
-    pub leg_lateral_stiffness: f64,
+    /// the nominal stance, `(J⁻ᵀ K_p J⁻¹)_yy` (1112 N/m for HyQ).
+    pub leg_lateral_stiffness: Option<f64>,
 }
 
 /// The model behind the capture point.
@@ -85,13 +81,12 @@ impl Default for PushRecoveryParams {
         // the diagnosis). The pieces are tested; the loop is not done.
         Self {
             enabled: false,
-            yaw_lever: f64::NAN,
+            yaw_lever: None,
             max_offset: 0.25,
-            stance_legs: false,
             min_midline_distance: 0.03,
             gain: 1.0,
             model: CaptureModel::Lip,
-            leg_lateral_stiffness: f64::NAN,
+            leg_lateral_stiffness: None,
         }
     }
 }
@@ -99,28 +94,31 @@ impl Default for PushRecoveryParams {
 /// Eqs. (28)–(29): the capture-point offsets `Δy_c` \[m\] of the four legs (paper order LF, RF, LH,
 /// RH) for lateral velocity `vy` \[m/s\] and yaw rate `yaw_rate` \[rad/s\] in the horizontal frame,
 /// ellipse-origin heights `z0` \[m\] (negative) and gravity `g` \[m/s²\]. Clamped to ±`max_offset`.
+/// A `yaw_lever` of `None` (the default, which the controller resolves from the model) drops the
+/// yaw term.
 pub fn capture_offsets(vy: f64, yaw_rate: f64, z0: &[f64; 4], g: f64, p: &PushRecoveryParams) -> [f64; 4] {
     let t = z0.map(|z| (-z / g).max(0.0).sqrt());
-    capture_offsets_with(vy, yaw_rate, &t, p)
+    capture_offsets_with(vy, yaw_rate, &t, p.yaw_lever.unwrap_or(0.0), p.max_offset)
 }
 
-/// Eqs. (28)–(29) with a given factor `Δy / v` per leg \[s\] (see [`capture_time`]).
+/// Eqs. (28)–(29) with a given factor `Δy / v` per leg \[s\] (see [`capture_time`]) and yaw lever
+/// `I_bz / (m_b r)` \[m\], clamped to ±`max_offset` \[m\].
 ///
 /// Defined fallbacks: a non-finite velocity, yaw rate or factor gives no offset (0), a non-finite
-/// `yaw_lever` (the unset default) drops the yaw term.
-pub fn capture_offsets_with(vy: f64, yaw_rate: f64, t: &[f64; 4], p: &PushRecoveryParams) -> [f64; 4] {
+/// `yaw_lever` drops the yaw term.
+pub fn capture_offsets_with(vy: f64, yaw_rate: f64, t: &[f64; 4], yaw_lever: f64, max_offset: f64) -> [f64; 4] {
     let mut out = [0.0; 4];
     if !(vy.is_finite() && yaw_rate.is_finite()) {
         return out;
     }
-    let lever = if p.yaw_lever.is_finite() { p.yaw_lever } else { 0.0 };
+    let lever = if yaw_lever.is_finite() { yaw_lever } else { 0.0 };
     for j in 0..4 {
         if !t[j].is_finite() {
             continue;
         }
         // Legs 1, 2 (front) take +, legs 3, 4 (hind) take − (Eqs. 28, 29).
         let sign = if j < 2 { 1.0 } else { -1.0 };
-        out[j] = (t[j] * (vy + sign * lever * yaw_rate)).clamp(-p.max_offset, p.max_offset);
+        out[j] = (t[j] * (vy + sign * lever * yaw_rate)).clamp(-max_offset, max_offset);
     }
     out
 }
@@ -131,7 +129,7 @@ mod tests {
 
     #[test]
     fn offsets_match_a_hand_calculation() {
-        let p = PushRecoveryParams { yaw_lever: 0.3, max_offset: 1.0, enabled: true, ..Default::default() };
+        let p = PushRecoveryParams { yaw_lever: Some(0.3), max_offset: 1.0, enabled: true, ..Default::default() };
         let z0 = [-0.58; 4];
         // √(0.58/9.81) = 0.243153...; vy = 0.2, ψ̇ = 0.5: front 0.243153·(0.2 + 0.15), hind ·(0.2 − 0.15).
         let t = (0.58f64 / 9.81).sqrt();
@@ -181,12 +179,14 @@ mod tests {
     #[test]
     fn non_finite_inputs_give_defined_offsets() {
         let p = PushRecoveryParams::default();
-        // The unset (NaN) lever drops the yaw term instead of returning NaN.
+        // The unset lever drops the yaw term; so does a non-finite one.
         let d = capture_offsets(0.2, 0.5, &[-0.58; 4], 9.81, &p);
         let t = (0.58f64 / 9.81).sqrt();
         assert!(d.iter().all(|x| (x - 0.2 * t).abs() < 1e-15), "{d:?}");
         assert_eq!(capture_offsets(f64::NAN, 0.0, &[-0.58; 4], 9.81, &p), [0.0; 4]);
         assert_eq!(capture_offsets(0.1, f64::INFINITY, &[-0.58; 4], 9.81, &p), [0.0; 4]);
-        assert_eq!(capture_offsets_with(0.1, 0.0, &[f64::NAN; 4], &p), [0.0; 4]);
+        assert_eq!(capture_offsets_with(0.1, 0.0, &[f64::NAN; 4], 0.3, p.max_offset), [0.0; 4]);
+        let nan_lever = PushRecoveryParams { yaw_lever: Some(f64::NAN), ..p };
+        assert_eq!(capture_offsets(0.2, 0.5, &[-0.58; 4], 9.81, &nan_lever), d);
     }
 }

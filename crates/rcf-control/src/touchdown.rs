@@ -6,12 +6,13 @@
 //! 3 × 3 block of the foot's Jacobian on the leg's own joints and `b_leg` the leg's rows of
 //! `M q̈ + h` (from RNEA).
 
+use crate::coords::{dynamics, NJ, NV};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 /// Touchdown detection parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TouchdownParams {
-    /// Vertical force threshold \[N\] (notes: ≈ 50 N).
+    /// Vertical force threshold \[N\] (default 50, the notes' ≈ 50 N).
     pub force_threshold: f64,
 }
 
@@ -22,14 +23,15 @@ impl Default for TouchdownParams {
 }
 
 /// Estimated ground force on foot `leg` (world frame) \[N\]. `j_foot` is the foot's 3 × 18 linear
-/// Jacobian (LocalWorldAligned), `b` the RNEA output `M q̈ + h`, `tau_meas` the 12 measured torques.
+/// Jacobian (LocalWorldAligned), `b` the RNEA output `M q̈ + h` (both in the order of
+/// [`crate::coords::dynamics`]), `tau_meas` the 12 measured torques.
 pub fn foot_force_from_torques(
-    j_foot: &SMatrix<f64, 3, 18>,
-    b: &SVector<f64, 18>,
-    tau_meas: &[f64; 12],
+    j_foot: &SMatrix<f64, 3, NV>,
+    b: &SVector<f64, NV>,
+    tau_meas: &[f64; NJ],
     leg: usize,
 ) -> Vector3<f64> {
-    let c0 = 6 + 3 * leg;
+    let c0 = dynamics::leg(leg).start;
     let jl: Matrix3<f64> = j_foot.fixed_view::<3, 3>(0, c0).into_owned();
     let r =
         Vector3::new(tau_meas[3 * leg] - b[c0], tau_meas[3 * leg + 1] - b[c0 + 1], tau_meas[3 * leg + 2] - b[c0 + 2]);

@@ -2,78 +2,100 @@
 //! (Eqs. 10–15), the null-space trunk controller (Eqs. 16–17) and the leg-odometry velocity
 //! estimate (Eq. 30).
 //!
-//! Coordinates `q̇_h = \[q̇ of all 12 joints, Ẋ_b^h (3), Φ̇_b (3)\]` (18). The paper stacks only the
-//! stance legs' joints; here the swing legs' columns are present but zero and only stance rows
-//! are filled, which is the same projection (zero columns give zero rows of `J_H⁺`), with a fixed
-//! size and no allocation.
+//! Coordinates `q̇_h = \[q̇ of all 12 joints, Ẋ_b^h (3), Φ̇_b (3)\]` (18, [`crate::coords::trunk`]).
+//! The paper stacks only the stance legs' joints; here the swing legs' columns are present but
+//! zero and only stance rows are filled, which is the same projection (zero columns give zero rows
+//! of `J_H⁺`), with a fixed size and no allocation.
 
+use crate::coords::{leg_values, trunk, NJ, NV};
 use crate::leg_ik::LegGeometry;
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
-/// `R_b^h(Φ)` = R_z(ψ) R_y(θ) R_x(φ) and its partial derivatives with respect to φ, θ, ψ.
-pub fn rotation_and_partials(phi: f64, theta: f64, psi: f64) -> [Matrix3<f64>; 4] {
-    let (sf, cf) = phi.sin_cos();
-    let (st, ct) = theta.sin_cos();
-    let (sp, cp) = psi.sin_cos();
-    let rx = Matrix3::new(1.0, 0.0, 0.0, 0.0, cf, -sf, 0.0, sf, cf);
-    let ry = Matrix3::new(ct, 0.0, st, 0.0, 1.0, 0.0, -st, 0.0, ct);
-    let rz = Matrix3::new(cp, -sp, 0.0, sp, cp, 0.0, 0.0, 0.0, 1.0);
-    let drx = Matrix3::new(0.0, 0.0, 0.0, 0.0, -sf, -cf, 0.0, cf, -sf);
-    let dry = Matrix3::new(-st, 0.0, ct, 0.0, 0.0, 0.0, -ct, 0.0, -st);
-    let drz = Matrix3::new(-sp, -cp, 0.0, cp, -sp, 0.0, 0.0, 0.0, 0.0);
-    [rz * ry * rx, rz * ry * drx, rz * dry * rx, drz * ry * rx]
+/// `R_b^h(Φ)` = R_z(ψ) R_y(θ) R_x(φ) and its partial derivatives with respect to φ, θ, ψ (the
+/// columns of `M(Φ_b, q)` in Eq. 13 are these applied to the foot position).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BaseRotation {
+    /// `R_b^h`.
+    pub r: Matrix3<f64>,
+    /// `∂R/∂φ`, `∂R/∂θ`, `∂R/∂ψ`.
+    pub partials: [Matrix3<f64>; 3],
+}
+
+impl BaseRotation {
+    /// The rotation of Euler angles roll `phi`, pitch `theta`, yaw `psi` \[rad\] and its partials.
+    pub fn new(phi: f64, theta: f64, psi: f64) -> Self {
+        let (sf, cf) = phi.sin_cos();
+        let (st, ct) = theta.sin_cos();
+        let (sp, cp) = psi.sin_cos();
+        let rx = Matrix3::new(1.0, 0.0, 0.0, 0.0, cf, -sf, 0.0, sf, cf);
+        let ry = Matrix3::new(ct, 0.0, st, 0.0, 1.0, 0.0, -st, 0.0, ct);
+        let rz = Matrix3::new(cp, -sp, 0.0, sp, cp, 0.0, 0.0, 0.0, 1.0);
+        let drx = Matrix3::new(0.0, 0.0, 0.0, 0.0, -sf, -cf, 0.0, cf, -sf);
+        let dry = Matrix3::new(-st, 0.0, ct, 0.0, 0.0, 0.0, -ct, 0.0, -st);
+        let drz = Matrix3::new(-sp, -cp, 0.0, cp, -sp, 0.0, 0.0, 0.0, 0.0);
+        Self { r: rz * ry * rx, partials: [rz * ry * drx, rz * dry * rx, drz * ry * rx] }
+    }
+
+    /// `M(Φ_b, q)` of Eq. (13) for a foot at `x_b` (base frame): `∂(R x_b)/∂Φ`, column by column.
+    pub fn attitude_jacobian(&self, x_b: &Vector3<f64>) -> Matrix3<f64> {
+        let [d_phi, d_theta, d_psi] = &self.partials;
+        Matrix3::from_columns(&[d_phi * x_b, d_theta * x_b, d_psi * x_b])
+    }
 }
 
 /// The stacked stance Jacobian `J_H` of Eq. (15) (rows: 3 per stance leg, packed first; unused
-/// rows zero) and the number of rows used.
+/// rows zero; columns in the order of [`crate::coords::trunk`]) and the number of rows used, for
+/// joint positions `q` and the base rotation `rot`.
 pub fn stance_jacobian(
     legs: &[LegGeometry; 4],
-    q: &[f64; 12],
-    phi: &Vector3<f64>,
+    q: &[f64; NJ],
+    rot: &BaseRotation,
     stance: &[bool; 4],
-) -> (SMatrix<f64, 12, 18>, usize) {
-    let [r, dr_phi, dr_theta, dr_psi] = rotation_and_partials(phi.x, phi.y, phi.z);
-    let mut j = SMatrix::<f64, 12, 18>::zeros();
+) -> (SMatrix<f64, MAX_ROWS, NV>, usize) {
+    let mut j = SMatrix::<f64, MAX_ROWS, NV>::zeros();
     let mut row = 0;
     for i in 0..4 {
         if !stance[i] {
             continue;
         }
-        let ql = [q[3 * i], q[3 * i + 1], q[3 * i + 2]];
+        let ql = leg_values(q, i);
         let xb = legs[i].forward(&ql);
         let jb = legs[i].jacobian(&ql);
         // Eq. (13): J_h,i = [R_b^h J_b,i   I   M(Φ_b, q_r,i)], M = ∂R/∂Φ · X_f^b column by column.
-        j.fixed_view_mut::<3, 3>(row, 3 * i).copy_from(&(r * jb));
-        j.fixed_view_mut::<3, 3>(row, 12).copy_from(&Matrix3::identity());
-        let m = Matrix3::from_columns(&[dr_phi * xb, dr_theta * xb, dr_psi * xb]);
-        j.fixed_view_mut::<3, 3>(row, 15).copy_from(&m);
+        j.fixed_view_mut::<3, 3>(row, trunk::leg(i).start).copy_from(&(rot.r * jb));
+        j.fixed_view_mut::<3, 3>(row, trunk::BASE_POSITION.start).copy_from(&Matrix3::identity());
+        j.fixed_view_mut::<3, 3>(row, trunk::BASE_ATTITUDE.start).copy_from(&rot.attitude_jacobian(&xb));
         row += 3;
     }
     (j, row)
 }
 
+/// Rows of `J_H`: three per foot, four feet (the rows of swing feet are left zero).
+pub const MAX_ROWS: usize = 12;
+
 /// Trunk-controller parameters (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrunkParams {
-    /// On/off.
+    /// On/off (default on).
     pub enabled: bool,
-    /// Roll stiffness of Υ_des \[N·m/rad\] (default 300; the notes: real robot 2000, simulation about half).
+    /// Roll stiffness of Υ_des \[N·m/rad\] (default 2000, the notes' real-robot gain; they suggest
+    /// about half in simulation, measured worse here: see [`TrunkParams::default`]).
     pub kp_roll: f64,
-    /// Roll damping \[N·m·s/rad\].
+    /// Roll damping \[N·m·s/rad\] (default 200).
     pub kd_roll: f64,
-    /// Pitch stiffness \[N·m/rad\].
+    /// Pitch stiffness \[N·m/rad\] (default 2000).
     pub kp_pitch: f64,
-    /// Pitch damping \[N·m·s/rad\].
+    /// Pitch damping \[N·m·s/rad\] (default 200).
     pub kd_pitch: f64,
     /// Stiffness of the optional trunk-height term of Υ_des (vertical base force) \[N/m\]
-    /// (0 = off, the paper's roll/pitch-only controller).
+    /// (default 5000; 0 = off, the paper's roll/pitch-only controller).
     pub kp_height: f64,
-    /// Its damping \[N·s/m\].
+    /// Its damping \[N·s/m\] (default 400).
     pub kd_height: f64,
     /// `W⁻¹` on the six base coordinates (1 on the joints): a small weight on the base minimises
-    /// the floating-base forces (notes: 1000).
+    /// the floating-base forces (default 1000, the notes' value).
     pub base_weight_inv: f64,
-    /// Damping added to `J W⁻¹ Jᵀ` before inversion (notes: 1e-4).
+    /// Damping added to `J W⁻¹ Jᵀ` before inversion (default 1e-4, the notes' value).
     pub damping: f64,
 }
 
@@ -98,22 +120,43 @@ impl Default for TrunkParams {
     }
 }
 
-/// The right generalised inverse of Eq. (17), `J⁺ = W⁻¹ Jᵀ (J W⁻¹ Jᵀ + δ I)⁻¹` (18 × 12; the
-/// columns beyond `rows` are zero). `None` when `J W⁻¹ Jᵀ` cannot be factorised.
-pub fn right_inverse(j: &SMatrix<f64, 12, 18>, rows: usize, p: &TrunkParams) -> Option<SMatrix<f64, 18, 12>> {
-    let mut winv = SVector::<f64, 18>::repeat(1.0);
-    for k in 12..18 {
-        winv[k] = p.base_weight_inv;
+/// `W⁻¹` of Eq. (17) for coordinate `c` of [`crate::coords::trunk`]: 1 on the joints,
+/// `base_weight_inv` on the base.
+fn weight_inv(c: usize, p: &TrunkParams) -> f64 {
+    if trunk::BASE.contains(&c) {
+        p.base_weight_inv
+    } else {
+        1.0
     }
-    let jw = SMatrix::<f64, 12, 18>::from_fn(|r, c| j[(r, c)] * winv[c]);
+}
+
+/// `J W⁻¹ Jᵀ + δ I` of Eq. (17) with `J W⁻¹`; the unused rows beyond `rows` get 1 on the diagonal
+/// (their zero rows would make the matrix singular).
+fn weighted_gram(
+    j: &SMatrix<f64, MAX_ROWS, NV>,
+    rows: usize,
+    p: &TrunkParams,
+) -> (SMatrix<f64, MAX_ROWS, NV>, SMatrix<f64, MAX_ROWS, MAX_ROWS>) {
+    let jw = SMatrix::<f64, MAX_ROWS, NV>::from_fn(|r, c| j[(r, c)] * weight_inv(c, p));
     let mut a = jw * j.transpose();
-    for k in 0..12 {
+    for k in 0..MAX_ROWS {
         a[(k, k)] += if k < rows { p.damping } else { 1.0 };
     }
+    (jw, a)
+}
+
+/// The right generalised inverse of Eq. (17), `J⁺ = W⁻¹ Jᵀ (J W⁻¹ Jᵀ + δ I)⁻¹` (18 × 12; the
+/// columns beyond `rows` are zero). `None` when `J W⁻¹ Jᵀ` cannot be factorised.
+pub fn right_inverse(
+    j: &SMatrix<f64, MAX_ROWS, NV>,
+    rows: usize,
+    p: &TrunkParams,
+) -> Option<SMatrix<f64, NV, MAX_ROWS>> {
+    let (jw, a) = weighted_gram(j, rows, p);
     let inv = a.cholesky()?.inverse();
     let mut jp = jw.transpose() * inv;
-    for r in 0..18 {
-        for c in rows..12 {
+    for r in 0..NV {
+        for c in rows..MAX_ROWS {
             jp[(r, c)] = 0.0;
         }
     }
@@ -121,49 +164,46 @@ pub fn right_inverse(j: &SMatrix<f64, 12, 18>, rows: usize, p: &TrunkParams) -> 
 }
 
 /// Eq. (16): `τ_tc = S (I − J_Hᵀ J_H⁺ᵀ) Υ_des` — joint torques from a desired generalised force
-/// `upsilon` (18: joints, base force, base Euler torques). Zero with fewer than two stance legs or
-/// a singular `J_H` (the caller records the fallback).
+/// `upsilon` (in the order of [`crate::coords::trunk`]: joints, base force, base Euler torques).
+/// `None` with fewer than two stance legs or a singular `J_H` (the caller records the fallback).
 pub fn trunk_torques(
-    j: &SMatrix<f64, 12, 18>,
+    j: &SMatrix<f64, MAX_ROWS, NV>,
     rows: usize,
-    upsilon: &SVector<f64, 18>,
+    upsilon: &SVector<f64, NV>,
     p: &TrunkParams,
-) -> Option<SVector<f64, 12>> {
+) -> Option<SVector<f64, NJ>> {
     if rows < 6 {
         return None;
     }
     // (I − Jᵀ J⁺ᵀ) Υ = Υ − Jᵀ (J⁺ᵀ Υ), and J⁺ᵀ Υ = A⁻¹ J W⁻¹ Υ with A = J W⁻¹ Jᵀ + δ I symmetric:
     // one Cholesky solve instead of forming J⁺ (same result as `right_inverse`, tested).
     let mut winv_up = *upsilon;
-    for k in 12..18 {
+    for k in trunk::BASE {
         winv_up[k] *= p.base_weight_inv;
     }
-    let jw = SMatrix::<f64, 12, 18>::from_fn(|r, c| j[(r, c)] * if c < 12 { 1.0 } else { p.base_weight_inv });
-    let mut a = jw * j.transpose();
-    for k in 0..12 {
-        a[(k, k)] += if k < rows { p.damping } else { 1.0 };
-    }
+    let (_, a) = weighted_gram(j, rows, p);
     let mut y = a.cholesky()?.solve(&(j * winv_up));
-    for k in rows..12 {
+    for k in rows..MAX_ROWS {
         y[k] = 0.0;
     }
     let proj = upsilon - j.transpose() * y;
-    let tau = SVector::<f64, 12>::from_fn(|r, _| proj[r]);
+    let tau = SVector::<f64, NJ>::from_fn(|r, _| proj[trunk::JOINTS.start + r]);
     tau.iter().all(|x| x.is_finite()).then_some(tau)
 }
 
 /// Eq. (30): the trunk's translational velocity in the horizontal frame from leg odometry,
-/// `Ẋ_b = −(R J_b q̇ + M Φ̇)` for each stance leg (feet assumed still), averaged over the stance legs.
+/// `Ẋ_b = −(R J_b q̇ + M Φ̇)` for each stance leg (feet assumed still), averaged over the stance
+/// legs, for joint positions `q`, rates `qd`, the base rotation `rot` and Euler rates `phi_dot`.
 /// `None` with no stance leg.
 pub fn leg_odometry(
     legs: &[LegGeometry; 4],
-    q: &[f64; 12],
-    qd: &[f64; 12],
-    phi: &Vector3<f64>,
+    q: &[f64; NJ],
+    qd: &[f64; NJ],
+    rot: &BaseRotation,
     phi_dot: &Vector3<f64>,
     stance: &[bool; 4],
 ) -> Option<Vector3<f64>> {
-    let (j, rows) = stance_jacobian(legs, q, phi, stance);
+    let (j, rows) = stance_jacobian(legs, q, rot, stance);
     if rows == 0 {
         return None;
     }
@@ -173,11 +213,11 @@ pub fn leg_odometry(
         for r in 0..3 {
             let jr = j.row(3 * k + r);
             let mut acc = 0.0;
-            for c in 0..12 {
-                acc += jr[c] * qd[c];
+            for c in 0..NJ {
+                acc += jr[trunk::JOINTS.start + c] * qd[c];
             }
             for c in 0..3 {
-                acc += jr[15 + c] * phi_dot[c];
+                acc += jr[trunk::BASE_ATTITUDE.start + c] * phi_dot[c];
             }
             v[r] = -acc;
         }
@@ -204,10 +244,10 @@ mod tests {
         let (legs, q) = setup();
         let phi = Vector3::new(0.05, -0.08, 0.0);
         let stance = [true, false, false, true];
-        let (j, rows) = stance_jacobian(&legs, &q, &phi, &stance);
+        let (j, rows) = stance_jacobian(&legs, &q, &BaseRotation::new(phi.x, phi.y, phi.z), &stance);
         assert_eq!(rows, 6);
         let feet = |q: &[f64; 12], xb: &Vector3<f64>, ph: &Vector3<f64>| {
-            let r = rotation_and_partials(ph.x, ph.y, ph.z)[0];
+            let r = BaseRotation::new(ph.x, ph.y, ph.z).r;
             let mut out = [0.0; 6];
             for (k, &i) in [0usize, 3].iter().enumerate() {
                 let x = xb + r * legs[i].forward(&[q[3 * i], q[3 * i + 1], q[3 * i + 2]]);
@@ -243,7 +283,7 @@ mod tests {
         let (legs, q) = setup();
         let phi = Vector3::new(0.02, 0.03, 0.0);
         for stance in [[true, false, false, true], [true, true, true, true], [false, true, true, false]] {
-            let (j, rows) = stance_jacobian(&legs, &q, &phi, &stance);
+            let (j, rows) = stance_jacobian(&legs, &q, &BaseRotation::new(phi.x, phi.y, phi.z), &stance);
             let p = TrunkParams { damping: 0.0, ..Default::default() };
             let jp = right_inverse(&j, rows, &p).unwrap();
             let jjp = j * jp;
@@ -264,7 +304,7 @@ mod tests {
     #[test]
     fn trunk_torques_equal_the_explicit_projection() {
         let (legs, q) = setup();
-        let (j, rows) = stance_jacobian(&legs, &q, &Vector3::new(0.03, -0.02, 0.0), &[true, false, false, true]);
+        let (j, rows) = stance_jacobian(&legs, &q, &BaseRotation::new(0.03, -0.02, 0.0), &[true, false, false, true]);
         let p = TrunkParams::default();
         let ups = SVector::<f64, 18>::from_fn(|r, _| (r as f64 * 0.7).sin() * 30.0);
         let tau = trunk_torques(&j, rows, &ups, &p).unwrap();
@@ -278,7 +318,7 @@ mod tests {
     #[test]
     fn too_few_stance_legs_give_no_torque() {
         let (legs, q) = setup();
-        let (j, rows) = stance_jacobian(&legs, &q, &Vector3::zeros(), &[true, false, false, false]);
+        let (j, rows) = stance_jacobian(&legs, &q, &BaseRotation::new(0.0, 0.0, 0.0), &[true, false, false, false]);
         assert!(trunk_torques(&j, rows, &SVector::<f64, 18>::repeat(1.0), &TrunkParams::default()).is_none());
     }
 
@@ -290,18 +330,18 @@ mod tests {
         let phi_dot = Vector3::new(0.2, -0.1, 0.0);
         let v = Vector3::new(0.3, -0.15, 0.05);
         let stance = [true, true, true, true];
-        let r = rotation_and_partials(phi.x, phi.y, phi.z);
+        let rot = BaseRotation::new(phi.x, phi.y, phi.z);
         let mut qd = [0.0; 12];
         for i in 0..4 {
             let ql = [q[3 * i], q[3 * i + 1], q[3 * i + 2]];
             let xb = legs[i].forward(&ql);
-            let m = Matrix3::from_columns(&[r[1] * xb, r[2] * xb, r[3] * xb]);
+            let m = rot.attitude_jacobian(&xb);
             // 0 = v + R J q̇ + M Φ̇  →  q̇ = −(R J)⁻¹ (v + M Φ̇).
-            let rj = r[0] * legs[i].jacobian(&ql);
+            let rj = rot.r * legs[i].jacobian(&ql);
             let qdl = -(rj.try_inverse().unwrap() * (v + m * phi_dot));
             qd[3 * i..3 * i + 3].copy_from_slice(qdl.as_slice());
         }
-        let est = leg_odometry(&legs, &q, &qd, &phi, &phi_dot, &stance).unwrap();
+        let est = leg_odometry(&legs, &q, &qd, &rot, &phi_dot, &stance).unwrap();
         assert!((est - v).amax() < 1e-12, "{est:?}");
     }
 }

@@ -91,12 +91,12 @@ fn non_finite_sensors_give_a_fault_and_finite_torques() {
     // No valid measurement yet: damping only, fault reported.
     let mut m = standing_measurement(0.0);
     m.joint_velocity[4] = f64::NAN;
-    let out = c.step(&m);
+    let out = c.step(&m).unwrap();
     assert_eq!(out.status, Status::Fault(Fault::NonFiniteMeasurement));
     assert!(out.tau.iter().all(|t| t.is_finite()));
     // After valid ticks, a bad one holds the last valid measurement.
     for k in 1..50 {
-        let out = c.step(&standing_measurement(k as f64 * 1e-3));
+        let out = c.step(&standing_measurement(k as f64 * 1e-3)).unwrap();
         assert!(out.tau.iter().all(|t| t.is_finite()));
     }
     for bad in 0..4 {
@@ -107,12 +107,12 @@ fn non_finite_sensors_give_a_fault_and_finite_torques() {
             2 => m.imu.angular_velocity.y = f64::NAN,
             _ => m.imu.linear_acceleration.z = f64::NEG_INFINITY,
         }
-        let out = c.step(&m);
+        let out = c.step(&m).unwrap();
         assert_eq!(out.status, Status::Fault(Fault::NonFiniteMeasurement), "case {bad}");
         assert!(out.tau.iter().chain(&out.q_des).all(|t| t.is_finite()), "case {bad}: {out:?}");
     }
     // Recovery when the sensors are good again.
-    let out = c.step(&standing_measurement(0.06));
+    let out = c.step(&standing_measurement(0.06)).unwrap();
     assert!(!matches!(out.status, Status::Fault(_)), "{:?}", out.status);
 }
 
@@ -128,7 +128,7 @@ fn a_tick_allocates_nothing() {
     let mut t = 0.0;
     let m0 = standing_measurement(0.0);
     for _ in 0..1600 {
-        c.step(&Measurement { time: t, ..m0 });
+        c.step(&Measurement { time: t, ..m0 }).unwrap();
         t += 1e-3;
     }
     COUNT.with(|n| n.set(0));
@@ -136,7 +136,7 @@ fn a_tick_allocates_nothing() {
     let ms: Vec<Measurement> = (0..500).map(|k| standing_measurement(t + k as f64 * 1e-3)).collect();
     ARMED.with(|a| a.set(true));
     for m in &ms {
-        std::hint::black_box(c.step(m));
+        std::hint::black_box(c.step(m).unwrap());
     }
     ARMED.with(|a| a.set(false));
     assert_eq!(c.state.status, Status::Walking);

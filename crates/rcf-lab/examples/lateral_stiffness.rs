@@ -7,13 +7,13 @@ use rcf_sim::{Axes, Disturbance, DisturbanceKind, Start};
 fn main() {
     {
         let cl = hyq_on_flat_ground(ControllerParams::default());
-        let pr = cl.controller.params().push_recovery;
+        let k_leg = cl.controller.nominal_stance().leg_lateral_stiffness;
         let m = cl.world.model().total_mass();
-        let k2 = 2.0 * pr.leg_lateral_stiffness / m;
+        let k2 = 2.0 * k_leg / m;
         let t = rcf_control::push_recovery::capture_time(0.58, 9.81, k2, 0.55 / 1.604);
         println!(
             "model: one stance leg's lateral stiffness {:.0} N/m (from the joint PD), two legs over the mass {k2:.1} 1/s², g/h {:.1} 1/s²; capture factor {t:.4} s vs the paper's {:.4} s",
-            pr.leg_lateral_stiffness,
+            k_leg,
             9.81 / 0.58,
             (0.58f64 / 9.81).sqrt()
         );

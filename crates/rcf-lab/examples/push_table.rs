@@ -27,7 +27,7 @@ fn params(pr: bool) -> ControllerParams {
     p.inverse_dynamics = std::env::var("NO_ID").is_err();
     p.id_loaded_legs_only = std::env::var("ID_LOADED_ONLY").is_ok();
     if std::env::var("NO_YAW_PR").is_ok() {
-        p.push_recovery.yaw_lever = 0.0;
+        p.push_recovery.yaw_lever = Some(0.0);
     }
     if let Ok(k) = std::env::var("KA_GAIN") {
         p.kinematic_adjustment_gain = k.parse().unwrap();

@@ -23,6 +23,17 @@ pub fn measurement(s: &SensorReadings) -> Measurement {
     m
 }
 
+/// Why a closed-loop step failed: the controller's tick or the simulator's step.
+#[derive(Debug, thiserror::Error)]
+pub enum LoopError {
+    /// The controller's tick failed.
+    #[error(transparent)]
+    Control(#[from] rcf_control::controller::ControlError),
+    /// The simulator's step failed.
+    #[error(transparent)]
+    Sim(#[from] rcf_sim::SimError),
+}
+
 /// A controller and a world stepped together at the world's rate. Cloning it forks the run: the
 /// clone's steps are bit-identical to the ones the original would take.
 #[derive(Debug, Clone)]
@@ -43,9 +54,9 @@ impl ClosedLoop {
     }
 
     /// One control tick and one simulation step.
-    pub fn step(&mut self) -> Result<Output, rcf_sim::SimError> {
+    pub fn step(&mut self) -> Result<Output, LoopError> {
         let m = measurement(self.world.sensors());
-        let out = self.controller.step(&m);
+        let out = self.controller.step(&m)?;
         self.world.step(&out.tau)?;
         self.last = Some(out);
         Ok(out)
@@ -57,7 +68,7 @@ impl ClosedLoop {
     /// first tick at which the controller takes it out of stance), or until simulated time
     /// `t_max`. Returns whether the swing start was found. In a trot, leg 0 (LF) starts the swing of
     /// the LF/RH pair and leg 1 (RF) that of RF/LH.
-    pub fn step_until_swing_start(&mut self, leg: usize, t_max: f64) -> Result<bool, rcf_sim::SimError> {
+    pub fn step_until_swing_start(&mut self, leg: usize, t_max: f64) -> Result<bool, LoopError> {
         let leg = leg.min(3);
         let mut prev = self.controller.state.stance[leg];
         while self.world.time() < t_max - 1e-12 {
@@ -146,7 +157,7 @@ pub fn wrap_angle(d: f64) -> f64 {
 
 impl ClosedLoop {
     /// Runs until simulated time `t_end`, measuring from `t_measure` on.
-    pub fn run_and_measure(&mut self, t_measure: f64, t_end: f64) -> Result<WalkMetrics, rcf_sim::SimError> {
+    pub fn run_and_measure(&mut self, t_measure: f64, t_end: f64) -> Result<WalkMetrics, LoopError> {
         let feet: Vec<usize> =
             ["lf_foot", "rf_foot", "lh_foot", "rh_foot"].iter().filter_map(|f| self.world.contact_index(f)).collect();
         let mut touching = [true; 4];

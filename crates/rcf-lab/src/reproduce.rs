@@ -1094,10 +1094,8 @@ fn markdown(res: &Results, rows: &[Row], opts: &Options, parallel_width: f64, se
         }
     );
     // Beyond the paper.
-    let cl_params = rcf_control::controller::Controller::new(m.clone(), ControllerParams::default())
-        .map(|c| *c.params())
-        .unwrap_or(p);
-    let k_leg = cl_params.push_recovery.leg_lateral_stiffness;
+    let k_leg = rcf_control::controller::Controller::new(m.clone(), ControllerParams::default())
+        .map_or(f64::NAN, |c| c.nominal_stance().leg_lateral_stiffness);
     let h0 = p.stance_height;
     let k2m = 2.0 * k_leg / mass;
     let t_st = c.duty_factor / c.step_frequency_hz;

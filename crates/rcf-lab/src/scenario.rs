@@ -53,7 +53,7 @@ use rcf_control::controller::{Command, ControlError, ControllerParams};
 use rcf_control::cpg::{CpgError, Gait};
 use rcf_control::output_filter::StepDepthMode;
 use rcf_sim::terrain::{Aabb, RoughConfig, TerrainError};
-use rcf_sim::{Disturbance, DisturbanceId, DisturbanceKind, SensorConfig, SimConfig, SimError, Start, Terrain, World};
+use rcf_sim::{Disturbance, DisturbanceId, DisturbanceKind, SensorConfig, SimConfig, Start, Terrain, World};
 use serde::de::{Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::Deserialize;
 use std::fmt;
@@ -112,8 +112,8 @@ pub enum ScenarioError {
         file: String,
         /// Simulated time of the failure \[s\].
         time: f64,
-        /// The simulator's error (in the message, so not also a `source()`).
-        error: SimError,
+        /// The controller's or the simulator's error (in the message, so not also a `source()`).
+        error: crate::closed_loop::LoopError,
     },
 }
 
@@ -1369,7 +1369,7 @@ impl ScenarioRun {
                 cl.world.trigger_disturbance(p.id).map_err(|error| ScenarioError::Step {
                     file: self.file.clone(),
                     time: t_now,
-                    error,
+                    error: error.into(),
                 })?;
                 p.fired_at = Some(t_now);
             }
