@@ -19,7 +19,7 @@ use crate::leg_ik::{hyq_legs, LegError, LegGeometry};
 use crate::output_filter::{sigma_f2, FilterParams, LegFilter, StepDepthMode};
 use crate::push_recovery::{capture_offsets_with, capture_time, CaptureModel, PushRecoveryParams};
 use crate::touchdown::{foot_force_from_torques, TouchdownParams};
-use crate::trunk::{leg_odometry, stance_jacobian, trunk_torques, BaseRotation, TrunkParams};
+use crate::trunk::{fuse_velocity, leg_odometry, stance_jacobian, trunk_torques, BaseRotation, TrunkParams};
 use nalgebra::{DMatrix, Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
 use rcf_dynamics::{self as dy, DynamicsError, Model, ReferenceFrame};
 use thiserror::Error;
@@ -254,10 +254,6 @@ impl Default for ControllerParams {
         }
     }
 }
-
-/// Odometry samples further than this from the IMU prediction of the velocity estimate are
-/// rejected as outliers (a slipping or still-moving stance foot) \[m/s\].
-pub const ODOMETRY_GATE: f64 = 0.5;
 
 /// What [`Controller::new`] derives from the model at the nominal stance: the values the
 /// parameters leave `None`, or the parameters' own values where they are set.
@@ -637,23 +633,27 @@ impl Controller {
             return Ok(self.damp_only(Fault::NonFiniteMeasurement));
         };
         self.start_clock(&meas);
-        let att = TrunkAttitude::from_imu(&meas.imu);
+        let att = TrunkAttitude::from_imu(&meas.imu); // roll, pitch, rates, R_b^h: once per tick
         if let Some(next) = self.next_status(meas.time, fault) {
             self.enter_status(next, meas.time);
         }
-        // Motion generation (Sec. III).
+        // Push recovery (Sec. IV-B, Eqs. 28–29) feeds the CPG's Δy_c.
         self.state.capture_offsets = self.capture_offsets(att.yaw_rate);
+        // Motion generation (Sec. III): CPG and output filters (Eqs. 1–9), kinematic adjustment
+        // (III-B) and k⁻¹.
         let feet = self.foot_targets(meas.time);
         self.update_stance(&feet.swing);
         let joints = self.joint_targets(&att.attitude, &feet);
-        // Motion control (Sec. IV) and the joint-space controller (Sec. III-C).
+        // Motion control (Sec. IV): state estimation (Eq. 30), trunk controller (Eqs. 10–17).
         self.state.base_velocity_h = self.estimate_velocity(&meas, &att, &feet.deep_stance);
         let tau_tc = self.trunk_control(&meas.joint_position, &att);
         self.state.trunk_active = tau_tc.is_some();
+        // Joint-space control (Sec. III-C): touchdown detection (III-A), inverse dynamics, PD.
         let rb = self.rigid_body_terms(&meas, &joints.qdd)?;
-        self.state.foot_force_z = foot_forces_z(&rb, &meas.joint_torque);
-        self.state.touchdown = self.detect_touchdowns(&feet.swing);
-        let tau_ff = self.feed_forward(&rb);
+        let foot_force_z = foot_forces_z(&rb, &meas.joint_torque);
+        self.state.touchdown = self.detect_touchdowns(&feet.swing, &foot_force_z);
+        let tau_ff = self.feed_forward(&rb, &foot_force_z);
+        self.state.foot_force_z = foot_force_z;
         let tau = self.joint_control(&meas, &joints, &tau_ff, &tau_tc.unwrap_or([0.0; NJ]));
         Ok(self.finish(tau, &joints, fault))
     }
@@ -816,7 +816,7 @@ impl Controller {
         for i in 0..4 {
             let o = self.nominal.origins[i];
             let vi = stance_velocity(&self.state.velocity_command, &o);
-            let (xp, xdp) = primitive(&s, &d, i, &vi, &c);
+            let (xp, xdp) = leg_primitive(&s, &d, i, &vi, &c);
             let f = &mut self.state.filters[i];
             if fp.mode == StepDepthMode::Adaptive {
                 f.adapt(xp.z, xdp.z, c.step_height, self.state.touchdown[i]);
@@ -908,7 +908,7 @@ impl Controller {
         let (jh, rows) = stance_jacobian(&self.legs, q, &att.rotation, &self.state.stance);
         // The optional height term needs the trunk's height above at least two stance feet.
         let height = (tp.kp_height > 0.0 && rows >= 6)
-            .then(|| stance_feet_depth(&self.legs, q, &att.rotation.r, &self.state.stance));
+            .then(|| trunk_height_above_stance(&self.legs, q, &att.rotation.r, &self.state.stance));
         let ups =
             desired_trunk_force(tp, &att.attitude, height, self.params.stance_height, &self.state.base_velocity_h);
         trunk_torques(&jh, rows, &ups, tp).map(|t| t.into())
@@ -939,28 +939,29 @@ impl Controller {
         Ok(RigidBodyTerms { b, foot_jacobians })
     }
 
-    /// Touchdown detection (Sec. III-A): a swing leg whose foot descends and whose estimated
-    /// vertical force (this tick's [`ControllerState::foot_force_z`]) is above the threshold, per
-    /// leg (`swing`: this tick's swing legs).
-    fn detect_touchdowns(&self, swing: &[bool; 4]) -> [bool; 4] {
+    /// Touchdown detection (Sec. III-A), per leg: while stepping, a leg of `swing` whose foot
+    /// target descends and whose estimated vertical foot force `foot_force_z` \[N\] is above the
+    /// threshold.
+    fn detect_touchdowns(&self, swing: &[bool; 4], foot_force_z: &[f64; 4]) -> [bool; 4] {
         let stepping = self.stepping();
         let threshold = self.params.touchdown.force_threshold;
         std::array::from_fn(|i| {
-            stepping && swing[i] && self.state.filters[i].vel.z < 0.0 && self.state.foot_force_z[i] > threshold
+            stepping && swing[i] && self.state.filters[i].vel.z < 0.0 && foot_force_z[i] > threshold
         })
     }
 
     /// The inverse-dynamics feed-forward (Sec. III-C): contact-consistent torques for the desired
-    /// accelerations over the contact set, the planned-stance legs (optionally only those whose
-    /// foot is loaded, [`ControllerParams::id_loaded_legs_only`]). Zero when it is off.
-    fn feed_forward(&self, rb: &RigidBodyTerms) -> [f64; NJ] {
+    /// accelerations (in `rb`) over the contact set: the planned-stance legs, optionally only
+    /// those whose estimated vertical foot force `foot_force_z` \[N\] is above the touchdown
+    /// threshold ([`ControllerParams::id_loaded_legs_only`]). Zero when it is off.
+    fn feed_forward(&self, rb: &RigidBodyTerms, foot_force_z: &[f64; 4]) -> [f64; NJ] {
         if !self.params.inverse_dynamics {
             return [0.0; NJ];
         }
         let mut jc = [SMatrix::<f64, 3, NV>::zeros(); 4];
         let mut n = 0;
         for i in 0..4 {
-            let loaded = self.state.foot_force_z[i] > self.params.touchdown.force_threshold;
+            let loaded = foot_force_z[i] > self.params.touchdown.force_threshold;
             if self.state.stance[i] && (!self.params.id_loaded_legs_only || loaded) {
                 jc[n] = rb.foot_jacobians[i];
                 n += 1;
@@ -1045,7 +1046,7 @@ fn stance_velocity(v: &Vector3<f64>, o: &Vector3<f64>) -> Vector3<f64> {
 /// Leg `i`'s primitive `X_p` and its rate (horizontal frame, relative to the ellipse origin) from
 /// the CPG state `s` and its derivative `d`: the normalised ellipse along the stance velocity `vi`,
 /// scaled by the leg's step length `|V_i| D_f / f` and the step height.
-fn primitive(s: &CpgState, d: &CpgState, i: usize, vi: &Vector3<f64>, c: &Command) -> (Vector3<f64>, Vector3<f64>) {
+fn leg_primitive(s: &CpgState, d: &CpgState, i: usize, vi: &Vector3<f64>, c: &Command) -> (Vector3<f64>, Vector3<f64>) {
     let speed = vi.norm();
     let dir = if speed > 1e-9 { vi / speed } else { Vector3::x() };
     let l_i = speed * c.duty_factor / c.step_frequency_hz;
@@ -1054,31 +1055,9 @@ fn primitive(s: &CpgState, d: &CpgState, i: usize, vi: &Vector3<f64>, c: &Comman
     (xp, xdp)
 }
 
-/// The velocity estimate one tick `dt` \[s\] on: `v` predicted with the acceleration `a_h`, then
-/// corrected toward the odometry `odometry` (when there is one) with time constant `tau` \[s\];
-/// an odometry sample further than [`ODOMETRY_GATE`] from the prediction is rejected.
-pub fn fuse_velocity(
-    v: &Vector3<f64>,
-    a_h: &Vector3<f64>,
-    odometry: Option<Vector3<f64>>,
-    dt: f64,
-    tau: f64,
-) -> Vector3<f64> {
-    let mut v = *v;
-    v += a_h * dt;
-    if let Some(o) = odometry {
-        // The raw odometry jumps at touchdowns and slips: a first-order correction.
-        let innovation = o - v;
-        if innovation.norm() <= ODOMETRY_GATE {
-            v += innovation * (dt / (tau + dt));
-        }
-    }
-    v
-}
-
 /// The trunk origin's mean height above the stance feet \[m\], from the legs' kinematics at joint
 /// positions `q` rotated into the horizontal frame by `r` = `R_b^h`.
-fn stance_feet_depth(legs: &[LegGeometry; 4], q: &[f64; NJ], r: &Matrix3<f64>, stance: &[bool; 4]) -> f64 {
+fn trunk_height_above_stance(legs: &[LegGeometry; 4], q: &[f64; NJ], r: &Matrix3<f64>, stance: &[bool; 4]) -> f64 {
     let (mut h, mut n) = (0.0, 0.0);
     for i in 0..4 {
         if stance[i] {
@@ -1125,5 +1104,142 @@ fn cpg_params(c: &Command) -> CpgParams {
         duty_factor: c.duty_factor,
         step_frequency_hz: c.step_frequency_hz,
         ..CpgParams::default()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn hyq(params: ControllerParams) -> Controller {
+        Controller::new(rcf_dynamics::hyq::model(), params).unwrap()
+    }
+
+    fn imu(roll: f64, pitch: f64, yaw: f64, w: Vector3<f64>) -> Imu {
+        Imu {
+            orientation: UnitQuaternion::from_euler_angles(roll, pitch, yaw),
+            angular_velocity: w,
+            linear_acceleration: Vector3::new(0.0, 0.0, 9.81),
+        }
+    }
+
+    #[test]
+    fn attitude_reads_roll_and_pitch_whatever_the_yaw() {
+        let att = TrunkAttitude::from_imu(&imu(0.1, -0.2, 2.5, Vector3::zeros()));
+        assert!((att.attitude.roll - 0.1).abs() < 1e-12 && (att.attitude.pitch + 0.2).abs() < 1e-12, "{att:?}");
+        // R_b^h is the yaw-free part of the orientation.
+        let r_no_yaw = UnitQuaternion::from_euler_angles(0.1, -0.2, 0.0).to_rotation_matrix().into_inner();
+        assert!((att.rotation.r - r_no_yaw).amax() < 1e-12);
+        // Level trunk: the gyro's rates are the Euler rates.
+        let w = Vector3::new(0.3, -0.4, 0.5);
+        let level = TrunkAttitude::from_imu(&imu(0.0, 0.0, 1.0, w));
+        assert!((level.euler_rates() - w).amax() < 1e-15, "{:?}", level.euler_rates());
+    }
+
+    #[test]
+    fn the_nominal_stance_of_hyq_is_centred_under_its_com() {
+        let c = hyq(ControllerParams::default());
+        let n = c.nominal_stance();
+        // The numbers the parameter docs quote.
+        assert!((n.offset[0] - 0.039).abs() < 5e-4 && (n.offset[1] - 0.015).abs() < 5e-4, "{:?}", n.offset);
+        assert!((n.yaw_lever - 0.395).abs() < 5e-4, "{}", n.yaw_lever);
+        assert!((n.leg_lateral_stiffness - 1112.0).abs() < 0.5, "{}", n.leg_lateral_stiffness);
+        assert_eq!(n.origins[0].x - n.origins[2].x, 2.0 * 0.3735);
+        // Given values are used as they are.
+        let mut p = ControllerParams { stance_offset: Some([0.0, 0.0]), ..ControllerParams::default() };
+        p.push_recovery.yaw_lever = Some(0.0);
+        p.push_recovery.leg_lateral_stiffness = Some(5.0);
+        let c = hyq(p);
+        let n = c.nominal_stance();
+        assert_eq!((n.offset, n.yaw_lever, n.leg_lateral_stiffness), ([0.0, 0.0], 0.0, 5.0));
+        assert_eq!(n.origins[1], Vector3::new(0.3735, -0.33, -0.58));
+        assert_eq!(c.params().stance_offset, Some([0.0, 0.0]));
+    }
+
+    #[test]
+    fn the_status_machine_stands_up_walks_and_recovers_from_a_fault() {
+        let mut c = hyq(ControllerParams::default());
+        c.state.status_since = Some(1.0);
+        assert_eq!(c.next_status(2.4, None), None);
+        assert_eq!(c.next_status(2.5, None), Some(Status::Standing));
+        c.enter_status(Status::Standing, 2.5);
+        assert_eq!(c.next_status(2.6, None), None);
+        c.set_command(Command { walk: true, ..Command::default() }).unwrap();
+        assert_eq!(c.next_status(2.6, None), Some(Status::Walking));
+        c.enter_status(Status::Walking, 2.6);
+        assert!(c.state.filters.iter().all(|f| f.touched_down));
+        c.state.status = Status::Fault(Fault::NonFiniteMeasurement);
+        assert_eq!(c.next_status(2.7, Some(Fault::NonFiniteMeasurement)), None);
+        assert_eq!(c.next_status(2.7, None), Some(Status::Standing));
+    }
+
+    #[test]
+    fn the_stand_up_ends_at_rest_on_the_ellipse_origins() {
+        let mut c = hyq(ControllerParams::default());
+        c.state.stand_start = [Vector3::new(0.1, 0.2, -0.4); 4];
+        let start = c.stand_up_targets(0.0);
+        assert_eq!(start.pos, c.state.stand_start);
+        let end = c.stand_up_targets(c.params.stand_up_time);
+        for i in 0..4 {
+            assert!((end.pos[i] - c.nominal.origins[i]).amax() < 1e-15);
+            assert_eq!(end.vel[i], Vector3::zeros());
+        }
+        assert!(end.deep_stance.iter().all(|&d| d) && end.swing.iter().all(|&s| !s));
+    }
+
+    #[test]
+    fn capture_offsets_move_only_swing_feet_and_keep_them_off_the_midline() {
+        let mut p = ControllerParams { stance_width: 0.1, ..ControllerParams::default() };
+        p.push_recovery.enabled = true;
+        let mut c = hyq(p);
+        // Not stepping: no offsets.
+        c.state.capture_offsets = [0.01; 4];
+        assert_eq!(c.capture_offsets(0.0), [0.0; 4]);
+        c.state.status = Status::Walking;
+        c.state.stance = [true, false, false, true];
+        c.state.base_velocity_h = Vector3::new(0.0, -10.0, 0.0);
+        let d = c.capture_offsets(0.0);
+        // Stance legs keep their offsets.
+        assert_eq!((d[0], d[3]), (0.01, 0.01));
+        // RF (right) steps out by the clamp; LH (left) stops 3 cm from the midline.
+        assert_eq!(d[1], -p.push_recovery.max_offset);
+        assert!((c.nominal.origins[2].y + d[2] - p.push_recovery.min_midline_distance).abs() < 1e-15, "{d:?}");
+    }
+
+    #[test]
+    fn the_trunk_force_fills_the_trunk_controller_order() {
+        let tp = TrunkParams::default();
+        let att = Attitude { roll: 0.1, pitch: -0.05, roll_rate: 0.2, pitch_rate: 0.3, ..Attitude::default() };
+        let ups = desired_trunk_force(&tp, &att, Some(0.57), 0.58, &Vector3::new(0.0, 0.0, -0.1));
+        assert_eq!(ups[trunk::ROLL], -2000.0 * 0.1 - 200.0 * 0.2);
+        assert_eq!(ups[trunk::PITCH], 2000.0 * 0.05 - 200.0 * 0.3);
+        assert!((ups[trunk::HEIGHT] - (5000.0 * 0.01 + 400.0 * 0.1)).abs() < 1e-9);
+        let others = (0..NV).filter(|k| ![trunk::ROLL, trunk::PITCH, trunk::HEIGHT].contains(k));
+        assert!(others.into_iter().all(|k| ups[k] == 0.0));
+        assert_eq!(desired_trunk_force(&tp, &att, None, 0.58, &Vector3::zeros())[trunk::HEIGHT], 0.0);
+    }
+
+    #[test]
+    fn rigid_body_terms_give_the_weight_on_four_standing_feet() {
+        let mut c = hyq(ControllerParams::default());
+        let model = rcf_dynamics::hyq::model();
+        let q = rcf_dynamics::hyq::standing(&model);
+        let mut meas = Measurement {
+            time: 0.0,
+            joint_position: [0.0; NJ],
+            joint_velocity: [0.0; NJ],
+            joint_torque: [0.0; NJ],
+            imu: imu(0.0, 0.0, 0.0, Vector3::zeros()),
+        };
+        meas.joint_position.copy_from_slice(&q[config::JOINTS]);
+        let rb = c.rigid_body_terms(&meas, &[0.0; NJ]).unwrap();
+        // At rest b is the gravity vector: its vertical base force is the robot's weight.
+        let weight = model.total_mass() * model.gravity.norm();
+        assert!((rb.b[dynamics::BASE_LINEAR.start + 2] - weight).abs() < 1e-9 * weight, "{}", rb.b);
+        // Joint torques that carry the weight are read back as about a quarter of it per foot.
+        let tau = c.feed_forward(&rb, &[0.0; 4]);
+        let fz = foot_forces_z(&rb, &tau);
+        assert!((fz.iter().sum::<f64>() - weight).abs() < 1e-6 * weight, "{fz:?}");
+        assert!(fz.iter().all(|&f| f > 0.15 * weight && f < 0.35 * weight), "{fz:?}");
     }
 }

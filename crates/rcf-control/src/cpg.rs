@@ -80,11 +80,12 @@ pub struct CpgParams {
     pub duty_factor: f64,
     /// Step frequency \[Hz\] (> 0). Eq. (4)'s `π V_f / L_s` is `π f / D_f`; see [`CpgParams::from_speed`].
     pub step_frequency_hz: f64,
-    /// Convergence gain `α` of Eq. (1) \[1/s\] (lab default 40).
+    /// Convergence gain `α` of Eq. (1) \[1/s\] (default 40, the lab's).
     pub alpha: f64,
-    /// Convergence gain `β` of Eq. (2) \[1/s\] (used with the stable sign, see the DEVIATION).
+    /// Convergence gain `β` of Eq. (2) \[1/s\] (default 40; used with the stable sign, see the
+    /// DEVIATION).
     pub beta: f64,
-    /// Convergence gain `γ` of Eq. (3) \[1/s\] (lab default 40).
+    /// Convergence gain `γ` of Eq. (3) \[1/s\] (default 40, the lab's).
     pub gamma: f64,
     /// Sigmoid sharpness `b_p` of Eqs. (5)–(6), on `z̄ / H_s` (default 50).
     pub b_p: f64,

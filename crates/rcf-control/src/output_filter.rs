@@ -22,9 +22,9 @@ pub struct FilterParams {
     pub k_c: f64,
     /// Sigmoid sharpness `b_f` of Eqs. (8)–(9), on `(z̄_p − z_td)/H_s` (default 50).
     pub b_f: f64,
-    /// Clamp of each component of `Ẋ_f` \[m/s\] (the lab used 10).
+    /// Clamp of each component of `Ẋ_f` \[m/s\] (default 10, as the lab used).
     pub max_rate: f64,
-    /// Fixed or adaptive step depth.
+    /// Fixed or adaptive step depth (default adaptive).
     pub mode: StepDepthMode,
 }
 

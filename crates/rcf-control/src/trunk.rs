@@ -1,6 +1,6 @@
 //! Motion control, Sec. IV-A and IV-C: the stance-foot Jacobian in a fixed horizontal frame
 //! (Eqs. 10–15), the null-space trunk controller (Eqs. 16–17) and the leg-odometry velocity
-//! estimate (Eq. 30).
+//! estimate (Eq. 30) with its fusion with the IMU acceleration.
 //!
 //! Coordinates `q̇_h = \[q̇ of all 12 joints, Ẋ_b^h (3), Φ̇_b (3)\]` (18, [`crate::coords::trunk`]).
 //! The paper stacks only the stance legs' joints; here the swing legs' columns are present but
@@ -226,6 +226,32 @@ pub fn leg_odometry(
     Some(sum / (rows / 3) as f64)
 }
 
+/// Odometry samples further than this from the IMU prediction of the velocity estimate are
+/// rejected as outliers (a slipping or still-moving stance foot) \[m/s\].
+pub const ODOMETRY_GATE: f64 = 0.5;
+
+/// The velocity estimate one tick `dt` \[s\] on: `v` predicted with the acceleration `a_h`, then
+/// corrected toward the odometry `odometry` (when there is one) with time constant `tau` \[s\];
+/// an odometry sample further than [`ODOMETRY_GATE`] from the prediction is rejected.
+pub fn fuse_velocity(
+    v: &Vector3<f64>,
+    a_h: &Vector3<f64>,
+    odometry: Option<Vector3<f64>>,
+    dt: f64,
+    tau: f64,
+) -> Vector3<f64> {
+    let mut v = *v;
+    v += a_h * dt;
+    if let Some(o) = odometry {
+        // The raw odometry jumps at touchdowns and slips: a first-order correction.
+        let innovation = o - v;
+        if innovation.norm() <= ODOMETRY_GATE {
+            v += innovation * (dt / (tau + dt));
+        }
+    }
+    v
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -343,5 +369,20 @@ mod tests {
         }
         let est = leg_odometry(&legs, &q, &qd, &rot, &phi_dot, &stance).unwrap();
         assert!((est - v).amax() < 1e-12, "{est:?}");
+    }
+
+    #[test]
+    fn the_velocity_estimate_predicts_corrects_and_rejects_outliers() {
+        let (v, a, dt, tau) = (Vector3::new(0.1, 0.0, 0.0), Vector3::new(1.0, 0.0, 0.0), 1e-3, 0.05);
+        // No odometry: the IMU prediction alone.
+        assert_eq!(fuse_velocity(&v, &a, None, dt, tau), v + a * dt);
+        // A sample near the prediction pulls the estimate by dt / (τ + dt) of the difference.
+        let pred = v + a * dt;
+        let o = Vector3::new(0.3, 0.1, 0.0);
+        let est = fuse_velocity(&v, &a, Some(o), dt, tau);
+        assert!((est - (pred + (o - pred) * (dt / (tau + dt)))).amax() < 1e-15, "{est:?}");
+        // One beyond the gate is rejected.
+        let far = pred + Vector3::new(0.0, ODOMETRY_GATE * 1.01, 0.0);
+        assert_eq!(fuse_velocity(&v, &a, Some(far), dt, tau), pred);
     }
 }
