@@ -1219,9 +1219,8 @@ mod tests {
         assert_eq!(desired_trunk_force(&tp, &att, None, 0.58, &Vector3::zeros())[trunk::HEIGHT], 0.0);
     }
 
-    #[test]
-    fn rigid_body_terms_give_the_weight_on_four_standing_feet() {
-        let mut c = hyq(ControllerParams::default());
+    /// HyQ standing in its SRDF pose, level and at rest.
+    fn standing_measurement() -> Measurement {
         let model = rcf_dynamics::hyq::model();
         let q = rcf_dynamics::hyq::standing(&model);
         let mut meas = Measurement {
@@ -1232,7 +1231,14 @@ mod tests {
             imu: imu(0.0, 0.0, 0.0, Vector3::zeros()),
         };
         meas.joint_position.copy_from_slice(&q[config::JOINTS]);
-        let rb = c.rigid_body_terms(&meas, &[0.0; NJ]).unwrap();
+        meas
+    }
+
+    #[test]
+    fn rigid_body_terms_give_the_weight_on_four_standing_feet() {
+        let mut c = hyq(ControllerParams::default());
+        let model = rcf_dynamics::hyq::model();
+        let rb = c.rigid_body_terms(&standing_measurement(), &[0.0; NJ]).unwrap();
         // At rest b is the gravity vector: its vertical base force is the robot's weight.
         let weight = model.total_mass() * model.gravity.norm();
         assert!((rb.b[dynamics::BASE_LINEAR.start + 2] - weight).abs() < 1e-9 * weight, "{}", rb.b);
@@ -1241,5 +1247,16 @@ mod tests {
         let fz = foot_forces_z(&rb, &tau);
         assert!((fz.iter().sum::<f64>() - weight).abs() < 1e-6 * weight, "{fz:?}");
         assert!(fz.iter().all(|&f| f > 0.15 * weight && f < 0.35 * weight), "{fz:?}");
+    }
+
+    #[test]
+    fn a_failing_foot_jacobian_is_an_error_of_the_tick() {
+        let mut c = hyq(ControllerParams::default());
+        assert!(c.step(&standing_measurement()).is_ok());
+        // A Jacobian buffer of the wrong size (never, unless the controller is broken).
+        c.jac = DMatrix::zeros(6, 5);
+        let e = c.step(&standing_measurement()).unwrap_err();
+        assert!(matches!(e, ControlError::Dynamics(DynamicsError::SizeMismatch { .. })), "{e:?}");
+        assert!(e.to_string().starts_with("controller dynamics: "), "{e}");
     }
 }

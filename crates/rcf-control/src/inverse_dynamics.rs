@@ -88,8 +88,8 @@ mod tests {
             let f = SVector::<f64, 3>::new(lambda[3 * k], lambda[3 * k + 1], lambda[3 * k + 2]);
             res -= jc[k].transpose() * f;
         }
-        for r in 0..12 {
-            res[6 + r] -= tau[r];
+        for (r, k) in dynamics::JOINTS.enumerate() {
+            res[k] -= tau[r];
         }
         assert!(res.amax() < 1e-6 * b.amax(), "residual {res:?}");
     }

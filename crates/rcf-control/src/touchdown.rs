@@ -6,7 +6,7 @@
 //! 3 × 3 block of the foot's Jacobian on the leg's own joints and `b_leg` the leg's rows of
 //! `M q̈ + h` (from RNEA).
 
-use crate::coords::{dynamics, NJ, NV};
+use crate::coords::{dynamics, leg_values, NJ, NV};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 /// Touchdown detection parameters.
@@ -33,8 +33,8 @@ pub fn foot_force_from_torques(
 ) -> Vector3<f64> {
     let c0 = dynamics::leg(leg).start;
     let jl: Matrix3<f64> = j_foot.fixed_view::<3, 3>(0, c0).into_owned();
-    let r =
-        Vector3::new(tau_meas[3 * leg] - b[c0], tau_meas[3 * leg + 1] - b[c0 + 1], tau_meas[3 * leg + 2] - b[c0 + 2]);
+    let t = leg_values(tau_meas, leg);
+    let r = Vector3::new(t[0] - b[c0], t[1] - b[c0 + 1], t[2] - b[c0 + 2]);
     match jl.transpose().try_inverse() {
         Some(inv) => -(inv * r),
         None => Vector3::zeros(),
