@@ -473,3 +473,64 @@ fn capture_model_reaches_the_controller_and_a_bad_one_is_named() {
     let e = parse_err("[controller]\n\ncapture_model = \"spring\"\n");
     assert_points_at(&e, "controller.capture_model", 3, "spring");
 }
+
+// --- controller keys ----------------------------------------------------------------------------
+
+#[test]
+fn inverse_dynamics_legs_reaches_the_controller_and_a_bad_one_is_named() {
+    let params =
+        |text: &str| *Scenario::parse(text, "s.toml").unwrap().build().unwrap().closed_loop.controller.params();
+    assert!(!params("").id_loaded_legs_only, "the paper's set is the default");
+    assert!(params("[controller]\ninverse_dynamics_legs = \"loaded\"\n").id_loaded_legs_only);
+    assert!(!params("[controller]\ninverse_dynamics_legs = \"planned_stance\"\n").id_loaded_legs_only);
+    let e = parse_err("[controller]\npush_recovery = true\ninverse_dynamics_legs = \"touching\"\n");
+    assert_points_at(&e, "controller.inverse_dynamics_legs", 3, "touching");
+    assert!(e.to_string().contains("planned_stance") && e.to_string().contains("loaded"), "lists the names: {e}");
+}
+
+#[test]
+fn controller_gains_reach_the_controller() {
+    let text = "[controller]\ninverse_dynamics = false\nkinematic_adjustment_gain = 0.5\npush_recovery_gain = 0.8\n\
+                push_recovery_yaw_lever = 0.0\nkp_stance = 400.0\nkd_stance = 12.0\nkp_swing = 200.0\nkd_swing = 6.0\n\
+                trunk_kp_roll = 600.0\ntrunk_kd_roll = 60.0\ntrunk_kp_pitch = 700.0\ntrunk_kd_pitch = 70.0\n\
+                trunk_kp_height = 0.0\ntrunk_kd_height = 0.0\n";
+    let s = Scenario::parse(text, "s.toml").unwrap();
+    let run = s.build().unwrap();
+    let p = run.closed_loop.controller.params();
+    assert!(!p.inverse_dynamics);
+    assert_eq!((p.kinematic_adjustment_gain, p.push_recovery.gain, p.push_recovery.yaw_lever), (0.5, 0.8, 0.0));
+    assert_eq!((p.kp_stance, p.kd_stance, p.kp_swing, p.kd_swing), (400.0, 12.0, 200.0, 6.0));
+    let t = &p.trunk;
+    assert_eq!((t.kp_roll, t.kd_roll, t.kp_pitch, t.kd_pitch), (600.0, 60.0, 700.0, 70.0));
+    assert_eq!((t.kp_height, t.kd_height), (0.0, 0.0));
+    // Every other parameter keeps its default (the ones the controller computes aside).
+    let d = rcf_control::controller::ControllerParams::default();
+    assert_eq!((p.stance_width, p.push_recovery.enabled, p.trunk.enabled), (d.stance_width, false, true));
+    // The stiff-stance model's leg stiffness follows the stance gain (computed from kp_stance).
+    let stiff = |kp: f64| {
+        let text = format!("[controller]\nkp_stance = {kp}\n");
+        let run = Scenario::parse(&text, "s.toml").unwrap().build().unwrap();
+        run.closed_loop.controller.params().push_recovery.leg_lateral_stiffness
+    };
+    assert!((stiff(600.0) / stiff(300.0) - 2.0).abs() < 1e-9);
+}
+
+#[test]
+fn negative_or_unknown_gains_are_named() {
+    let e = parse_err("[controller]\n\ntrunk_kp_roll = -1.0\n");
+    assert_points_at(&e, "controller.trunk_kp_roll", 3, "-1");
+    let e = parse_err("[controller]\nkp_stance = 300.0\nkp_stanse = 1.0\n");
+    assert_points_at(&e, "controller.kp_stanse", 3, "kp_stanse");
+    let e = parse_err("[controller]\npush_recovery_gain = nan\n");
+    assert_points_at(&e, "controller.push_recovery_gain", 2, "NaN");
+}
+
+#[test]
+fn a_nested_table_is_an_unknown_key_not_a_syntax_error() {
+    // `[controller.gains]` without `[controller]`: a table the span map cannot follow.
+    let e = parse_err("duration = 3.0\n[controller.gains]\nkp = 1.0\n");
+    eprintln!("{e}");
+    assert!(matches!(e, ScenarioError::Invalid { .. }), "{e}");
+    assert!(e.to_string().contains("gains") && e.to_string().contains("unknown key"), "{e}");
+    assert_eq!(e.line(), Some(2), "{e}");
+}

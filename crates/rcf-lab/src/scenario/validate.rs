@@ -1,0 +1,244 @@
+//! Range and combination checks of a deserialised [`Scenario`] (serde has already checked names
+//! and types); each error names the dotted key and its line.
+
+use super::error::fmt_num;
+use super::schema::{DisturbanceSpec, TerrainKind};
+use super::{Scenario, ScenarioError};
+use rcf_sim::terrain::{RoughConfig, TerrainError};
+use rcf_sim::SimConfig;
+
+// ---------------------------------------------------------------------------------------------
+// Parsing and validation
+// ---------------------------------------------------------------------------------------------
+
+impl Scenario {
+    /// Checks every value's range and the combinations of keys (done by [`Scenario::parse`] and
+    /// [`Scenario::build`]; call it again after changing fields in code).
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        if let Some(n) = &self.name {
+            let ok = !n.is_empty() && n.chars().all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c));
+            if !ok || n.starts_with('.') {
+                return Err(self.err("name", "a file-name-safe name (letters, digits, _ - .)", format!("{n:?}")));
+            }
+        }
+        let d = self.duration;
+        self.check("duration", d, d > 0.0 && d <= 3600.0, "a duration in (0, 3600] s")?;
+        self.validate_robot()?;
+        self.validate_terrain()?;
+        self.validate_gait()?;
+        for (i, dist) in self.disturbances.iter().enumerate() {
+            self.validate_disturbance(i, dist)?;
+        }
+        self.validate_controller()?;
+        let iv = self.log.interval;
+        let dt = SimConfig::default().dt;
+        self.check("log.interval", iv, iv >= dt - 1e-12, &format!("an interval ≥ the time step ({dt} s)"))?;
+        Ok(())
+    }
+
+    fn validate_robot(&self) -> Result<(), ScenarioError> {
+        if self.robot.model.is_some() && self.robot.urdf.is_some() {
+            return Err(self.err("robot.urdf", "either `model` or `urdf`, not both", "both"));
+        }
+        Ok(())
+    }
+
+    fn validate_terrain(&self) -> Result<(), ScenarioError> {
+        let t = &self.terrain;
+        let kind = t.kind;
+        let allowed: &[&str] = match kind {
+            TerrainKind::Flat => &[],
+            TerrainKind::Incline => &["roll", "pitch"],
+            TerrainKind::Boxes => &["boxes"],
+            TerrainKind::Rough => &[
+                "seed",
+                "x_min",
+                "x_max",
+                "y_min",
+                "y_max",
+                "width_min",
+                "width_max",
+                "height_min",
+                "height_max",
+                "coverage",
+            ],
+        };
+        let given = [
+            ("roll", t.roll.is_some()),
+            ("pitch", t.pitch.is_some()),
+            ("boxes", t.boxes.is_some()),
+            ("seed", t.seed.is_some()),
+            ("x_min", t.x_min.is_some()),
+            ("x_max", t.x_max.is_some()),
+            ("y_min", t.y_min.is_some()),
+            ("y_max", t.y_max.is_some()),
+            ("width_min", t.width_min.is_some()),
+            ("width_max", t.width_max.is_some()),
+            ("height_min", t.height_min.is_some()),
+            ("height_max", t.height_max.is_some()),
+            ("coverage", t.coverage.is_some()),
+        ];
+        for (k, g) in given {
+            if g && !allowed.contains(&k) {
+                let mut keys = vec!["kind", "height"];
+                keys.extend_from_slice(allowed);
+                return Err(self.err(
+                    &format!("terrain.{k}"),
+                    format!("a key of a `kind = \"{}\"` terrain ({})", kind.name(), keys.join(", ")),
+                    format!("`{k}`"),
+                ));
+            }
+        }
+        let fin = |k: &str, v: Option<f64>| match v {
+            Some(x) => self.check(&format!("terrain.{k}"), x, true, "a finite number"),
+            None => Ok(()),
+        };
+        fin("height", t.height)?;
+        let half_pi = std::f64::consts::FRAC_PI_2;
+        for (k, v) in [("roll", t.roll), ("pitch", t.pitch)] {
+            if let Some(a) = v {
+                self.check(&format!("terrain.{k}"), a, a.abs() < half_pi, "an angle with |angle| < π/2 rad")?;
+            }
+        }
+        if kind == TerrainKind::Boxes && t.boxes.is_none() {
+            return Err(self.err("terrain", "a `boxes` list for `kind = \"boxes\"`", "no `boxes`"));
+        }
+        for (i, b) in t.boxes.iter().flatten().enumerate() {
+            for (k, r) in [("x", b.x), ("y", b.y)] {
+                let key = format!("terrain.boxes[{i}].{k}");
+                for v in r {
+                    self.check(&key, v, true, "finite numbers")?;
+                }
+                if r[0] >= r[1] {
+                    return Err(self.err(&key, "[min, max] with min < max", format!("[{}, {}]", r[0], r[1])));
+                }
+            }
+            let key = format!("terrain.boxes[{i}].height");
+            self.check(&key, b.height, b.height > 0.0, "a height > 0 m")?;
+        }
+        if kind == TerrainKind::Rough {
+            self.rough_config().validate().map_err(|e| self.terrain_err(e))?;
+        }
+        Ok(())
+    }
+
+    /// The rough terrain's parameters: [`RoughConfig::default`] where the file says nothing.
+    pub(super) fn rough_config(&self) -> RoughConfig {
+        let t = &self.terrain;
+        let d = RoughConfig::default();
+        RoughConfig {
+            x_min: t.x_min.unwrap_or(d.x_min),
+            x_max: t.x_max.unwrap_or(d.x_max),
+            y_min: t.y_min.unwrap_or(d.y_min),
+            y_max: t.y_max.unwrap_or(d.y_max),
+            base: t.height.unwrap_or(d.base),
+            width_min: t.width_min.unwrap_or(d.width_min),
+            width_max: t.width_max.unwrap_or(d.width_max),
+            height_min: t.height_min.unwrap_or(d.height_min),
+            height_max: t.height_max.unwrap_or(d.height_max),
+            coverage: t.coverage.unwrap_or(d.coverage),
+        }
+    }
+
+    /// A terrain error of the simulator as an error at the terrain key it is about.
+    pub(super) fn terrain_err(&self, e: TerrainError) -> ScenarioError {
+        let TerrainError::InvalidParameter { field, expected, found } = &e else {
+            return self.err("terrain", "a valid terrain", e.to_string());
+        };
+        let field = match field.as_str() {
+            "base" => "height",
+            f => f,
+        };
+        self.err(&format!("terrain.{field}"), expected.clone(), found.clone())
+    }
+
+    fn validate_gait(&self) -> Result<(), ScenarioError> {
+        let g = &self.gait;
+        let f = g.step_frequency_hz;
+        self.check("gait.step_frequency_hz", f, f > 0.0 && f <= 4.0, "a frequency in (0, 4] Hz")?;
+        let df = g.duty_factor;
+        self.check("gait.duty_factor", df, df > 0.0 && df < 1.0, "a number in (0, 1)")?;
+        let h = g.step_height;
+        self.check("gait.step_height", h, h > 0.0 && h <= 0.2, "a height in (0, 0.2] m")?;
+        let mut last = 0.0;
+        for (i, c) in g.schedule.iter().enumerate() {
+            let key = format!("gait.schedule[{i}].at");
+            self.check(&key, c.at, c.at >= 0.0, "a time ≥ 0 s")?;
+            if c.at < last {
+                return Err(self.err(&key, format!("a time ≥ the previous entry's ({last} s)"), fmt_num(c.at)));
+            }
+            last = c.at;
+            for (k, v) in [("vx", c.vx), ("vy", c.vy), ("yaw_rate", c.yaw_rate)] {
+                self.check(&format!("gait.schedule[{i}].{k}"), v, true, "a finite number")?;
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_disturbance(&self, i: usize, d: &DisturbanceSpec) -> Result<(), ScenarioError> {
+        let k = |s: &str| format!("disturbance[{i}].{s}");
+        match (d.force, d.torque) {
+            (Some(_), Some(_)) => return Err(self.err(&k("torque"), "either `force` or `torque`, not both", "both")),
+            (None, None) => {
+                return Err(self.err(&format!("disturbance[{i}]"), "a `force` or a `torque`", "neither"));
+            }
+            _ => {}
+        }
+        if d.torque.is_some() && d.point.is_some() {
+            return Err(self.err(&k("point"), "no `point` with a pure `torque`", "a point"));
+        }
+        for (name, v) in [("force", d.force), ("torque", d.torque), ("point", d.point)] {
+            for x in v.into_iter().flatten() {
+                self.check(&k(name), x, true, "finite numbers")?;
+            }
+        }
+        match (d.at, d.at_swing_start) {
+            (Some(_), Some(_)) => {
+                return Err(self.err(&k("at_swing_start"), "either `at` or `at_swing_start`, not both", "both"));
+            }
+            (None, None) => {
+                return Err(self.err(&format!("disturbance[{i}]"), "a start: `at` or `at_swing_start`", "neither"));
+            }
+            (Some(t), None) => {
+                self.check(&k("at"), t, t >= 0.0, "a time ≥ 0 s")?;
+                if d.after.is_some() {
+                    return Err(self.err(&k("after"), "`after` only with `at_swing_start`", "`after` with `at`"));
+                }
+            }
+            (None, Some(_)) => {
+                if let Some(a) = d.after {
+                    self.check(&k("after"), a, a >= 0.0, "a time ≥ 0 s")?;
+                }
+            }
+        }
+        self.check(&k("duration"), d.duration, d.duration > 0.0, "a duration > 0 s")
+    }
+
+    fn validate_controller(&self) -> Result<(), ScenarioError> {
+        let c = &self.controller;
+        if let Some(w) = c.stance_width {
+            self.check("controller.stance_width", w, w > 0.0 && w <= 0.5, "a width in (0, 0.5] m")?;
+        }
+        let non_negative = [
+            ("controller.push_recovery_gain", c.push_recovery_gain),
+            ("controller.push_recovery_yaw_lever", c.push_recovery_yaw_lever),
+            ("controller.kinematic_adjustment_gain", c.kinematic_adjustment_gain),
+            ("controller.kp_stance", c.kp_stance),
+            ("controller.kd_stance", c.kd_stance),
+            ("controller.kp_swing", c.kp_swing),
+            ("controller.kd_swing", c.kd_swing),
+            ("controller.trunk_kp_roll", c.trunk_kp_roll),
+            ("controller.trunk_kd_roll", c.trunk_kd_roll),
+            ("controller.trunk_kp_pitch", c.trunk_kp_pitch),
+            ("controller.trunk_kd_pitch", c.trunk_kd_pitch),
+            ("controller.trunk_kp_height", c.trunk_kp_height),
+            ("controller.trunk_kd_height", c.trunk_kd_height),
+        ];
+        for (key, v) in non_negative {
+            if let Some(x) = v {
+                self.check(key, x, x >= 0.0, "a finite number ≥ 0")?;
+            }
+        }
+        Ok(())
+    }
+}
