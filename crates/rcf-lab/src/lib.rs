@@ -1,9 +1,9 @@
 //! # rcf-lab
 //!
 //! Experiments with the simulated robot: the closed loop between `rcf-control` and `rcf-sim`,
-//! scenario files and their runs, the per-tick run log, the paper's experiments and their
-//! report (`reproduce`), the push-robustness sweep, and the model report. The `rcf` binary is its
-//! front end.
+//! scenario files, their runs and their tick-by-tick traces (`rcf trace`), the per-tick run log,
+//! the paper's experiments and their report (`reproduce`), the push-robustness sweep, and the
+//! model report. The `rcf` binary is its front end.
 #![warn(missing_docs)]
 
 pub mod closed_loop;

@@ -90,10 +90,43 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Run a scenario file and print a trace for debugging, every N simulation steps: base pose,
+    /// the controller's velocity estimate against the truth, status, per leg the stance flags,
+    /// simulated contacts, foot forces (simulated and estimated) and capture offsets; more by
+    /// flag. Push starts and a fall are marked; the summary ends it.
+    Trace(TraceArgs),
     /// Robustness map: the largest push held while trotting in place, by bisection on the force,
     /// over push directions and push phases. Writes DIR/robustness.csv and DIR/robustness.svg
     /// (or, with --shard, one CSV shard to merge later with `rcf sweep merge`).
     Sweep(SweepCommand),
+}
+
+#[derive(Args)]
+struct TraceArgs {
+    /// The scenario (TOML; see scenarios/, e.g. scenarios/lateral_push_100.toml).
+    scenario: PathBuf,
+    /// Print every N simulation steps (1 ms each).
+    #[arg(long, value_name = "N", default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
+    every: u64,
+    /// Print from this simulated time on (s); the run starts at 0 all the same.
+    #[arg(long, value_name = "S", default_value_t = 0.0)]
+    from: f64,
+    /// Stop the run at this simulated time (s; default: the scenario's duration).
+    #[arg(long, value_name = "S")]
+    to: Option<f64>,
+    /// Per leg: foot position and velocity against their targets (base frame), the output
+    /// filter's touchdown depth and height, foot force and slip.
+    #[arg(long)]
+    legs: bool,
+    /// The simulated contact points in world: the feet, and any other point touching.
+    #[arg(long)]
+    contacts: bool,
+    /// Joint positions, tracking errors (target - actual) and torques.
+    #[arg(long)]
+    joints: bool,
+    /// Per stance leg, the foot force each torque source asks for (feed-forward, trunk, PD).
+    #[arg(long)]
+    torques: bool,
 }
 
 #[derive(Args)]
@@ -253,6 +286,7 @@ fn run() -> Result<()> {
             println!("  wall time:        {wall:.2} s ({:.0}x real time)", duration / wall);
         }
         Command::Run { scenario, out, duration, quiet } => run_scenario(&scenario, out, duration, quiet)?,
+        Command::Trace(a) => trace_scenario(a)?,
         Command::Sweep(SweepCommand { action: Some(SweepAction::Merge { shards, out, quiet }), .. }) => {
             let files = shards.iter().map(|p| sweep::read_csv(p)).collect::<Result<Vec<_>>>()?;
             let (grid, rows) = sweep::merge(&files)?;
@@ -396,5 +430,22 @@ fn run_scenario(path: &std::path::Path, out: Option<PathBuf>, duration: Option<f
             println!("  {}", p.display());
         }
     }
+    Ok(())
+}
+
+fn trace_scenario(a: TraceArgs) -> Result<()> {
+    let mut run = rcf_lab::scenario::Scenario::from_file(&a.scenario)?.build()?;
+    let options = rcf_lab::scenario::TraceOptions {
+        every: a.every,
+        from: a.from,
+        to: a.to,
+        legs: a.legs,
+        contacts: a.contacts,
+        joints: a.joints,
+        torques: a.torques,
+    };
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    rcf_lab::scenario::trace(&mut run, &options, &mut out)?;
+    std::io::Write::flush(&mut out).context("writing the trace")?;
     Ok(())
 }

@@ -139,9 +139,7 @@ impl RunLog {
         row[C_RPY..C_RPY + 3].copy_from_slice(&[roll, pitch, yaw]);
         let v = t.base_linear_velocity;
         row[C_VEL..C_VEL + 3].copy_from_slice(v.as_slice());
-        let (s, c) = yaw.sin_cos();
-        row[C_VEL_H] = c * v.x + s * v.y;
-        row[C_VEL_H + 1] = -s * v.x + c * v.y;
+        row[C_VEL_H..C_VEL_H + 2].copy_from_slice(&horizontal_velocity(&v, yaw));
         row[C_EST..C_EST + 3].copy_from_slice(st.base_velocity_h.as_slice());
         let q = cl.world.q();
         let qd = cl.world.v();
@@ -234,6 +232,13 @@ impl RunLog {
         )?;
         Ok(out)
     }
+}
+
+/// A world-axes velocity `v` in the horizontal frame of a trunk at `yaw` (x forward along the
+/// heading, y to its left): `[x, y]` \[m/s\].
+pub fn horizontal_velocity(v: &nalgebra::Vector3<f64>, yaw: f64) -> [f64; 2] {
+    let (s, c) = yaw.sin_cos();
+    [c * v.x + s * v.y, -s * v.x + c * v.y]
 }
 
 /// The CSV name of a controller status.

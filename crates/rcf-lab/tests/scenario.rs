@@ -2,7 +2,7 @@
 //! error naming the dotted key and its line; a short run writes the expected CSV, bit-identically
 //! when repeated.
 
-use rcf_lab::scenario::{Scenario, ScenarioError};
+use rcf_lab::scenario::{trace, Pair, Scenario, ScenarioError, TraceError, TraceOptions};
 use std::path::{Path, PathBuf};
 
 fn scenarios_dir() -> PathBuf {
@@ -73,6 +73,15 @@ fn examples_say_what_the_issue_asks() {
     let g = &rough.gait;
     assert!((g.schedule[0].vx * g.duty_factor / g.step_frequency_hz - 0.12).abs() < 1e-12);
     assert_eq!(rough.controller.adaptive_step_depth, Some(true));
+    // The debugging case of `rcf trace`: the 100 N lateral push of the push trials.
+    let small = load("lateral_push_100.toml");
+    let d = &small.disturbances[0];
+    assert_eq!(
+        (d.force, d.point, d.at_swing_start),
+        (Some([0.0, 100.0, 0.0]), Some([0.0, -0.17, 0.0]), Some(Pair::LfRh))
+    );
+    assert_eq!((d.after, d.duration), (Some(5.0), 1.0));
+    assert_eq!(small.controller.push_recovery, Some(true));
 }
 
 #[test]
@@ -533,4 +542,75 @@ fn a_nested_table_is_an_unknown_key_not_a_syntax_error() {
     assert!(matches!(e, ScenarioError::Invalid { .. }), "{e}");
     assert!(e.to_string().contains("gains") && e.to_string().contains("unknown key"), "{e}");
     assert_eq!(e.line(), Some(2), "{e}");
+}
+
+// --- trace --------------------------------------------------------------------------------------
+
+const TRACED: &str = "duration = 3.0\n[gait]\nschedule = [{ at = 1.6 }]\n[[disturbance]]\nforce = [0.0, 50.0, 0.0]\n\
+                      at_swing_start = \"LF_RH\"\nafter = 2.0\nduration = 0.3\n";
+
+#[test]
+fn trace_prints_the_window_and_every_group_and_leaves_the_run_unchanged() {
+    let s = Scenario::parse(TRACED, "trace.toml").unwrap();
+    let options =
+        TraceOptions { every: 50, from: 2.4, to: Some(2.9), legs: true, contacts: true, joints: true, torques: true };
+    let mut out = Vec::new();
+    let summary = trace(&mut s.build().unwrap(), &options, &mut out).unwrap();
+    let text = String::from_utf8(out).unwrap();
+    let count = |prefix: &str| text.lines().filter(|l| l.starts_with(prefix)).count();
+    // Ticks every 50 steps from 2.4 s to 2.9 s (the LF/RH pair swings at about 1.95 s and 2.57 s).
+    let ticks: Vec<&str> = text.lines().filter(|l| l.starts_with("t ")).collect();
+    assert_eq!(ticks.len(), 11, "{text}");
+    assert!(ticks[0].starts_with("t    2.400 |") && ticks[10].starts_with("t    2.900 |"), "{text}");
+    assert!(ticks.iter().all(|l| l.contains("walking") && l.contains("stance ") && l.contains("dyc")), "{text}");
+    // The run stopped at `to`, as an untraced run stopped there: the trace only reads.
+    let mut plain = s.build().unwrap();
+    while plain.time() < 2.9 - 1e-9 {
+        plain.step().unwrap();
+    }
+    assert_eq!(plain.summary(), summary);
+    assert!((summary.duration - 2.9).abs() < 1e-9);
+    // The push start is marked, the summary ends the trace.
+    let t_push = summary.push_times[0].expect("the LF/RH pair swings after 2 s");
+    assert!(text.contains(&format!("# push 0 starts at t = {t_push:.3} s")), "{text}");
+    assert_eq!(text.lines().last(), Some(format!("# {summary}").as_str()));
+    // The groups, under every tick.
+    for leg in ["LF", "RF", "LH", "RH"] {
+        assert_eq!(count(&format!("    {leg} foot (")), 11, "{text}");
+    }
+    for foot in ["lf_foot", "rf_foot", "lh_foot", "rh_foot"] {
+        assert_eq!(count(&format!("    contact {foot} at (")), 11, "{text}");
+    }
+    for row in ["    q ", "    q_err ", "    tau "] {
+        assert_eq!(count(row), 11, "{text}");
+    }
+    // Torque sources for each stance leg: two or four per tick in a trot.
+    let sources = text.lines().filter(|l| l.contains("force on the ground asked for by feed-forward (")).count();
+    assert!((22..=44).contains(&sources), "{sources}: {text}");
+}
+
+#[test]
+fn trace_without_groups_prints_one_line_per_tick() {
+    let s = Scenario::parse(TRACED, "trace.toml").unwrap();
+    let mut out = Vec::new();
+    trace(&mut s.build().unwrap(), &TraceOptions { every: 100, to: Some(1.0), ..TraceOptions::default() }, &mut out)
+        .unwrap();
+    let text = String::from_utf8(out).unwrap();
+    assert_eq!(text.lines().filter(|l| l.starts_with("t ")).count(), 10, "{text}");
+    assert!(text.lines().all(|l| l.starts_with("t ") || l.starts_with('#')), "{text}");
+}
+
+#[test]
+fn trace_options_out_of_range_are_errors() {
+    let s = Scenario::parse(TRACED, "trace.toml").unwrap();
+    let bad = |o: TraceOptions| match trace(&mut s.build().unwrap(), &o, &mut Vec::new()) {
+        Err(e @ TraceError::Option { .. }) => e.to_string(),
+        other => panic!("expected an option error, got {other:?}"),
+    };
+    let d = TraceOptions::default();
+    assert!(bad(TraceOptions { every: 0, ..d }).contains("`every`"));
+    assert!(bad(TraceOptions { from: 3.0, ..d }).contains("`from`"));
+    assert!(bad(TraceOptions { from: f64::NAN, ..d }).contains("`from`"));
+    let e = bad(TraceOptions { from: 2.0, to: Some(1.0), ..d });
+    assert!(e.contains("`to`") && e.contains("found 1"), "{e}");
 }

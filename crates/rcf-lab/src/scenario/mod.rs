@@ -62,6 +62,7 @@ mod parse;
 mod run;
 pub mod schema;
 mod spans;
+pub mod trace;
 mod validate;
 
 pub use error::ScenarioError;
@@ -71,3 +72,4 @@ pub use schema::{
     InverseDynamicsLegs, LogSpec, NoiseLevel, Pair, RobotModel, RobotSpec, Scenario, SensorSpec, TerrainKind,
     TerrainSpec,
 };
+pub use trace::{trace, TraceError, TraceOptions};

@@ -245,6 +245,11 @@ impl ScenarioRun {
         }
     }
 
+    /// When the robot first fell \[s\] (see [`RunSummary::fell`]), if it did.
+    pub fn fell_at(&self) -> Option<f64> {
+        self.tracker.fell_at
+    }
+
     /// Number of `[[disturbance]]`s.
     pub fn push_count(&self) -> usize {
         self.pushes.starts.len()

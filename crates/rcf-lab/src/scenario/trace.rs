@@ -1,0 +1,340 @@
+//! The trace of a scenario run (`rcf trace`): what a developer debugging a push looks at, tick by
+//! tick, as text.
+//!
+//! Every printed tick is one line (fixed-width columns, legend in the header):
+//!
+//! - `t`: simulated time \[s\];
+//! - `base`: trunk position, world \[m\]; `rpy`: roll, pitch, yaw \[deg\] (ground truth);
+//! - `v_h`: the trunk's true horizontal velocity in the horizontal (yaw-aligned) frame, then
+//!   `est`, the controller's leg-odometry estimate of it \[m/s\];
+//! - the controller's status, `trunk` (1: the trunk controller produced torques) and `clamp`
+//!   (1: a leg target was out of reach and clamped);
+//! - per leg LF RF LH RH: `stance` (the controller's stance flags), `contact` (the simulated foot
+//!   touches), `fz` (the simulated vertical foot force \[N\]), `est` (the controller's estimate of
+//!   it from the joint torques \[N\]) and `dyc` (the capture-point offsets fed to the CPG \[m\]).
+//!
+//! Optional groups add indented lines under each tick ([`TraceOptions`]): `legs` (foot position
+//! and velocity against their targets in the base frame, the filter's `z_td` and height, the foot
+//! force and slip), `contacts` (the simulated contact points in world: the four feet, and any
+//! other point touching), `joints` (positions, tracking errors, torques) and `torques` (per
+//! stance leg, the foot force each torque source asks for). Push starts and the first fall are
+//! printed as `#` lines when they happen, the run's summary at the end.
+
+use super::{RunSummary, ScenarioError, ScenarioRun};
+use crate::run_log::{horizontal_velocity, status_name};
+use nalgebra::Vector3;
+use rcf_control::leg_ik::{hyq_legs, LegError, LegGeometry};
+use std::io::{self, Write};
+use thiserror::Error;
+
+/// Leg names in the paper's order, as the trace prints them.
+const LEG_NAMES: [&str; 4] = ["LF", "RF", "LH", "RH"];
+
+/// What [`trace`] prints and when.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TraceOptions {
+    /// Print every `every` simulation steps (≥ 1; default 10: every 10 ms at the 1 ms step).
+    pub every: u64,
+    /// Print from this time on \[s\] (default 0).
+    pub from: f64,
+    /// Stop the run (and the trace) at this time \[s\] (default: the scenario's duration; a
+    /// later time is the duration).
+    pub to: Option<f64>,
+    /// Per leg: foot position and velocity against their targets, filter, foot force, slip.
+    pub legs: bool,
+    /// The simulated contact points in world (the feet, and every other point touching).
+    pub contacts: bool,
+    /// Joint positions, tracking errors (target − actual) and torques.
+    pub joints: bool,
+    /// Per stance leg, the foot force asked for by each torque source (feed-forward, trunk
+    /// controller, joint PD).
+    pub torques: bool,
+}
+
+impl Default for TraceOptions {
+    fn default() -> Self {
+        Self { every: 10, from: 0.0, to: None, legs: false, contacts: false, joints: false, torques: false }
+    }
+}
+
+/// Why a trace failed.
+#[derive(Debug, Error)]
+pub enum TraceError {
+    /// The scenario failed while running.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// An option out of range.
+    #[error("trace option `{option}`: expected {expected}, found {found}")]
+    Option {
+        /// The option (`every`, `from`, `to`).
+        option: &'static str,
+        /// What a valid value is.
+        expected: String,
+        /// What was found.
+        found: String,
+    },
+    /// The legs of the robot could not be described (for the `legs` and `torques` groups).
+    #[error("the robot's legs: {0}")]
+    Legs(#[from] LegError),
+    /// Writing the trace failed.
+    #[error("writing the trace: {0}")]
+    Io(#[from] io::Error),
+}
+
+impl TraceOptions {
+    /// Checks the options against a run of `duration` seconds; returns the time the trace ends.
+    pub fn end_time(&self, duration: f64) -> Result<f64, TraceError> {
+        let bad =
+            |option, expected: String, found: f64| TraceError::Option { option, expected, found: found.to_string() };
+        if self.every == 0 {
+            return Err(TraceError::Option { option: "every", expected: "at least 1 step".into(), found: "0".into() });
+        }
+        if !(self.from.is_finite() && self.from >= 0.0 && self.from < duration) {
+            return Err(bad("from", format!("a time in [0, {duration}) s (the scenario's duration)"), self.from));
+        }
+        match self.to {
+            Some(to) if !(to.is_finite() && to > self.from) => {
+                Err(bad("to", format!("a time after `from` ({} s)", self.from), to))
+            }
+            Some(to) => Ok(to.min(duration)),
+            None => Ok(duration),
+        }
+    }
+}
+
+/// Runs `run` (just built, or anywhere before its end) up to the trace's end time and writes the
+/// trace to `out` (see the module documentation); returns the run's summary.
+pub fn trace<W: Write>(run: &mut ScenarioRun, options: &TraceOptions, out: &mut W) -> Result<RunSummary, TraceError> {
+    let end = options.end_time(run.duration())?;
+    let legs = hyq_legs(run.closed_loop.world.model())?;
+    let feet = foot_contacts(run);
+    write_header(out, run, options, end)?;
+    let mut started = vec![false; run.push_count()];
+    let mut fell = false;
+    while run.time() < end - 1e-9 {
+        run.step()?;
+        write_events(out, run, &mut started, &mut fell)?;
+        let t = run.time();
+        if t >= options.from - 1e-9 && run.closed_loop.world.step_count() % options.every == 0 {
+            write_tick(out, run, &feet)?;
+            if options.legs {
+                write_legs(out, run, &legs, &feet)?;
+            }
+            if options.contacts {
+                write_contacts(out, run, &feet)?;
+            }
+            if options.joints {
+                write_joints(out, run)?;
+            }
+            if options.torques {
+                write_torque_sources(out, run, &legs)?;
+            }
+        }
+    }
+    let summary = run.summary();
+    writeln!(out, "# {summary}")?;
+    Ok(summary)
+}
+
+/// The contact points of the four feet (paper order), `None` for a foot without one.
+fn foot_contacts(run: &ScenarioRun) -> [Option<usize>; 4] {
+    rcf_dynamics::hyq::FOOT_FRAMES.map(|f| run.closed_loop.world.contact_index(f))
+}
+
+/// The header: what is traced and the legend of the tick line.
+fn write_header<W: Write>(out: &mut W, run: &ScenarioRun, o: &TraceOptions, end: f64) -> io::Result<()> {
+    let dt = run.closed_loop.world.dt();
+    writeln!(
+        out,
+        "# rcf trace {}: every {} steps ({} s) from t = {} s to {end} s",
+        run.name(),
+        o.every,
+        o.every as f64 * dt,
+        o.from
+    )?;
+    writeln!(
+        out,
+        "# t [s] | base x y z [m] | rpy roll pitch yaw [deg] | v_h true x y, est x y [m/s] | status, trunk, clamp | \
+         per leg LF RF LH RH: stance (controller), contact (sim), fz sim / est [N], dyc capture offsets [m]"
+    )
+}
+
+/// `#` lines for the pushes that started and the fall, at the tick they happen.
+fn write_events<W: Write>(out: &mut W, run: &ScenarioRun, started: &mut [bool], fell: &mut bool) -> io::Result<()> {
+    for (i, s) in started.iter_mut().enumerate() {
+        if let (false, Some(t)) = (*s, run.push_time(i)) {
+            *s = true;
+            writeln!(out, "# push {i} starts at t = {t:.3} s")?;
+        }
+    }
+    if let (false, Some(t)) = (*fell, run.fell_at()) {
+        *fell = true;
+        writeln!(out, "# the robot fell at t = {t:.3} s")?;
+    }
+    Ok(())
+}
+
+/// The tick line.
+fn write_tick<W: Write>(out: &mut W, run: &ScenarioRun, feet: &[Option<usize>; 4]) -> io::Result<()> {
+    let cl = &run.closed_loop;
+    let truth = cl.world.truth();
+    let st = &cl.controller.state;
+    let (roll, pitch, yaw) = truth.base_orientation.euler_angles();
+    let p = truth.base_position;
+    let v_h = horizontal_velocity(&truth.base_linear_velocity, yaw);
+    let est = st.base_velocity_h;
+    let contact = |i: usize| feet[i].map(|k| truth.contacts[k]);
+    let flag = |b: bool| if b { '1' } else { '0' };
+    let stance: String = st.stance.iter().map(|&b| flag(b)).collect();
+    let touching: String = (0..4).map(|i| flag(contact(i).is_some_and(|c| c.touching))).collect();
+    let clamped = cl.last.is_some_and(|o| o.ik_clamped);
+    write!(
+        out,
+        "t {:8.3} | base {:+7.3} {:+7.3} {:+7.3} | rpy {:+6.1} {:+6.1} {:+6.1} | v_h {:+6.3} {:+6.3} est {:+6.3} {:+6.3} \
+         | {:<11} trunk {} clamp {} | stance {stance} contact {touching} | fz",
+        run.time(),
+        p.x,
+        p.y,
+        p.z,
+        roll.to_degrees(),
+        pitch.to_degrees(),
+        yaw.to_degrees(),
+        v_h[0],
+        v_h[1],
+        est.x,
+        est.y,
+        status_name(st.status),
+        flag(st.trunk_active),
+        flag(clamped),
+    )?;
+    for i in 0..4 {
+        write!(out, " {:4.0}", contact(i).map_or(0.0, |c| c.force.z))?;
+    }
+    write!(out, " est")?;
+    for f in st.foot_force_z {
+        write!(out, " {f:4.0}")?;
+    }
+    write!(out, " | dyc")?;
+    for d in st.capture_offsets {
+        write!(out, " {d:+6.3}")?;
+    }
+    writeln!(out)
+}
+
+/// `(x, y, z)` with `decimals` decimals and a sign.
+fn vec3(v: &Vector3<f64>, decimals: usize) -> String {
+    format!("({:+.*} {:+.*} {:+.*})", decimals, v.x, decimals, v.y, decimals, v.z)
+}
+
+/// Leg `i`'s three entries of a joint vector.
+fn leg_of(v: &[f64], i: usize) -> [f64; 3] {
+    [v[3 * i], v[3 * i + 1], v[3 * i + 2]]
+}
+
+/// The true joint positions and velocities (the twelve actuated joints).
+fn true_joints(run: &ScenarioRun) -> (&[f64], &[f64]) {
+    let w = &run.closed_loop.world;
+    (&w.q()[7..19], &w.v()[6..18])
+}
+
+/// `legs`: per leg, foot position and velocity (base frame, from the true joints) against the
+/// targets (from the controller's desired joints), the filter's `z_td` and height, the simulated
+/// foot force (world) and slip.
+fn write_legs<W: Write>(
+    out: &mut W,
+    run: &ScenarioRun,
+    legs: &[LegGeometry; 4],
+    feet: &[Option<usize>; 4],
+) -> io::Result<()> {
+    let Some(o) = run.closed_loop.last else { return Ok(()) };
+    let (q, qd) = true_joints(run);
+    let truth = run.closed_loop.world.truth();
+    let st = &run.closed_loop.controller.state;
+    for (i, leg) in legs.iter().enumerate() {
+        let (qi, qdi) = (leg_of(q, i), leg_of(qd, i));
+        let (qt, qdt) = (leg_of(&o.q_des, i), leg_of(&o.qd_des, i));
+        let vel = leg.jacobian(&qi) * Vector3::from(qdi);
+        let vel_target = leg.jacobian(&qt) * Vector3::from(qdt);
+        let f = &st.filters[i];
+        write!(
+            out,
+            "    {} foot {} target {} m | vel {} target {} m/s | z_td {:+.3} filter z {:+.3} m",
+            LEG_NAMES[i],
+            vec3(&leg.forward(&qi), 3),
+            vec3(&leg.forward(&qt), 3),
+            vec3(&vel, 2),
+            vec3(&vel_target, 2),
+            f.z_td,
+            f.pos.z
+        )?;
+        match feet[i].map(|k| truth.contacts[k]) {
+            Some(c) => writeln!(out, " | force {} N slip {}", vec3(&c.force, 0), u8::from(c.slipping))?,
+            None => writeln!(out)?,
+        }
+    }
+    Ok(())
+}
+
+/// `contacts`: the simulated contact points in world — the four feet always (a negative
+/// penetration is the clearance), every other point while it touches.
+fn write_contacts<W: Write>(out: &mut W, run: &ScenarioRun, feet: &[Option<usize>; 4]) -> io::Result<()> {
+    let w = &run.closed_loop.world;
+    let contacts = &w.truth().contacts;
+    for (k, (point, c)) in w.contact_points().iter().zip(contacts).enumerate() {
+        if !(c.touching || feet.contains(&Some(k))) {
+            continue;
+        }
+        writeln!(
+            out,
+            "    contact {} at {} m pen {:+.4} m normal force {:.0} N force {} N slip {}",
+            point.link,
+            vec3(&c.point, 3),
+            c.penetration,
+            c.normal_force,
+            vec3(&c.force, 0),
+            u8::from(c.slipping)
+        )?;
+    }
+    Ok(())
+}
+
+/// `joints`: true positions, tracking errors (target − true) \[rad\] and the torques \[N·m\] of
+/// the twelve joints, legs LF RF LH RH × HAA HFE KFE.
+fn write_joints<W: Write>(out: &mut W, run: &ScenarioRun) -> io::Result<()> {
+    let Some(o) = run.closed_loop.last else { return Ok(()) };
+    let (q, _) = true_joints(run);
+    let row = |out: &mut W, label: &str, values: &mut dyn Iterator<Item = f64>, decimals: usize| {
+        write!(out, "    {label:<6}")?;
+        for v in values {
+            write!(out, " {v:+7.*}", decimals)?;
+        }
+        writeln!(out)
+    };
+    row(out, "q", &mut q.iter().copied(), 3)?;
+    row(out, "q_err", &mut o.q_des.iter().zip(q).map(|(d, a)| d - a), 3)?;
+    row(out, "tau", &mut o.tau.iter().copied(), 1)
+}
+
+/// `torques`: per stance leg, the foot force (base frame) each torque source asks for,
+/// `f = (Jᵀ)⁻¹ τ` with the leg Jacobian at the true joints: the inverse-dynamics feed-forward,
+/// the trunk controller, the joint PD.
+fn write_torque_sources<W: Write>(out: &mut W, run: &ScenarioRun, legs: &[LegGeometry; 4]) -> io::Result<()> {
+    let st = &run.closed_loop.controller.state;
+    let (q, _) = true_joints(run);
+    let parts = &st.torque_parts;
+    for (i, leg) in legs.iter().enumerate() {
+        if !st.stance[i] {
+            continue;
+        }
+        let Some(inv) = leg.jacobian(&leg_of(q, i)).transpose().try_inverse() else {
+            writeln!(out, "    {} singular leg Jacobian", LEG_NAMES[i])?;
+            continue;
+        };
+        write!(out, "    {} force on the ground asked for by", LEG_NAMES[i])?;
+        for (name, tau) in [("feed-forward", &parts.feed_forward), ("trunk", &parts.trunk), ("pd", &parts.pd)] {
+            write!(out, " {name} {}", vec3(&(inv * Vector3::from(leg_of(tau, i))), 0))?;
+        }
+        writeln!(out, " N")?;
+    }
+    Ok(())
+}
