@@ -142,6 +142,40 @@ fn shape(link: &str, g: &urdf_rs::Geometry) -> Result<Shape> {
     })
 }
 
+/// The model joint a URDF joint becomes: `None` for a fixed joint (a frame only), else its type
+/// (axis) and limits (a continuous joint is an unbounded revolute). Checks that the limits are
+/// finite and that the type is supported.
+fn joint_kind(j: &urdf_rs::Joint) -> Result<Option<(JointType, JointLimits)>> {
+    let axis = Vector3::from(j.axis.xyz.0);
+    let lim = &j.limit;
+    for (field, v) in [
+        ("limit lower", lim.lower),
+        ("limit upper", lim.upper),
+        ("limit velocity", lim.velocity),
+        ("limit effort", lim.effort),
+    ] {
+        if !v.is_finite() {
+            return Err(DynamicsError::NonFinite { element: format!("joint '{}'", j.name), field, value: v });
+        }
+    }
+    let limits = JointLimits { lower: lim.lower, upper: lim.upper, velocity: lim.velocity, effort: lim.effort };
+    Ok(match j.joint_type {
+        urdf_rs::JointType::Fixed => None,
+        urdf_rs::JointType::Revolute => Some((JointType::Revolute { axis }, limits)),
+        urdf_rs::JointType::Continuous => Some((
+            JointType::Revolute { axis },
+            JointLimits { lower: f64::NEG_INFINITY, upper: f64::INFINITY, ..limits },
+        )),
+        urdf_rs::JointType::Prismatic => Some((JointType::Prismatic { axis }, limits)),
+        ref other => {
+            return Err(DynamicsError::UnsupportedJointType {
+                joint: j.name.clone(),
+                kind: format!("{other:?}").to_lowercase(),
+            })
+        }
+    })
+}
+
 fn build(robot: &urdf_rs::Robot, root: RootJoint) -> Result<Model> {
     if robot.links.is_empty() {
         return Err(DynamicsError::Empty);
@@ -226,39 +260,7 @@ fn build(robot: &urdf_rs::Robot, root: RootJoint) -> Result<Model> {
                 let child = link_index[j.child.link.as_str()];
                 let origin = pose(&format!("joint '{}'", j.name), &j.origin)?;
                 let placement = parent_x.compose(&origin);
-                let axis = Vector3::from(j.axis.xyz.0);
-                let lim = &j.limit;
-                for (field, v) in [
-                    ("limit lower", lim.lower),
-                    ("limit upper", lim.upper),
-                    ("limit velocity", lim.velocity),
-                    ("limit effort", lim.effort),
-                ] {
-                    if !v.is_finite() {
-                        return Err(DynamicsError::NonFinite {
-                            element: format!("joint '{}'", j.name),
-                            field,
-                            value: v,
-                        });
-                    }
-                }
-                let limits =
-                    JointLimits { lower: lim.lower, upper: lim.upper, velocity: lim.velocity, effort: lim.effort };
-                let new_joint = match j.joint_type {
-                    urdf_rs::JointType::Fixed => None,
-                    urdf_rs::JointType::Revolute => Some((JointType::Revolute { axis }, limits)),
-                    urdf_rs::JointType::Continuous => Some((
-                        JointType::Revolute { axis },
-                        JointLimits { lower: f64::NEG_INFINITY, upper: f64::INFINITY, ..limits },
-                    )),
-                    urdf_rs::JointType::Prismatic => Some((JointType::Prismatic { axis }, limits)),
-                    ref other => {
-                        return Err(DynamicsError::UnsupportedJointType {
-                            joint: j.name.clone(),
-                            kind: format!("{other:?}").to_lowercase(),
-                        })
-                    }
-                };
+                let new_joint = joint_kind(j)?;
                 match new_joint {
                     None => {
                         b.add_frame(&j.name, parent_ctx, placement, FrameKind::Joint);
