@@ -28,4 +28,4 @@ pub use error::{Result, SimError};
 pub use sensors::{ImuReading, SensorReadings};
 pub use terrain::{SurfaceQuery, Terrain};
 pub use truth::GroundTruth;
-pub use world::{Snapshot, World};
+pub use world::{Snapshot, World, WorldState};
