@@ -5,7 +5,8 @@
 //! See `crates/rcf-sim/README.md` for the integrator, time step, contact parameters and the
 //! measurements behind them.
 //!
-//! - [`World`]: state, stepping ([`World::step`]), snapshots, disturbances;
+//! - [`World`]: stepping ([`World::step`], staged as in `world`'s docs), disturbances, snapshots;
+//!   its [`WorldState`] is everything saved to resume (a [`Snapshot`] is a clone of it);
 //! - [`SimConfig`]: every parameter, validated at construction;
 //! - [`SensorReadings`]: what a controller gets; [`GroundTruth`]: what only metrics get;
 //! - [`Terrain`]: the ground as a signed-distance query.
