@@ -81,10 +81,13 @@ fn snapshot_resumes_bit_for_bit() {
     let mut warmup = Vec::new();
     run(&mut w, 1.0, &mut warmup);
     let snap = w.snapshot();
+    let (truth_at, sensors_at) = (w.truth().clone(), w.sensors().clone());
     let mut first = Vec::new();
     run(&mut w, 1.0, &mut first);
     // Restore in the same world.
     w.restore(&snap).unwrap();
+    // The outputs too are those of the snapshot (every contact's anchor included).
+    assert_eq!((w.truth(), w.sensors()), (&truth_at, &sensors_at));
     let mut second = Vec::new();
     run(&mut w, 1.0, &mut second);
     // Restore in a fresh world built the same way.
