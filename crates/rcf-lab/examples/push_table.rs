@@ -1,85 +1,148 @@
-//! Push outcomes over size × diagonal pair, push recovery off and on, while trotting in place:
-//! `cargo run --release -p rcf-lab --example push_table -- [lateral|yaw|impulse]`.
-//! - `lateral`: 1 s forces 100–500 N at the trunk's side centre; `ok` held, `F` fell;
-//! - `yaw`: 1 s torques 50–300 N·m; the yaw displacement (`F` before it: fell);
-//! - `impulse`: 0.1 s lateral forces giving 10–80 N·s.
+//! Push outcomes over size × diagonal pair, push recovery off and on, while trotting in place
+//! (each push from its own warm-up, `rcf_lab::experiments::push_once_with`):
 //!
-//! Environment switches for experiments: `STIFF` (stiff-stance capture point), `NOKA` (kinematic
-//! adjustment off), `PRGAIN=k` (scale of the offsets), `KP_STANCE=k`, `NO_ID` (no inverse dynamics),
-//! `MU=μ` (ground friction), `NOISE_SEED=s` (typical sensor noise, seed s), `LEVELS=a,b,...` (the push sizes), `DIR=deg` (lateral mode: push along
-//! that direction at the sweep's point), `NO_YAW_PR` (push recovery without its yaw term),
-//! `KA_GAIN=k` (kinematic adjustment gain), `ID_LOADED_ONLY` (the inverse dynamics' contact set: only the
-//! planned-stance legs whose foot is loaded).
+//! `cargo run --release -p rcf-lab --example push_table -- [lateral|yaw|impulse] [OPTIONS]`
+//!
+//! - `lateral`: 1 s forces (default 100–500 N) at the trunk's side centre; `ok` held, `F` fell;
+//! - `yaw`: 1 s torques (default 50–300 N·m); the yaw displacement (`F` before it: fell);
+//! - `impulse`: 0.1 s lateral forces giving (default) 10–80 N·s.
+//!
+//! The options change the controller (`--stiff-stance`, `--no-kinematic-adjustment`, `--pr-gain`,
+//! `--kp-stance`, `--no-inverse-dynamics`, `--id-loaded-legs-only`, `--no-yaw-pr`, `--ka-gain`),
+//! the ground and sensors (`--friction`, `--noise-seed`) or the pushes (`--levels`, `--direction`);
+//! `--help` lists them.
+use anyhow::Result;
+use clap::{Parser, ValueEnum};
 use rcf_control::controller::ControllerParams;
+use rcf_control::push_recovery::CaptureModel;
 use rcf_lab::experiments::{push_once_with, PushSpec};
+use rcf_sim::{SensorConfig, SimConfig};
 
-fn params(pr: bool) -> ControllerParams {
-    let mut p = ControllerParams::default();
-    p.push_recovery.enabled = pr;
-    p.kinematic_adjustment = std::env::var("NOKA").is_err();
-    if std::env::var("STIFF").is_ok() {
-        p.push_recovery.model = rcf_control::push_recovery::CaptureModel::StiffStance;
-    }
-    p.push_recovery.gain = std::env::var("PRGAIN").map(|x| x.parse().unwrap()).unwrap_or(1.0);
-    if let Ok(k) = std::env::var("KP_STANCE") {
-        p.kp_stance = k.parse().unwrap();
-    }
-    p.inverse_dynamics = std::env::var("NO_ID").is_err();
-    p.id_loaded_legs_only = std::env::var("ID_LOADED_ONLY").is_ok();
-    if std::env::var("NO_YAW_PR").is_ok() {
-        p.push_recovery.yaw_lever = 0.0;
-    }
-    if let Ok(k) = std::env::var("KA_GAIN") {
-        p.kinematic_adjustment_gain = k.parse().unwrap();
-    }
-    p
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Mode {
+    Lateral,
+    Yaw,
+    Impulse,
 }
 
-fn main() {
-    let mode = std::env::args().nth(1).unwrap_or_else(|| "lateral".into());
-    let levels: Vec<f64> = match std::env::var("LEVELS") {
-        Ok(l) => l.split(',').map(|x| x.parse().unwrap()).collect(),
-        Err(_) => default_levels(&mode),
-    };
+#[derive(Parser)]
+#[command(about = "Held or fell over push size × diagonal pair, push recovery off and on")]
+struct Args {
+    /// The pushes.
+    #[arg(value_enum, default_value = "lateral")]
+    mode: Mode,
+    /// Push sizes: forces [N], torques [N·m] or impulses [N·s] (default per mode).
+    #[arg(long, value_delimiter = ',')]
+    levels: Option<Vec<f64>>,
+    /// Lateral mode: push along this direction [deg] (0 forward, 90 left) at the sweep's point of
+    /// the trunk instead of the paper's lateral push.
+    #[arg(long, allow_negative_numbers = true)]
+    direction: Option<f64>,
+    /// The stiff-stance capture point instead of the paper's.
+    #[arg(long)]
+    stiff_stance: bool,
+    /// Kinematic adjustment off.
+    #[arg(long)]
+    no_kinematic_adjustment: bool,
+    /// Kinematic adjustment gain.
+    #[arg(long)]
+    ka_gain: Option<f64>,
+    /// Scale of the push-recovery offsets.
+    #[arg(long, default_value_t = 1.0)]
+    pr_gain: f64,
+    /// Push recovery without its yaw term.
+    #[arg(long)]
+    no_yaw_pr: bool,
+    /// Stance joint P gain [N·m/rad].
+    #[arg(long)]
+    kp_stance: Option<f64>,
+    /// No inverse dynamics (joint PD only).
+    #[arg(long)]
+    no_inverse_dynamics: bool,
+    /// The inverse dynamics' contact set: only the planned-stance legs whose foot is loaded
+    /// (`ControllerParams::id_loaded_legs_only`).
+    #[arg(long)]
+    id_loaded_legs_only: bool,
+    /// Ground friction coefficient.
+    #[arg(long)]
+    friction: Option<f64>,
+    /// Typical sensor noise with this seed.
+    #[arg(long)]
+    noise_seed: Option<u64>,
+}
 
+impl Args {
+    fn params(&self, push_recovery: bool) -> ControllerParams {
+        let mut p = ControllerParams::default();
+        p.push_recovery.enabled = push_recovery;
+        p.kinematic_adjustment = !self.no_kinematic_adjustment;
+        if self.stiff_stance {
+            p.push_recovery.model = CaptureModel::StiffStance;
+        }
+        p.push_recovery.gain = self.pr_gain;
+        if let Some(k) = self.kp_stance {
+            p.kp_stance = k;
+        }
+        p.inverse_dynamics = !self.no_inverse_dynamics;
+        p.id_loaded_legs_only = self.id_loaded_legs_only;
+        if self.no_yaw_pr {
+            p.push_recovery.yaw_lever = 0.0;
+        }
+        if let Some(k) = self.ka_gain {
+            p.kinematic_adjustment_gain = k;
+        }
+        p
+    }
+
+    fn sim_config(&self) -> SimConfig {
+        let mut cfg = SimConfig::default();
+        if let Some(mu) = self.friction {
+            cfg.contact.friction = mu;
+        }
+        if let Some(seed) = self.noise_seed {
+            cfg.sensors = SensorConfig::typical();
+            cfg.seed = seed;
+        }
+        cfg
+    }
+
+    fn push(&self, size: f64) -> PushSpec {
+        match (self.mode, self.direction) {
+            (Mode::Yaw, _) => PushSpec::yaw(size),
+            (Mode::Impulse, _) => PushSpec { duration: 0.1, ..PushSpec::lateral(size / 0.1) },
+            (Mode::Lateral, Some(d)) => PushSpec::along(size, d),
+            (Mode::Lateral, None) => PushSpec::lateral(size),
+        }
+    }
+
+    fn levels(&self) -> Vec<f64> {
+        match (&self.levels, self.mode) {
+            (Some(l), _) => l.clone(),
+            (None, Mode::Yaw) => vec![50.0, 100.0, 150.0, 200.0, 300.0],
+            (None, Mode::Impulse) => (1..=8).map(|k| 10.0 * k as f64).collect(),
+            (None, Mode::Lateral) => (2..=10).map(|k| 50.0 * k as f64).collect(),
+        }
+    }
+}
+
+fn main() -> Result<()> {
+    let a = Args::parse();
     for pr in [false, true] {
         for pair in [0usize, 1] {
             let mut row = format!("PR {pr:5} pair {pair}:");
-            for &f in &levels {
-                let s = match mode.as_str() {
-                    "yaw" => PushSpec::yaw(f),
-                    "impulse" => PushSpec { duration: 0.1, ..PushSpec::lateral(f / 0.1) },
-                    _ => match std::env::var("DIR") {
-                        // A push along `DIR` degrees (0 forward, 90 left) at the sweep's point.
-                        Ok(d) => PushSpec::along(f, d.parse().unwrap()),
-                        Err(_) => PushSpec::lateral(f),
-                    },
-                };
-                let mut cfg = rcf_sim::SimConfig::default();
-                if let Ok(mu) = std::env::var("MU") {
-                    cfg.contact.friction = mu.parse().unwrap();
-                }
-                if let Ok(seed) = std::env::var("NOISE_SEED") {
-                    cfg.sensors = rcf_sim::SensorConfig::typical();
-                    cfg.seed = seed.parse().unwrap();
-                }
-                let o = push_once_with(params(pr), cfg, &PushSpec { pair_leg: pair, ..s }, false).unwrap();
+            for f in a.levels() {
+                let o = push_once_with(a.params(pr), a.sim_config(), &PushSpec { pair_leg: pair, ..a.push(f) }, false)?;
                 let mark = if o.fell { "F" } else { "ok" };
-                row += &match mode.as_str() {
-                    "yaw" => format!(" {f}:{}{:.0}°", if o.fell { "F" } else { "" }, o.yaw_displacement.to_degrees()),
-                    "impulse" => format!(" {f}N·s:{mark}"),
-                    _ => format!(" {f}:{mark}"),
+                row += &match a.mode {
+                    Mode::Yaw => {
+                        format!(" {f}:{}{:.0}°", if o.fell { "F" } else { "" }, o.yaw_displacement.to_degrees())
+                    }
+                    Mode::Impulse => format!(" {f}N·s:{mark}"),
+                    Mode::Lateral => format!(" {f}:{mark}"),
                 };
             }
             println!("{row}");
         }
     }
-}
-
-fn default_levels(mode: &str) -> Vec<f64> {
-    match mode {
-        "yaw" => vec![50.0, 100.0, 150.0, 200.0, 300.0],
-        "impulse" => (1..=8).map(|k| 10.0 * k as f64).collect(),
-        _ => (2..=10).map(|k| 50.0 * k as f64).collect(),
-    }
+    Ok(())
 }

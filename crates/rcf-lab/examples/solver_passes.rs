@@ -1,57 +1,53 @@
 //! How often the simulator's contact iteration stops at its pass cap during a push trial:
-//! `cargo run --release -p rcf-lab --example solver_passes -- FORCE PAIR [CAP]`
-//! (a lateral push of FORCE N for 1 s at the start of swing of PAIR's diagonal, push recovery on).
+//!
+//! `cargo run --release -p rcf-lab --example solver_passes -- [FORCE] [PAIR] [CAP]`
+//!
+//! (a lateral push of FORCE N, default 400, for 1 s at the start of swing of PAIR's diagonal,
+//! default 0 = LF/RH, push recovery on; the trial of `rcf_lab::experiments`, ending at a fall;
+//! CAP overrides `SimConfig::max_contact_iterations`).
+use anyhow::Result;
+use clap::Parser;
 use rcf_control::controller::ControllerParams;
-use rcf_lab::experiments::{trotting_in_place_with, PushSpec};
-use rcf_sim::{Axes, Disturbance, DisturbanceKind, SimConfig, Start};
+use rcf_lab::experiments::{AfterFall, PushSpec, Warmup};
+use rcf_sim::SimConfig;
 
-fn main() {
-    let a: Vec<String> = std::env::args().collect();
-    let f: f64 = a.get(1).map(|s| s.parse().unwrap()).unwrap_or(400.0);
-    let pair: usize = a.get(2).map(|s| s.parse().unwrap()).unwrap_or(0);
+#[derive(Parser)]
+#[command(about = "Contact-iteration passes per step during a lateral push")]
+struct Args {
+    /// Lateral force [N].
+    #[arg(default_value_t = 400.0)]
+    force: f64,
+    /// The push starts at the swing start of this leg's diagonal pair (0 = LF/RH, 1 = RF/LH).
+    #[arg(default_value_t = 0)]
+    pair: usize,
+    /// The simulator's pass cap (default: `SimConfig::default()`'s).
+    cap: Option<usize>,
+}
+
+fn main() -> Result<()> {
+    let a = Args::parse();
     let mut cfg = SimConfig::default();
-    if let Some(c) = a.get(3) {
-        cfg.max_contact_iterations = c.parse().unwrap();
+    if let Some(c) = a.cap {
+        cfg.max_contact_iterations = c;
     }
     let cap = cfg.max_contact_iterations;
     let mut p = ControllerParams::default();
     p.push_recovery.enabled = true;
-    let mut cl = trotting_in_place_with(p, cfg).unwrap();
-    let s = PushSpec::lateral(f);
-    let id = cl
-        .world
-        .add_disturbance(Disturbance {
-            body: "trunk".into(),
-            kind: DisturbanceKind::Force { force: s.force, point: s.point },
-            axes: Axes::World,
-            start: Start::OnTrigger,
-            duration: 1.0,
-        })
-        .unwrap();
+    let spec = PushSpec { pair_leg: a.pair, after_fall: AfterFall::Stop, ..PushSpec::lateral(a.force) };
     let (mut steps, mut at_cap, mut passes) = (0usize, 0usize, 0usize);
-    let mut count = |cl: &rcf_lab::closed_loop::ClosedLoop| {
+    let o = Warmup::new(p, cfg, a.pair)?.push_watched(&spec, false, |cl| {
         let n = cl.world.truth().solver_passes;
         steps += 1;
         passes += n;
-        at_cap += (n >= cap) as usize;
-    };
-    let tm = cl.world.time() + 2.0;
-    cl.step_until_swing_start(pair, tm).unwrap();
-    cl.world.trigger_disturbance(id).unwrap();
-    let t0 = cl.world.time();
-    let mut max_roll: f64 = 0.0;
-    while cl.world.time() < t0 + 4.0 {
-        cl.step().unwrap();
-        count(&cl);
-        max_roll = max_roll.max(cl.world.truth().base_orientation.euler_angles().0.abs());
-        if rcf_lab::closed_loop::has_fallen(cl.world.truth()) {
-            break;
-        }
-    }
+        at_cap += usize::from(n >= cap);
+    })?;
     println!(
-        "{f} N, pair {pair}, cap {cap}: {steps} steps, {at_cap} at the cap, mean passes {:.3}, fell {}, max roll {:.1}°",
+        "{} N, pair {}, cap {cap}: {steps} steps, {at_cap} at the cap, mean passes {:.3}, fell {}, max roll {:.1}°",
+        a.force,
+        a.pair,
         passes as f64 / steps as f64,
-        rcf_lab::closed_loop::has_fallen(cl.world.truth()),
-        max_roll.to_degrees()
+        o.fell,
+        o.max_roll.to_degrees()
     );
+    Ok(())
 }

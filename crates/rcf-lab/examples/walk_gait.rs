@@ -1,10 +1,12 @@
-//! Walk-gait cadences with the default controller: which ones walk.
+//! Walk-gait cadences and CPG coupling gains with the default controller: which ones walk
+//! (`rcf walk --gait walk` runs one cadence with the default coupling).
+//!
 //! `cargo run --release -p rcf-lab --example walk_gait`
 use rcf_control::controller::{Command, ControllerParams};
 use rcf_control::cpg::Gait;
 use rcf_lab::closed_loop::hyq_on_flat_ground;
 
-fn main() {
+fn main() -> anyhow::Result<()> {
     for (df, f, v, h) in [
         (0.65, 1.2, 0.15, 0.08),
         (0.6, 1.2, 0.15, 0.08),
@@ -15,22 +17,20 @@ fn main() {
     ] {
         for cg in [0.5, 1.0, 2.0] {
             let mut cl = hyq_on_flat_ground(ControllerParams::default());
-            cl.run_and_measure(2.0, 2.0).unwrap();
-            cl.controller
-                .set_command(Command {
-                    walk: true,
-                    gait: Gait::Walk,
-                    duty_factor: df,
-                    step_frequency_hz: f,
-                    forward_velocity: v,
-                    step_height: h,
-                    ..Command::default()
-                })
-                .unwrap();
+            cl.run_and_measure(2.0, 2.0)?;
+            cl.controller.set_command(Command {
+                walk: true,
+                gait: Gait::Walk,
+                duty_factor: df,
+                step_frequency_hz: f,
+                forward_velocity: v,
+                step_height: h,
+                ..Command::default()
+            })?;
             let mut p = *cl.controller.state.cpg.params();
             p.coupling_gain = cg;
-            let _ = cl.controller.state.cpg.set_params(p);
-            let m = cl.run_and_measure(4.0, 14.0).unwrap();
+            cl.controller.state.cpg.set_params(p)?;
+            let m = cl.run_and_measure(4.0, 14.0)?;
             println!(
                 "Df {df} f {f} v {v} H {h} coupling {cg}: fell {} v {:.3} roll {:.1} pitch {:.1} Df {:.2}",
                 m.fell,
@@ -41,4 +41,5 @@ fn main() {
             );
         }
     }
+    Ok(())
 }

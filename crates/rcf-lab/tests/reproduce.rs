@@ -2,6 +2,7 @@
 //! direction of the results that our implementation reproduces; the ones it does not reproduce yet
 //! (push recovery) are checked to be reported as such, from the measured numbers.
 
+use rcf_lab::reproduce::results::Depth;
 use rcf_lab::reproduce::{reproduce, Options};
 
 #[test]
@@ -38,27 +39,32 @@ fn quick_reproduce_writes_the_report_and_the_results_point_the_right_way() {
     assert_eq!(r.rows.len(), 8);
     let res = &r.results;
 
-    let (_, _, off) = &res.yaw[0];
-    let (_, o) = &res.lateral[0];
+    let off = &res.table_i.lf_rh[0].pr_off;
+    let o = &res.lateral.pushes[0].outcomes;
     // The narrow stance is narrower than the default: feet under the hip joints.
     let default_width = rcf_control::controller::ControllerParams::default().stance_width;
-    assert!(res.narrow_stance_width < default_width, "{} vs {default_width}", res.narrow_stance_width);
-    assert!((res.narrow_stance_width - 0.207).abs() < 0.001, "{}", res.narrow_stance_width);
+    assert!(res.narrow.stance_width < default_width, "{} vs {default_width}", res.narrow.stance_width);
+    assert!((res.narrow.stance_width - 0.207).abs() < 0.001, "{}", res.narrow.stance_width);
 
     // Directions our implementation reproduces.
     // Without a push, the trot in place stays up in the two KA configurations that matter.
-    assert!(!res.control_fell[0] && !res.control_fell[2], "control trials {:?}", res.control_fell);
+    assert!(
+        !res.lateral.control_fell[0] && !res.lateral.control_fell[2],
+        "control trials {:?}",
+        res.lateral.control_fell
+    );
     // A 100 N·m yaw torque for 1 s turns the robot by tens of degrees without PR (paper 31.5°).
     assert!(!off.fell && off.yaw_displacement.to_degrees() > 15.0, "{off:?}");
     // Without push recovery, 400 N is not held (paper: falls), with ideal or noisy sensors.
     assert!(o[2].fell);
-    assert_eq!(res.noisy_400[2].0, 0, "{:?}", res.noisy_400);
+    assert_eq!(res.lateral.noisy_400[2].held, 0, "{:?}", res.lateral.noisy_400);
     // Rough terrain: the adaptive step depth goes further on average than the fixed one (the
     // paper's fixed-z_td robot never passes x = 1 m; ours sometimes does — the report says so).
-    let mean = |a: bool| res.rough.iter().map(|r| if a { r.1.max_x } else { r.2.max_x }).sum::<f64>();
-    assert!(mean(true) > mean(false) + 0.2, "adaptive {} vs fixed {}", mean(true), mean(false));
+    let mean = |d: Depth| res.rough.seeds.iter().map(|s| s.run(d).max_x).sum::<f64>();
+    let (a, f) = (mean(Depth::Adaptive), mean(Depth::Fixed));
+    assert!(a > f + 0.2, "adaptive {a} vs fixed {f}");
     // Fig. 4: the ellipse is cut about 5 cm up where LF first lands on the 5 cm step.
-    let z = res.step_z_td.expect("LF reached the step");
+    let z = res.step.z_td.expect("LF reached the step");
     assert!((z - 0.05).abs() < 0.02, "z_td {z}");
 }
 

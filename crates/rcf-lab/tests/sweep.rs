@@ -3,16 +3,18 @@
 //! one trial is ~4 s of simulated time.
 
 use indicatif::ProgressBar;
+use rcf_control::push_recovery::CaptureModel;
+use rcf_lab::experiments::{push_point, Warmup};
 use rcf_lab::sweep::{
-    largest_push_held, largest_push_held_checked, merge, parse_csv, push_point, push_trial_from, run_sweep,
-    run_sweep_with, to_csv, Bisection, Bracket, Cell, CellResult, PushTrial, Shard, SweepGrid, Warmup,
+    largest_push_held, largest_push_held_checked, merge, parse_csv, push_trial_from, run_sweep, run_sweep_with, to_csv,
+    warmup as sweep_warmup, Bisection, Bracket, Cell, CellResult, PushTrial, Shard, SweepGrid,
 };
 use std::sync::OnceLock;
 
 /// The warm-up without push recovery, shared by the tests of this file.
 fn warmup() -> &'static Warmup {
     static W: OnceLock<Warmup> = OnceLock::new();
-    W.get_or_init(|| Warmup::new(false).expect("warm-up"))
+    W.get_or_init(|| sweep_warmup(false, CaptureModel::Lip).expect("warm-up"))
 }
 
 fn lateral(force: f64) -> PushTrial {
@@ -187,15 +189,15 @@ fn push_points_are_where_a_hand_would_push() {
 fn a_small_push_is_held_and_a_huge_one_falls() {
     let w = warmup();
     let small = push_trial_from(w, &lateral(25.0)).unwrap();
-    assert!(small.held && small.time_to_fall.is_none(), "{small:?}");
+    assert!(!small.fell && small.time_to_fall.is_none(), "{small:?}");
     // Pushed to the left, the robot moves to the left and stays upright.
-    assert!(small.lateral_displacement > 0.01 && small.displacement_along_push > 0.01, "{small:?}");
+    assert!(small.lateral_displacement() > 0.01 && small.displacement_along(90.0) > 0.01, "{small:?}");
     assert!(small.max_roll.to_degrees() < 10.0, "{small:?}");
     let huge = push_trial_from(w, &lateral(3000.0)).unwrap();
-    assert!(!huge.held && huge.time_to_fall.unwrap() < 1.0, "{huge:?}");
+    assert!(huge.fell && huge.time_to_fall.unwrap() < 1.0, "{huge:?}");
     // Forward too.
     let forward = push_trial_from(w, &PushTrial { force: 3000.0, direction_deg: 0.0, ..lateral(0.0) }).unwrap();
-    assert!(!forward.held && forward.displacement_along_push > 0.0, "{forward:?}");
+    assert!(forward.fell && forward.displacement_along(0.0) > 0.0, "{forward:?}");
     // The warm-up must match the trial.
     let e = push_trial_from(w, &PushTrial { push_recovery: true, ..lateral(25.0) }).unwrap_err().to_string();
     assert!(e.contains("push recovery on") && e.contains("push recovery off"), "{e}");
@@ -231,8 +233,8 @@ fn bisection_brackets_and_reports_its_bounds() {
     assert_eq!(c.result.status, Bracket::Bracketed);
     assert!(fell - held <= b.tolerance && held <= c.first_largest_held.unwrap(), "{c:?}");
     let run = |force| push_trial_from(w, &PushTrial { force, direction_deg: 0.0, ..lateral(0.0) }).unwrap();
-    assert!(run(held).held && !run(fell).held);
-    assert!(run(held / 3.0).held && run(2.0 * held / 3.0).held);
+    assert!(!run(held).fell && run(fell).fell);
+    assert!(!run(held / 3.0).fell && !run(2.0 * held / 3.0).fell);
     if c.restarts == 0 {
         assert_eq!(Some(held), c.first_largest_held);
     }

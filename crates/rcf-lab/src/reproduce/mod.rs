@@ -1,0 +1,78 @@
+//! `rcf reproduce`: the paper's simulated experiments (Sec. V-A, Figs. 4, 6, 7, 8, Table I) with
+//! one default parameter set, written to `DIR/report.md` with SVG figures, and a summary table
+//! "paper vs measured".
+//!
+//! - [`pushes`]: the push experiments (Table I, Fig. 6, the narrow stance, Fig. 7, beyond the
+//!   paper), on the push-trial engine [`crate::experiments`];
+//! - [`terrain`]: the walks (Fig. 8's rough terrain, Fig. 4's step);
+//! - [`results`]: what they measured, as named types, with the counts and verdicts;
+//! - [`summary`], [`report`], [`figures`]: the summary rows, the Markdown report, the SVGs;
+//! - [`bounds`]: the static push limits the report compares with.
+//!
+//! Every trial is independent and deterministic; the trials of an experiment run in parallel
+//! (`rayon`), so the results do not depend on the number of threads.
+
+pub mod bounds;
+pub mod figures;
+pub mod pushes;
+pub mod report;
+pub mod results;
+pub mod summary;
+pub mod terrain;
+
+pub use bounds::{push_bounds, PushBounds};
+pub use pushes::{standing_lateral_response, standing_lateral_stiffness, LateralResponse};
+pub use results::{margin, Results, CONFIGS, TABLE_I};
+pub use summary::{summary_rows, summary_table, Row};
+pub use terrain::{rough_walk, step_trajectories};
+
+use anyhow::{Context, Result};
+use std::path::PathBuf;
+
+/// What to run and where to write.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// Reduced sizes (fewer seeds, shorter runs, coarser scans) for CI.
+    pub quick: bool,
+    /// Output directory (created).
+    pub out: PathBuf,
+    /// Show progress bars.
+    pub progress: bool,
+}
+
+/// The whole output.
+#[derive(Debug, Clone)]
+pub struct Report {
+    /// Summary rows.
+    pub rows: Vec<Row>,
+    /// The measured results.
+    pub results: Results,
+    /// Path of the written report.
+    pub report_path: PathBuf,
+    /// Wall-clock seconds.
+    pub seconds: f64,
+}
+
+/// Runs every experiment and writes the report and its figures.
+pub fn reproduce(opts: &Options) -> Result<Report> {
+    let start = std::time::Instant::now();
+    let (quick, progress) = (opts.quick, opts.progress);
+    std::fs::create_dir_all(&opts.out).with_context(|| format!("creating {}", opts.out.display()))?;
+    let scan = pushes::lateral_scan(quick);
+    let table_i = pushes::table_i(quick, progress)?;
+    let lateral = pushes::lateral_pushes(&scan, quick, progress)?;
+    let narrow = pushes::narrow_stance(quick, progress)?;
+    let beyond = pushes::beyond_the_paper(&scan, quick, progress)?;
+    let roll_response = pushes::roll_response(progress)?;
+    let (rough, obstacles) = terrain::rough_terrain(quick, progress)?;
+    let step = terrain::step_trajectories()?;
+    let results = Results { table_i, lateral, narrow, roll_response, rough, step, beyond };
+
+    figures::write_figures(&opts.out, &results, &obstacles)?;
+    let rows = summary_rows(&results, quick);
+    let run = report::RunInfo { quick, seconds: start.elapsed().as_secs_f64(), threads: rayon::current_num_threads() };
+    let report_path = opts.out.join("report.md");
+    std::fs::write(&report_path, report::markdown(&results, &rows, &run))
+        .with_context(|| format!("writing {}", report_path.display()))?;
+    Ok(Report { rows, results, report_path, seconds: start.elapsed().as_secs_f64() })
+}

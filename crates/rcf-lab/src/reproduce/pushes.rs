@@ -1,0 +1,268 @@
+//! The push experiments of `rcf reproduce`: each builds its trials for the push-trial engine
+//! ([`crate::experiments`]), runs them in parallel and names their outcomes.
+
+use super::results::{
+    params, BeyondThePaper, HeldCount, Impulse, LateralPush, LateralPushes, NarrowStance, PairScan, RollResponse,
+    TableI, YawComparison, CONFIGS, TABLE_I,
+};
+use crate::experiments::{push_once_with, PushOutcome, PushSpec};
+use anyhow::{ensure, Context, Result};
+use rayon::prelude::*;
+use rcf_control::controller::ControllerParams;
+use rcf_control::push_recovery::CaptureModel;
+use rcf_sim::{SensorConfig, SimConfig};
+
+/// One trial: a push from its own warm-up.
+#[derive(Debug, Clone, Copy)]
+struct PushJob {
+    params: ControllerParams,
+    config: SimConfig,
+    spec: PushSpec,
+    record: bool,
+}
+
+impl PushJob {
+    /// With the default simulator configuration, no trace.
+    fn new(params: ControllerParams, spec: PushSpec) -> Self {
+        Self { params, config: SimConfig::default(), spec, record: false }
+    }
+
+    fn with_config(self, config: SimConfig) -> Self {
+        Self { config, ..self }
+    }
+
+    fn recorded(self) -> Self {
+        Self { record: true, ..self }
+    }
+}
+
+/// A progress bar of `n` steps (hidden unless `on`).
+pub(super) fn bar(n: usize, msg: &str, on: bool) -> indicatif::ProgressBar {
+    let b = if on { indicatif::ProgressBar::new(n as u64) } else { indicatif::ProgressBar::hidden() };
+    if let Ok(s) = indicatif::ProgressStyle::with_template("{msg:28} [{bar:30}] {pos}/{len} {elapsed}") {
+        b.set_style(s.progress_chars("=> "));
+    }
+    b.set_message(msg.to_string());
+    b
+}
+
+/// Runs the trials in parallel; the outcomes in the jobs' order.
+fn run_pushes(jobs: &[PushJob], msg: &str, progress: bool) -> Result<Vec<PushOutcome>> {
+    let b = bar(jobs.len(), msg, progress);
+    let out: Result<Vec<PushOutcome>> = jobs
+        .par_iter()
+        .map(|j| {
+            let r = push_once_with(j.params, j.config, &j.spec, j.record);
+            b.inc(1);
+            r
+        })
+        .collect();
+    b.finish_and_clear();
+    out.with_context(|| format!("{msg}: a simulation step failed"))
+}
+
+/// The jobs of a scan of lateral pushes with `params`: for each force, from LF/RH then RF/LH
+/// (the order [`PairScan::new`] reads).
+fn pair_scan_jobs(params: ControllerParams, config: SimConfig, forces: &[f64]) -> Vec<PushJob> {
+    forces
+        .iter()
+        .flat_map(|&f| [0, 1].map(|pair_leg| PushJob::new(params, PushSpec { pair_leg, ..PushSpec::lateral(f) })))
+        .map(|j| j.with_config(config))
+        .collect()
+}
+
+/// The forces of the lateral scans \[N\].
+pub fn lateral_scan(quick: bool) -> Vec<f64> {
+    if quick {
+        vec![100.0, 200.0, 300.0]
+    } else {
+        (1..=12).map(|k| 50.0 * k as f64).collect()
+    }
+}
+
+/// Table I: the paper's torques with push recovery on and off, with KA on and off from LF/RH's
+/// swing start, and with KA on from RF/LH's.
+pub fn table_i(quick: bool, progress: bool) -> Result<TableI> {
+    let torques: Vec<f64> = if quick { vec![100.0] } else { TABLE_I.iter().map(|r| r.0).collect() };
+    let variants = [(true, 0), (false, 0), (true, 1)]; // (KA, pair)
+    let jobs: Vec<PushJob> = torques
+        .iter()
+        .flat_map(|&t| {
+            variants.into_iter().flat_map(move |(ka, pair_leg)| {
+                let y = PushSpec { pair_leg, ..PushSpec::yaw(t) };
+                [PushJob::new(params(true, ka), y), PushJob::new(params(false, ka), y)]
+            })
+        })
+        .collect();
+    let o = run_pushes(&jobs, "Table I (yaw torque)", progress)?;
+    let mut table = TableI { lf_rh: Vec::new(), ka_off: Vec::new(), rf_lh: Vec::new() };
+    // Per torque, per variant: PR on, PR off.
+    for (&torque, runs) in torques.iter().zip(o.chunks_exact(2 * variants.len())) {
+        let mut by_variant =
+            runs.chunks_exact(2).map(|r| YawComparison { torque, pr_on: r[0].clone(), pr_off: r[1].clone() });
+        table.lf_rh.extend(by_variant.next());
+        table.ka_off.extend(by_variant.next());
+        table.rf_lh.extend(by_variant.next());
+    }
+    Ok(table)
+}
+
+/// Fig. 6: the paper's lateral pushes in the three configurations, an unpushed control trial each,
+/// the force scan of each, and 400 N with typical sensor noise over seeds at both pairs.
+pub fn lateral_pushes(scan: &[f64], quick: bool, progress: bool) -> Result<LateralPushes> {
+    let forces: Vec<f64> = if quick { vec![400.0] } else { vec![400.0, 500.0, 600.0] };
+    let mut jobs: Vec<PushJob> = forces
+        .iter()
+        .flat_map(|&f| CONFIGS.map(|c| PushJob::new(c.params(), PushSpec::lateral(f)).recorded()))
+        .collect();
+    jobs.extend(CONFIGS.map(|c| PushJob::new(c.params(), PushSpec::lateral(0.0))));
+    for c in &CONFIGS {
+        jobs.extend(pair_scan_jobs(c.params(), SimConfig::default(), scan));
+    }
+    let o = run_pushes(&jobs, "Fig. 6 (lateral pushes)", progress)?;
+    let (pushed, rest) = o.split_at(3 * forces.len());
+    let (control, scans) = rest.split_at(3);
+    let pushes = forces
+        .iter()
+        .zip(pushed.chunks_exact(3))
+        .map(|(&force, o)| LateralPush { force, outcomes: [o[0].clone(), o[1].clone(), o[2].clone()] })
+        .collect();
+    let per_scan = 2 * scan.len();
+    let scan_of = |c: usize| PairScan::new(scan, &scans[c * per_scan..(c + 1) * per_scan]);
+    Ok(LateralPushes {
+        pushes,
+        control_fell: [0, 1, 2].map(|c| control[c].fell),
+        scans: [scan_of(0), scan_of(1), scan_of(2)],
+        noisy_400: noisy_400(quick, progress)?,
+    })
+}
+
+/// The paper's 400 N with typical sensor noise: near the workspace's limit the outcome depends on
+/// small differences, so a count over seeds and both pairs, per configuration.
+fn noisy_400(quick: bool, progress: bool) -> Result<[HeldCount; 3]> {
+    let seeds: Vec<u64> = if quick { vec![1] } else { (1..=10).collect() };
+    let mut jobs = Vec::new();
+    for c in &CONFIGS {
+        for &seed in &seeds {
+            let cfg = SimConfig { sensors: SensorConfig::typical(), seed, ..SimConfig::default() };
+            jobs.extend(pair_scan_jobs(c.params(), cfg, &[400.0]));
+        }
+    }
+    let o = run_pushes(&jobs, "Fig. 6 (400 N, noisy sensors)", progress)?;
+    let per = 2 * seeds.len();
+    Ok([0, 1, 2].map(|c| HeldCount::of(&o[c * per..(c + 1) * per])))
+}
+
+/// The narrow stance (legs parallel: feet under the hip joints), PR off: a scan of lateral pushes.
+pub fn narrow_stance(quick: bool, progress: bool) -> Result<NarrowStance> {
+    let model = rcf_dynamics::hyq::model();
+    let legs = rcf_control::leg_ik::hyq_legs(&model).context("HyQ legs")?;
+    // `stance_width` is each foot's distance from the centre line; under the hip joint it is the
+    // hip's lateral position.
+    let width = legs[0].hip.y.abs();
+    let step = if quick { 60.0 } else { 20.0 };
+    let forces: Vec<f64> = (1..=(300.0 / step) as usize).map(|k| step * k as f64).collect();
+    let p = ControllerParams { stance_width: width, ..params(false, true) };
+    let jobs: Vec<PushJob> = forces.iter().map(|&f| PushJob::new(p, PushSpec::lateral(f))).collect();
+    let o = run_pushes(&jobs, "narrow stance (PR off)", progress)?;
+    Ok(NarrowStance::new(width, &forces, &o))
+}
+
+/// Fig. 7: the roll response to one lateral push, PR on and off (KA on), with traces.
+pub fn roll_response(progress: bool) -> Result<RollResponse> {
+    let force = 200.0;
+    let jobs = [true, false].map(|pr| PushJob::new(params(pr, true), PushSpec::lateral(force)).recorded());
+    let o = run_pushes(&jobs, "Fig. 7 (roll response)", progress)?;
+    Ok(RollResponse { force, pr_on: o[0].clone(), pr_off: o[1].clone() })
+}
+
+/// The full controller with the stiff-stance capture point.
+fn stiff() -> ControllerParams {
+    let mut p = params(true, true);
+    p.push_recovery.model = CaptureModel::StiffStance;
+    p
+}
+
+/// Beyond the paper: short impulses, the stiff-stance capture point (lateral scan and 100 N·m of
+/// yaw), the lateral scan on grippier ground (μ = 2), and the standing robot's lateral stiffness.
+pub fn beyond_the_paper(scan: &[f64], quick: bool, progress: bool) -> Result<BeyondThePaper> {
+    let impulses: Vec<f64> = if quick { vec![40.0] } else { vec![20.0, 40.0, 60.0, 80.0] };
+    let mut jobs: Vec<PushJob> = impulses
+        .iter()
+        .flat_map(|&j| {
+            let s = PushSpec { duration: 0.1, ..PushSpec::lateral(j / 0.1) };
+            [params(false, true), params(true, true), stiff()].map(|p| PushJob::new(p, s))
+        })
+        .collect();
+    jobs.extend(pair_scan_jobs(stiff(), SimConfig::default(), scan));
+    jobs.push(PushJob::new(stiff(), PushSpec::yaw(100.0)));
+    let o = run_pushes(&jobs, "impulses, stiff-stance PR", progress)?;
+    let (impulse_o, rest) = o.split_at(3 * impulses.len());
+    let (scan_o, yaw_o) = rest.split_at(2 * scan.len());
+
+    let mut grippy = SimConfig::default();
+    grippy.contact.friction = 2.0;
+    let jobs: Vec<PushJob> =
+        [false, true].iter().flat_map(|&pr| pair_scan_jobs(params(pr, true), grippy, scan)).collect();
+    let g = run_pushes(&jobs, "lateral scan at μ = 2", progress)?;
+    let (g_off, g_on) = g.split_at(2 * scan.len());
+
+    Ok(BeyondThePaper {
+        impulses: impulses
+            .iter()
+            .zip(impulse_o.chunks_exact(3))
+            .map(|(&impulse, o)| Impulse { impulse, held: [!o[0].fell, !o[1].fell, !o[2].fell] })
+            .collect(),
+        stiff_scan: PairScan::new(scan, scan_o),
+        stiff_yaw_100: yaw_o[0].clone(),
+        grippy: [PairScan::new(scan, g_off), PairScan::new(scan, g_on)],
+        standing_stiffness: standing_lateral_stiffness()?,
+    })
+}
+
+/// The standing robot's response to a sustained lateral force at the trunk origin.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LateralResponse {
+    /// The force \[N\] (world +y, from 3.5 s).
+    pub force: f64,
+    /// The trunk's lateral displacement from 3 s to 6 s \[m\].
+    pub displacement: f64,
+    /// The trunk's roll change over the same time \[rad\].
+    pub roll_change: f64,
+    /// A foot was slipping at 6 s.
+    pub slipping: bool,
+}
+
+impl LateralResponse {
+    /// The net lateral stiffness `force / displacement` \[N/m\].
+    pub fn stiffness(&self) -> f64 {
+        self.force / self.displacement
+    }
+}
+
+/// The standing robot (four feet, default controller) under a lateral force `force` \[N\] at the
+/// trunk origin from 3.5 s: the trunk's displacement from 3 s to 6 s.
+pub fn standing_lateral_response(force: f64) -> Result<LateralResponse> {
+    use rcf_sim::{Disturbance, Start};
+    let mut cl = crate::closed_loop::hyq_on_flat_ground(ControllerParams::default());
+    cl.run_and_measure(3.0, 3.0)?;
+    let (y0, r0) = (cl.world.truth().base_position.y, cl.world.truth().base_orientation.euler_angles().0);
+    let f = nalgebra::Vector3::new(0.0, force, 0.0);
+    cl.world.add_disturbance(Disturbance::force("trunk", nalgebra::Vector3::zeros(), f, Start::At(3.5), 10.0))?;
+    cl.run_and_measure(6.0, 6.0)?;
+    let t = cl.world.truth();
+    Ok(LateralResponse {
+        force,
+        displacement: t.base_position.y - y0,
+        roll_change: t.base_orientation.euler_angles().0 - r0,
+        slipping: t.contacts.iter().any(|c| c.slipping),
+    })
+}
+
+/// The standing robot's net lateral stiffness on four feet \[N/m\]: 50 N
+/// ([`standing_lateral_response`]).
+pub fn standing_lateral_stiffness() -> Result<f64> {
+    let r = standing_lateral_response(50.0)?;
+    ensure!(r.displacement > 1e-6, "standing stiffness: the trunk did not move ({} m)", r.displacement);
+    Ok(r.stiffness())
+}

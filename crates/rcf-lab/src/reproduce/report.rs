@@ -1,0 +1,483 @@
+//! The report `DIR/report.md`: one function per section, each writing its prose from the
+//! measured [`Results`] (every number in it was measured by the run that writes it; what was
+//! found while developing is in `docs/history.md`).
+
+use super::bounds::{push_bounds, PushBounds};
+use super::results::{
+    BeyondThePaper, Depth, LateralPushes, NarrowStance, Results, RollResponse, RoughTerrain, StepCurves, TableI,
+    YawComparison, CONFIGS,
+};
+use super::summary::{held_text, outcome_text, summary_table, Row};
+use crate::experiments::{PushOutcome, PushSpec, SETTLE_UNTIL_S, STAND_UP_S};
+use rcf_control::controller::{Command, Controller, ControllerParams};
+use rcf_control::push_recovery::capture_time;
+use rcf_sim::SimConfig;
+
+/// What the report says about the run besides its results.
+#[derive(Debug, Clone, Copy)]
+pub struct RunInfo {
+    /// Reduced sizes.
+    pub quick: bool,
+    /// Wall-clock seconds of the experiments.
+    pub seconds: f64,
+    /// Worker threads.
+    pub threads: usize,
+}
+
+/// The robot's mass \[kg\] and gravity \[m/s²\], for the physics estimates of the prose.
+#[derive(Debug, Clone, Copy)]
+struct Robot {
+    mass: f64,
+    g: f64,
+}
+
+/// The whole report.
+pub fn markdown(res: &Results, rows: &[Row], run: &RunInfo) -> String {
+    let m = rcf_dynamics::hyq::model();
+    let robot = Robot { mass: m.total_mass(), g: m.gravity.norm() };
+    let p = ControllerParams::default();
+    [
+        header(rows, run),
+        setup(res, robot),
+        table_i(&res.table_i),
+        fig6(&res.lateral, robot),
+        narrow(&res.narrow),
+        fig7(&res.roll_response),
+        fig8(&res.rough),
+        fig4(&res.step),
+        beyond(res, robot),
+        format!(
+            "## Parameter set\n\n```text\n{p:#?}\n```\n\nGait command (Fig. 8 changes H_s, L_s):\n\n```text\n{:#?}\n```\n",
+            Command::default()
+        ),
+    ]
+    .concat()
+}
+
+fn header(rows: &[Row], run: &RunInfo) -> String {
+    let matched = rows.iter().filter(|r| r.matches).count();
+    format!(
+        "# rcf: the paper's simulated experiments\n\n\
+         Barasuol et al., *A reactive controller framework for quadrupedal locomotion on challenging terrain*, \
+         ICRA 2013, Sec. V-A. Written by `rcf reproduce{}` in {:.1} s of wall time ({} threads). Every number in \
+         this report was measured in this run (the simulator is deterministic: the same command gives the same \
+         report); what was found while developing, and is not measured here, is in `docs/history.md`.\n\n\
+         ## Summary: paper vs measured\n\n{}\n\
+         {matched} of {} results match the paper. The differences are discussed under each experiment.\n\n",
+        if run.quick { " --quick (reduced sizes)" } else { "" },
+        run.seconds,
+        run.threads,
+        summary_table(rows),
+        rows.len()
+    )
+}
+
+fn setup(res: &Results, robot: Robot) -> String {
+    let p = ControllerParams::default();
+    let c = Command::default();
+    let sim = SimConfig::default();
+    let push = PushSpec::lateral(0.0);
+    let seeds: Vec<String> = res.rough.seeds.iter().map(|s| s.seed.to_string()).collect();
+    format!(
+        "## Set-up\n\n\
+         * Robot: the embedded HyQ model (`models/hyq/hyq.urdf`), {:.1} kg, on flat ground (contact k {:e} N/m, \
+         c {} N·s/m, μ {}), {:.0} kHz control and simulation, no sensor noise.\n\
+         * Gait for the pushes: trot in place, {:.3} Hz, D_f {}, H_s {} m; {} s standing, {} s trotting, then the push \
+         at the start of swing of LF/RH; outcome read {} s after the push start. Fell = trunk below 0.35 m or \
+         |roll| or |pitch| above 45° at any time.\n\
+         * Lateral push: +y in world axes at the centre of the trunk's right side (trunk frame (0, −0.17, 0) m), \
+         1 s. Yaw disturbance: a pure torque about the vertical, 1 s.\n\
+         * Controller: `ControllerParams::default()` for every experiment; an experiment changes only what the \
+         paper changes (push recovery, kinematic adjustment, step-depth mode, stance width). Trunk controller \
+         roll/pitch PD {}/{} (and height {}/{}), joint PD stance {}/{} swing {}/{}, push recovery clamp ±{} m with \
+         the feet ≥ {} m from the midline, yaw lever I_bz/(m r) from the model.\n\
+         * Narrow stance: feet under the hip joints, {:.3} m from the centre line instead of {:.2} m (legs parallel), PR off.\n\
+         * Rough terrain: `RoughConfig::default()` (boxes 2–10 cm high, 5–40 cm footprints, coverage 0.3, from \
+         x = 0.5 m), seeds {}; H_s = L_s = 0.12 m, D_f 0.55, 0.35 m/s ({:.3} Hz), no heading control.\n\n",
+        robot.mass,
+        sim.contact.stiffness,
+        sim.contact.damping,
+        sim.contact.friction,
+        1e-3 / sim.dt,
+        c.step_frequency_hz,
+        c.duty_factor,
+        c.step_height,
+        STAND_UP_S,
+        SETTLE_UNTIL_S - STAND_UP_S,
+        push.observe,
+        p.trunk.kp_roll,
+        p.trunk.kd_roll,
+        p.trunk.kp_height,
+        p.trunk.kd_height,
+        p.kp_stance,
+        p.kd_stance,
+        p.kp_swing,
+        p.kd_swing,
+        p.push_recovery.max_offset,
+        p.push_recovery.min_midline_distance,
+        res.narrow.stance_width,
+        p.stance_width,
+        seeds.join(", "),
+        0.35 * 0.55 / 0.12
+    )
+}
+
+/// A yaw displacement in the report's tables: "54.9°", "356.6° fell".
+fn yaw_cell(o: &PushOutcome) -> String {
+    format!("{:.1}°{}", o.yaw_displacement.abs().to_degrees(), if o.fell { " fell" } else { "" })
+}
+
+/// A yaw displacement in the prose: "54.9°", "356.6° (fell)".
+fn yaw_text(o: &PushOutcome) -> String {
+    format!("{:.1}°{}", o.yaw_displacement.abs().to_degrees(), if o.fell { " (fell)" } else { "" })
+}
+
+/// The torques at which push recovery reduced the yaw displacement: "200, 300 N·m" or "none".
+fn torques_reduced(v: &[YawComparison]) -> String {
+    let l: Vec<String> = v.iter().filter(|y| y.pr_reduces_yaw()).map(|y| format!("{:.0}", y.torque)).collect();
+    if l.is_empty() {
+        "none".to_string()
+    } else {
+        l.join(", ") + " N·m"
+    }
+}
+
+fn table_i(t: &TableI) -> String {
+    let mut s = String::from(
+        "## Table I: yaw torque for 1 s\n\nThe summary uses the full controller (KA on) with the torque from the \
+         start of swing of LF/RH; the next columns repeat the trials with the kinematic adjustment off, then \
+         from the start of swing of RF/LH (the paper does not say which pair it used).\n\n| torque [N·m] | \
+         paper PR on | paper PR off | PR on | PR off | PR on, KA off | PR off, KA off | PR on, RF/LH | \
+         PR off, RF/LH |\n|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for ((y, k), r) in t.lf_rh.iter().zip(&t.ka_off).zip(&t.rf_lh) {
+        let (paper_on, paper_off) = y.paper();
+        s += &format!(
+            "| {:.0} | {paper_on:.1}° | {paper_off:.1}° | {} | {} | {} | {} | {} | {} |\n",
+            y.torque,
+            yaw_cell(&y.pr_on),
+            yaw_cell(&y.pr_off),
+            yaw_cell(&k.pr_on),
+            yaw_cell(&k.pr_off),
+            yaw_cell(&r.pr_on),
+            yaw_cell(&r.pr_off)
+        );
+    }
+    if !t.lf_rh.iter().all(YawComparison::pr_reduces_yaw) {
+        let in_part = t.lf_rh.iter().any(YawComparison::pr_reduces_yaw);
+        let ratio = match t.lf_rh.first() {
+            Some(y) if !y.pr_off.fell => format!(
+                " Without push recovery our displacement is {:.1}× the paper's at {:.0} N·m.",
+                y.pr_off.yaw_displacement.abs().to_degrees() / y.paper().1,
+                y.torque
+            ),
+            _ => String::new(),
+        };
+        s += &format!(
+            "\n**Does not match**{}. With the full controller, push recovery reduces the yaw \
+             displacement at: {}; with the kinematic adjustment off, at: {}; from the other pair's swing \
+             start, at: {}.{ratio} Our displacements depend on the stance joint stiffness, which the paper does not \
+             give.\n",
+            if in_part { " (in part)" } else { "" },
+            torques_reduced(&t.lf_rh),
+            torques_reduced(&t.ka_off),
+            torques_reduced(&t.rf_lh),
+        );
+    }
+    s
+}
+
+fn fig6(l: &LateralPushes, robot: Robot) -> String {
+    let mut s = String::from(
+        "\n## Fig. 6: lateral pushes of 1 s\n\n| force [N] | PR + KA | PR only | neither |\n|---|---|---|---|\n",
+    );
+    let cell = |o: &PushOutcome| format!("{} (max roll {:.0}°)", outcome_text(o), o.max_roll.to_degrees());
+    for p in &l.pushes {
+        let [a, b, c] = &p.outcomes;
+        s += &format!("| {:.0} | {} | {} | {} |\n", p.force, cell(a), cell(b), cell(c));
+    }
+    let control: Vec<String> = CONFIGS
+        .iter()
+        .zip(l.control_fell)
+        .map(|(c, f)| format!("{} {}", c.label, if f { "fell" } else { "stayed up" }))
+        .collect();
+    let forces: Vec<String> = l.scans[0].forces().map(|f| format!("{f:.0}")).collect();
+    let [a, b, c] = &l.scans;
+    s += &format!(
+        "\nUnpushed control trials (same warm-up, no force): {}.\n\nScan of 1 s pushes ({} N), each at the \
+         start of swing of LF/RH and of RF/LH: held {} (PR + KA), {} (PR only), {} (neither); every push held up \
+         to PR + KA {:.0} N, PR only {:.0} N, neither {:.0} N.\n\n",
+        control.join(", "),
+        forces.join(", "),
+        a.held,
+        b.held,
+        c.held,
+        a.margin,
+        b.margin,
+        c.margin
+    );
+    for p in &l.pushes {
+        s += &format!("![lateral push {f:.0} N](fig6_lateral_{f:.0}N.svg)\n\n", f = p.force);
+    }
+    let bounds = push_bounds(&ControllerParams::default(), robot.mass, robot.g);
+    s += &physics_allows(&bounds);
+    if !l.fig6_matches_paper() {
+        s += &fig6_differences(l, &bounds);
+    }
+    s
+}
+
+/// "What the physics allows": the static push limits of the workspace.
+fn physics_allows(b: &PushBounds) -> String {
+    let pr = ControllerParams::default().push_recovery;
+    format!(
+        "**What the physics allows.** With two diagonal feet (a trot) the ground forces have no moment about \
+         the line through the feet, so a sustained lateral push F at the trunk's height h = {:.3} m is balanced \
+         only if the support line lies d = F h / (m g) beside the CoM. The push-recovery workspace (±{:.2} m, \
+         feet ≥ {:.2} m from the midline) shifts the middle of a diagonal pair by at most {:.3} m, which balances \
+         {:.0} N; a 1 s push can then be caught afterwards up to about {:.0} N (a linear-inverted-pendulum \
+         estimate, `push_bounds`). Four feet with the outer pair stepped out fully ({:.3} m from the centre \
+         line) balance {:.0} N.\n\n",
+        b.h,
+        pr.max_offset,
+        pr.min_midline_distance,
+        b.d_diag,
+        b.f_static_diag,
+        b.f_1s_diag,
+        b.d_outer,
+        b.f_static_outer
+    )
+}
+
+/// Where Fig. 6 differs from the paper.
+fn fig6_differences(l: &LateralPushes, b: &PushBounds) -> String {
+    let held_list = |k: usize| l.pushes.iter().map(|p| held_text(!p.outcomes[k].fell)).collect::<Vec<_>>().join(" / ");
+    let forces = l.pushes.iter().map(|p| format!("{:.0}", p.force)).collect::<Vec<_>>().join(" / ");
+    let (with_ka, without_ka) = (l.scans[0].margin, l.scans[1].margin);
+    let ka_effect = match with_ka.partial_cmp(&without_ka) {
+        Some(std::cmp::Ordering::Greater) => "raises the margin, as in the paper",
+        Some(std::cmp::Ordering::Less) => "lowers the margin, unlike the paper",
+        _ => "leaves the margin unchanged",
+    };
+    let beyond: Vec<String> =
+        l.pushes.iter().filter(|p| p.force > b.f_1s_diag).map(|p| format!("{:.0}", p.force)).collect();
+    let beyond = if beyond.is_empty() {
+        String::new()
+    } else {
+        format!(
+            " {} N for 1 s lie beyond the {:.0} N estimate above for our workspace.",
+            beyond.join(" and "),
+            b.f_1s_diag
+        )
+    };
+    let [n0, n1, n2] = l.noisy_400;
+    format!(
+        "**Does not match** (in part). With ideal sensors, held at {forces} N: PR + KA {}; PR only {}; neither {}. \
+         With typical sensor noise the 400 N push is held in {n0} trials with PR + KA, {n1} with PR only and {n2} \
+         without push recovery: near the limit the outcome depends on small differences. Over the scan the \
+         kinematic adjustment {ka_effect} (every push held up to {with_ka:.0} N with it, {without_ka:.0} N without).{beyond}\n\n",
+        held_list(0),
+        held_list(1),
+        held_list(2),
+    )
+}
+
+fn narrow(n: &NarrowStance) -> String {
+    let mut s = String::from("## Narrow stance, push recovery off\n\n| force [N] | outcome |\n|---|---|\n");
+    for p in &n.scan {
+        s += &format!("| {:.0} | {} |\n", p.force, held_text(p.held));
+    }
+    s + &format!(
+        "\nLargest force up to which every push was held: **{:.0} N** (paper: 120 N).{}\n\n",
+        n.margin,
+        if n.not_monotonic() {
+            " The outcome is not monotonic in the force (a larger push is held after a smaller one fell; \
+             we have not analysed why), so a bisection would not be meaningful and the report gives the scan."
+        } else {
+            ""
+        }
+    )
+}
+
+fn fig7(r: &RollResponse) -> String {
+    format!(
+        "## Fig. 7: roll response to a {:.0} N push\n\nThe paper's Fig. 7 is a hardware experiment; this is its \
+         simulated counterpart at a fixed force. PR on: {} (max roll {:.1}°); PR off: {} (max roll {:.1}°).\n\n\
+         ![roll response](fig7_roll.svg)\n\n",
+        r.force,
+        outcome_text(&r.pr_on),
+        r.pr_on.max_roll.to_degrees(),
+        outcome_text(&r.pr_off),
+        r.pr_off.max_roll.to_degrees()
+    )
+}
+
+fn fig8(r: &RoughTerrain) -> String {
+    let mut s = String::from(
+        "## Fig. 8: rough terrain, adaptive vs fixed step depth\n\n| seed | adaptive: furthest x [m] | fixed: furthest x [m] |\n|---|---|---|\n",
+    );
+    for seed in &r.seeds {
+        let cell = |d: Depth| {
+            let run = seed.run(d);
+            format!("{:.2}{}", run.max_x, if run.fell { " (fell)" } else { "" })
+        };
+        s += &format!("| {} | {} | {} |\n", seed.seed, cell(Depth::Adaptive), cell(Depth::Fixed));
+    }
+    s + &format!(
+        "\nThe obstacle field starts at x = 0.5 m (the front feet are 0.37 m ahead of the trunk origin). \
+         The paper's fixed-z_td robot never passes x = 1 m.{}\n\n![x(t)](fig8_x.svg)\n\n![y(t)](fig8_y.svg)\n\n\
+         ![bird's-eye](fig8_birdseye.svg)\n\n",
+        fig8_differences(r)
+    )
+}
+
+/// Where Fig. 8 differs from the paper (empty if no fixed-z_td run got past x = 1 m).
+fn fig8_differences(r: &RoughTerrain) -> String {
+    let n = r.seeds.len();
+    let fixed_past = r.past_1m(Depth::Fixed);
+    if fixed_past == 0 {
+        return String::new();
+    }
+    let adaptive_past = r.past_1m(Depth::Adaptive);
+    let (fell, wt) = (r.falls(Depth::Fixed), r.walk_time);
+    let falls = if fell == 0 {
+        format!("our trot survives that: none of the {n} fixed-z_td runs fell within the {wt:.0} s.")
+    } else {
+        format!("{fell} of the {n} fixed-z_td runs fell within the {wt:.0} s.")
+    };
+    let (mean_a, mean_f) = (r.mean_furthest(Depth::Adaptive), r.mean_furthest(Depth::Fixed));
+    let direction = if mean_a > mean_f {
+        format!(
+            " The direction of the paper's result holds: the adaptive filter goes further on \
+             average ({mean_a:.2} m vs {mean_f:.2} m)."
+        )
+    } else {
+        String::new()
+    };
+    format!(
+        " **Differs in part:** {fixed_past} of our {n} fixed-z_td runs get past x = 1 m (adaptive: \
+         {adaptive_past} of {n}). With a fixed step depth the foot target keeps descending to the \
+         floor's height even where the foot has met an obstacle (by construction, Fig. 4); {falls}{direction}"
+    )
+}
+
+fn fig4(s: &StepCurves) -> String {
+    format!(
+        "## Fig. 4: the ellipse and the cut ellipse\n\nLF walking at 0.2 m/s onto a 5 cm step (riser at x = 0.75 m). \
+         LF's z_td at its first touchdown on the step: {}.\n\n![CPG trajectories](fig4_cpg.svg)\n\n",
+        match s.z_td {
+            Some(z) => format!("{z:.3} m"),
+            None => "never reached".into(),
+        }
+    )
+}
+
+fn beyond(res: &Results, robot: Robot) -> String {
+    [
+        "## Beyond the paper: what we found\n\n".to_string(),
+        kinematic_adjustment_per_pair(&res.lateral),
+        stiff_stance(&res.beyond, robot),
+        impulses(&res.beyond, robot),
+        scans_beyond(&res.beyond, &res.lateral),
+        yaw_beyond(&res.beyond, &res.table_i),
+    ]
+    .concat()
+}
+
+/// The kinematic adjustment's margins per pair, and the paper's 600 N.
+fn kinematic_adjustment_per_pair(l: &LateralPushes) -> String {
+    let (ka, no_ka) = (l.scans[0].margin_per_pair, l.scans[1].margin_per_pair);
+    let at_600 = match l.pushes.iter().find(|p| p.force == 600.0).map(|p| [!p.outcomes[0].fell, !p.outcomes[1].fell]) {
+        Some([false, false]) => ", which our trot does not hold either way",
+        Some([true, true]) => ", which our trot holds either way",
+        Some([true, false]) => ", which our trot holds only with it",
+        Some([false, true]) => ", which our trot holds only without it",
+        None => "",
+    };
+    format!(
+        "**Kinematic adjustment.** Per pair (LF/RH / RF/LH), every push of the scan held up to: PR + KA \
+         {:.0} / {:.0} N, PR only {:.0} / {:.0} N. The paper found the adjustment decisive at 600 N{at_600}.\n\n",
+        ka[0], ka[1], no_ka[0], no_ka[1]
+    )
+}
+
+/// The stance legs' lateral stiffness and the stiff-stance capture point.
+fn stiff_stance(b: &BeyondThePaper, robot: Robot) -> String {
+    let p = ControllerParams::default();
+    let c = Command::default();
+    let m = rcf_dynamics::hyq::model();
+    // The controller fills in the stance legs' lateral stiffness from the model.
+    let filled = Controller::new(m, p).map(|c| *c.params()).unwrap_or(p);
+    let k_leg = filled.push_recovery.leg_lateral_stiffness;
+    let (h0, g, mass) = (p.stance_height, robot.g, robot.mass);
+    let t_st = c.duty_factor / c.step_frequency_hz;
+    let f_stiff = capture_time(h0, g, 2.0 * k_leg / mass, t_st);
+    format!(
+        "**Stance stiffness and the stiff-stance capture point.** The stance joint PD ({:.0} N·m/rad) \
+         through the leg Jacobian at the nominal stance gives each stance leg a lateral stiffness of \
+         {k_leg:.0} N/m; standing on four legs, the robot's measured net lateral stiffness is {:.0} N/m (50 N at \
+         the trunk, `standing_lateral_stiffness`). Two stance legs ({:.0} N/m) compare with gravity's \
+         m g / h = {:.0} N/m. `CaptureModel::StiffStance` (ours, an option) solves the pendulum of Eqs. 18–29 \
+         with that stiffness for zero velocity when the other pair lands ({t_st:.3} s later): \
+         Δy = v (h/g) λ coth(λT), λ² = g/h − K/m, Δy/v = {f_stiff:.3} s instead of τ = √(h/g) = {:.3} s. Its \
+         premise, a trunk that translates without rolling, braked by the legs, ignores that two diagonal feet \
+         cannot resist toppling about the line through them whatever the legs' stiffness. The scan below \
+         compares it with the paper's capture point, which stays the default.\n\n",
+        p.kp_stance,
+        b.standing_stiffness,
+        2.0 * k_leg,
+        mass * g / h0,
+        (h0 / g).sqrt()
+    )
+}
+
+/// The table of short impulses.
+fn impulses(b: &BeyondThePaper, robot: Robot) -> String {
+    let mut s = String::from(
+        "**Short impulses** (a lateral force for 0.1 s at the trunk's side, from the start of swing of \
+         LF/RH; held or fell):\n\n| impulse [N·s] | Δv [m/s] | PR off | PR, paper's capture point | PR, stiff-stance capture point |\n|---|---|---|---|---|\n",
+    );
+    for i in &b.impulses {
+        let [off, lip, stiff] = i.held.map(held_text);
+        s += &format!("| {:.0} | {:.2} | {off} | {lip} | {stiff} |\n", i.impulse, i.impulse / robot.mass);
+    }
+    s
+}
+
+/// The lateral scan with the stiff-stance capture point, and on grippier ground.
+fn scans_beyond(b: &BeyondThePaper, l: &LateralPushes) -> String {
+    let (stiff, lip, neither) = (&b.stiff_scan, &l.scans[0], &l.scans[2]);
+    let [g_off, g_on] = &b.grippy;
+    format!(
+        "\nThe 1 s lateral-push scan (both pairs) with the stiff-stance capture point and KA: held {}, every push \
+         held up to **{:.0} N** (paper's capture point with KA: held {}, up to {:.0} N; PR off, KA off: held {}, \
+         up to {:.0} N). On grippier ground (μ = 2 instead of 0.8) the same scan holds {} with PR off (every \
+         push up to {:.0} N) and {} with PR + KA (up to {:.0} N): friction matters, and the paper does not give \
+         its simulator's.\n\n",
+        stiff.held,
+        stiff.margin,
+        lip.held,
+        lip.margin,
+        neither.held,
+        neither.margin,
+        g_off.held,
+        g_off.margin,
+        g_on.held,
+        g_on.margin
+    )
+}
+
+/// Yaw with the capture points at 100 N·m.
+fn yaw_beyond(b: &BeyondThePaper, t: &TableI) -> String {
+    let first = t.lf_rh.first();
+    let show = |o: Option<&PushOutcome>| o.map(yaw_text).unwrap_or_else(|| "not run".into());
+    format!(
+        "**Yaw.** Gravity has no moment about the vertical, so a foot placed at the yaw capture point resists \
+         yaw only through the horizontal force the stance leg then exerts. In the paper's model that force is \
+         the leg's axial force tilted by the offset; in our controller it comes from the stance PD's error. \
+         At 100 N·m (KA on): PR off {}, paper's capture point {}, stiff-stance capture point {}.\n\n",
+        show(first.map(|y| &y.pr_off)),
+        show(first.map(|y| &y.pr_on)),
+        show(Some(&b.stiff_yaw_100)),
+    )
+}

@@ -1,0 +1,176 @@
+//! The summary "paper vs measured": one [`Row`] per result, its verdict from [`super::results`].
+
+use super::results::{
+    scan_step, Depth, LateralPushes, NarrowStance, Results, RollResponse, RoughTerrain, StepCurves, TableI, CONFIGS,
+};
+use crate::experiments::PushOutcome;
+use serde::Serialize;
+
+/// One row of the summary: what the paper reports, what we measured, whether they agree.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Row {
+    /// Experiment and condition.
+    pub experiment: String,
+    /// The paper's result.
+    pub paper: String,
+    /// Ours.
+    pub measured: String,
+    /// The paper's claim holds in our measurement.
+    pub matches: bool,
+}
+
+/// "held" or "fell".
+pub(super) fn held_text(held: bool) -> &'static str {
+    if held {
+        "held"
+    } else {
+        "fell"
+    }
+}
+
+/// "held" or "fell" for a trial.
+pub(super) fn outcome_text(o: &PushOutcome) -> &'static str {
+    held_text(!o.fell)
+}
+
+/// The summary rows of every experiment (`quick`: the run had reduced sizes).
+pub fn summary_rows(res: &Results, quick: bool) -> Vec<Row> {
+    let mut rows = table_i_rows(&res.table_i);
+    rows.extend(lateral_rows(&res.lateral, quick));
+    rows.push(narrow_row(&res.narrow));
+    rows.push(roll_row(&res.roll_response));
+    rows.push(rough_row(&res.rough));
+    rows.push(step_row(&res.step));
+    rows
+}
+
+fn table_i_rows(t: &TableI) -> Vec<Row> {
+    let show = |o: &PushOutcome| {
+        format!("{:.1}°{}", o.yaw_displacement.abs().to_degrees(), if o.fell { " (fell)" } else { "" })
+    };
+    t.lf_rh
+        .iter()
+        .map(|y| {
+            let (paper_on, paper_off) = y.paper();
+            Row {
+                experiment: format!("Table I: yaw torque {:.0} N·m, PR on / off", y.torque),
+                paper: format!("{paper_on:.1}° / {paper_off:.1}°"),
+                measured: format!("{} / {}", show(&y.pr_on), show(&y.pr_off)),
+                matches: y.pr_reduces_yaw(),
+            }
+        })
+        .collect()
+}
+
+/// "PR + KA held, PR only fell, neither fell".
+fn configs_text(held: [bool; 3]) -> String {
+    CONFIGS.iter().zip(held).map(|(c, h)| format!("{} {}", c.label, held_text(h))).collect::<Vec<_>>().join(", ")
+}
+
+fn lateral_rows(l: &LateralPushes, quick: bool) -> Vec<Row> {
+    let mut rows: Vec<Row> = l
+        .pushes
+        .iter()
+        .map(|p| Row {
+            experiment: format!("Fig. 6: lateral push {:.0} N, 1 s", p.force),
+            paper: configs_text(p.paper_held()),
+            measured: configs_text(p.held()),
+            matches: p.matches_paper(),
+        })
+        .collect();
+    let [a, b, c] = l.noisy_400;
+    rows.push(Row {
+        experiment: format!("Fig. 6: lateral push 400 N, 1 s, noisy sensors ({} trials: seeds × both pairs)", a.tried),
+        paper: "PR + KA held, PR only held, neither fell".into(),
+        measured: format!("held: PR + KA {a}, PR only {b}, neither {c}"),
+        matches: l.noisy_matches_paper(),
+    });
+    // "PR + KA 250 N (13/24 held), PR only 300 N (13/24), neither 150 N (6/24)"
+    let margins: Vec<String> = CONFIGS
+        .iter()
+        .zip(&l.scans)
+        .enumerate()
+        .map(|(i, (c, s))| format!("{} {:.0} N ({}{})", c.label, s.margin, s.held, if i == 0 { " held" } else { "" }))
+        .collect();
+    rows.push(Row {
+        experiment: format!(
+            "Lateral push, 1 s, both pairs: every push held up to ({:.0} N steps)",
+            scan_step(l.scans[0].forces())
+        ),
+        paper: "PR + KA ≥ 600 N, PR only ≥ 500 N, neither < 400 N".into(),
+        measured: margins.join(", ") + if quick { " (quick scan)" } else { "" },
+        matches: l.margins_match_paper(),
+    });
+    rows
+}
+
+fn narrow_row(n: &NarrowStance) -> Row {
+    Row {
+        experiment: "Narrow stance, PR off: largest lateral push held".into(),
+        paper: "120 N".into(),
+        measured: format!(
+            "{:.0} N (all pushes up to it held; scan step {:.0} N)",
+            n.margin,
+            scan_step(n.scan.iter().map(|p| p.force))
+        ),
+        matches: n.matches_paper(),
+    }
+}
+
+fn roll_row(r: &RollResponse) -> Row {
+    Row {
+        experiment: format!("Fig. 7: roll under a {:.0} N push, PR on vs off", r.force),
+        paper: "PR on: roll recovers; PR off: roll grows (falls)".into(),
+        measured: format!(
+            "PR on {} (max roll {:.1}°), PR off {} (max roll {:.1}°)",
+            outcome_text(&r.pr_on),
+            r.pr_on.max_roll.to_degrees(),
+            outcome_text(&r.pr_off),
+            r.pr_off.max_roll.to_degrees()
+        ),
+        matches: r.matches_paper(),
+    }
+}
+
+fn rough_row(r: &RoughTerrain) -> Row {
+    let n = r.seeds.len();
+    Row {
+        experiment: format!("Fig. 8: rough terrain, {n} seeds: runs past x = 1 m, adaptive / fixed z_td"),
+        paper: "adaptive crosses; fixed never passes x = 1 m (match: most adaptive runs cross, no fixed run)".into(),
+        measured: format!(
+            "adaptive {}/{n} (mean furthest x {:.2} m), fixed {}/{n} (mean {:.2} m)",
+            r.past_1m(Depth::Adaptive),
+            r.mean_furthest(Depth::Adaptive),
+            r.past_1m(Depth::Fixed),
+            r.mean_furthest(Depth::Fixed)
+        ),
+        matches: r.matches_paper(),
+    }
+}
+
+fn step_row(s: &StepCurves) -> Row {
+    Row {
+        experiment: "Fig. 4: step depth z_td at LF's first touchdown on a 5 cm step".into(),
+        paper: "the ellipse is cut where the foot meets the obstacle".into(),
+        measured: match s.z_td {
+            Some(z) => format!("z_td = {z:.3} m"),
+            None => "LF never reached the step".into(),
+        },
+        matches: s.matches_paper(),
+    }
+}
+
+/// The summary as a Markdown table.
+pub fn summary_table(rows: &[Row]) -> String {
+    let mut s = String::from("| experiment | paper | measured | matches |\n|---|---|---|---|\n");
+    for r in rows {
+        s += &format!(
+            "| {} | {} | {} | {} |\n",
+            r.experiment,
+            r.paper,
+            r.measured,
+            if r.matches { "yes" } else { "**no**" }
+        );
+    }
+    s
+}

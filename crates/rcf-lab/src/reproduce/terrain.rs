@@ -1,0 +1,107 @@
+//! The walking experiments of `rcf reproduce`: rough terrain (Fig. 8) and the step of Fig. 4.
+
+use super::pushes::bar;
+use super::results::{PathPoint, RoughRun, RoughSeed, RoughTerrain, StepCurves};
+use crate::closed_loop::hyq_on;
+use anyhow::{Context, Result};
+use rayon::prelude::*;
+use rcf_control::controller::{Command, ControllerParams};
+use rcf_control::output_filter::StepDepthMode;
+use rcf_sim::terrain::{Aabb, RoughConfig};
+use rcf_sim::{SimConfig, Terrain};
+
+/// One rough-terrain walk: the paper's Fig. 8 gait (H_s = L_s = 0.12 m, D_f 0.55, 0.35 m/s, no
+/// heading control) for `walk_time` seconds after standing up; with the terrain's boxes.
+pub fn rough_walk(seed: u64, adaptive: bool, walk_time: f64) -> Result<(RoughRun, Vec<Aabb>)> {
+    let cfg = RoughConfig::default();
+    let terrain = Terrain::rough(seed, &cfg).context("rough terrain")?;
+    let boxes = match &terrain {
+        Terrain::Boxes(b) => b.boxes().to_vec(),
+        _ => Vec::new(),
+    };
+    let mut p = ControllerParams::default();
+    p.filter.mode = if adaptive { StepDepthMode::Adaptive } else { StepDepthMode::Fixed };
+    let mut cl = hyq_on(terrain, p, SimConfig::default());
+    cl.run_and_measure(2.0, 2.0)?;
+    let c = Command {
+        walk: true,
+        forward_velocity: 0.35,
+        step_height: 0.12,
+        duty_factor: 0.55,
+        step_frequency_hz: 0.35 * 0.55 / 0.12,
+        ..Command::default()
+    };
+    cl.controller.set_command(c).context("rough-terrain command")?;
+    let mut run = RoughRun::default();
+    let t0 = cl.world.time();
+    let mut k = 0usize;
+    while cl.world.time() < t0 + walk_time - 1e-12 {
+        cl.step()?;
+        k += 1;
+        let t = cl.world.truth();
+        run.max_x = run.max_x.max(t.base_position.x);
+        if k % 50 == 0 {
+            run.path.push(PathPoint { t: cl.world.time() - t0, x: t.base_position.x, y: t.base_position.y });
+        }
+        if crate::closed_loop::has_fallen(t) {
+            run.fell = true;
+            break;
+        }
+    }
+    Ok((run, boxes))
+}
+
+/// Fig. 8: adaptive and fixed step depth over the terrain seeds (in parallel); with the first
+/// seed's boxes for the bird's-eye figure.
+pub fn rough_terrain(quick: bool, progress: bool) -> Result<(RoughTerrain, Vec<Aabb>)> {
+    let seeds: Vec<u64> = if quick { vec![1, 2] } else { (1..=5).collect() };
+    let walk_time = if quick { 8.0 } else { 20.0 };
+    let jobs: Vec<(u64, bool)> = seeds.iter().flat_map(|&s| [(s, true), (s, false)]).collect();
+    let b = bar(jobs.len(), "Fig. 8 (rough terrain)", progress);
+    let walks: Vec<(RoughRun, Vec<Aabb>)> = jobs
+        .par_iter()
+        .map(|&(s, a)| {
+            let r = rough_walk(s, a, walk_time);
+            b.inc(1);
+            r
+        })
+        .collect::<Result<_>>()?;
+    b.finish_and_clear();
+    let obstacles = walks.first().map(|w| w.1.clone()).unwrap_or_default();
+    let seeds = seeds
+        .iter()
+        .zip(walks.chunks_exact(2))
+        .map(|(&seed, w)| RoughSeed { seed, adaptive: w[0].0.clone(), fixed: w[1].0.clone() })
+        .collect();
+    Ok((RoughTerrain { walk_time, seeds }, obstacles))
+}
+
+/// Fig. 4: the LF foot's primitive (ellipse) and filtered (cut) trajectories walking onto a 5 cm
+/// step at 0.2 m/s, and LF's z_td at its first touchdown on the step.
+pub fn step_trajectories() -> Result<StepCurves> {
+    let step = Aabb::on_floor(0.75, 4.0, -1.5, 1.5, 0.0, 0.05);
+    let terrain = Terrain::boxes(0.0, vec![step]).context("step terrain")?;
+    let mut cl = hyq_on(terrain, ControllerParams::default(), SimConfig::default());
+    cl.run_and_measure(2.0, 2.0)?;
+    let c = Command { walk: true, forward_velocity: 0.2, ..Command::default() };
+    cl.controller.set_command(c).context("step command")?;
+    let lf = cl.world.contact_index("lf_foot").context("no lf_foot")?;
+    let (mut primitive, mut filtered) = (Vec::new(), Vec::new());
+    let mut was_down = true;
+    let mut z_td = None;
+    let l_s = 0.2 * c.duty_factor / c.step_frequency_hz;
+    while cl.world.time() < 2.0 + 6.0 {
+        cl.step()?;
+        let s = &cl.controller.state;
+        let f = &s.filters[0];
+        if cl.world.time() > 5.0 {
+            primitive.push((s.cpg.state.u[0] * l_s / 2.0, s.cpg.state.w[0] * c.step_height));
+            filtered.push((f.pos.x, f.pos.z));
+        }
+        if f.touched_down && !was_down && z_td.is_none() && cl.world.truth().contacts[lf].point.x > 0.72 {
+            z_td = Some(f.z_td);
+        }
+        was_down = f.touched_down;
+    }
+    Ok(StepCurves { primitive, filtered, z_td })
+}
