@@ -14,7 +14,7 @@ pub const TRUNK_HALF_EXTENTS: [f64; 3] = [0.5, 0.17, 0.09];
 pub const TRUNK_SIDE_CENTRE: [f64; 3] = [0.0, -0.17, 0.0];
 
 /// What a trial does once the robot has fallen.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum AfterFall {
     /// Watch on to the end of the window: the largest roll and the displacements then describe
     /// the whole window (`rcf reproduce`'s tables show them for fallen trials too).

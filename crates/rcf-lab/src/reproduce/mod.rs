@@ -22,7 +22,7 @@ pub mod terrain;
 
 pub use bounds::{push_bounds, PushBounds};
 pub use pushes::{standing_lateral_response, standing_lateral_stiffness, LateralResponse};
-pub use results::{margin, Results, CONFIGS, TABLE_I};
+pub use results::{margin, Results, RoughRun, StepCurves, CONFIGS, TABLE_I};
 pub use summary::{summary_rows, summary_table, Row};
 pub use terrain::{rough_walk, step_trajectories};
 
@@ -41,7 +41,7 @@ pub struct Options {
 }
 
 /// The whole output.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize)]
 pub struct Report {
     /// Summary rows.
     pub rows: Vec<Row>,
