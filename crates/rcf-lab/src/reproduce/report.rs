@@ -60,8 +60,8 @@ fn header(rows: &[Row], run: &RunInfo) -> String {
         "# rcf: the paper's simulated experiments\n\n\
          Barasuol et al., *A reactive controller framework for quadrupedal locomotion on challenging terrain*, \
          ICRA 2013, Sec. V-A. Written by `rcf reproduce{}` in {:.1} s of wall time ({} threads). Every number in \
-         this report was measured in this run (the simulator is deterministic: the same command gives the same \
-         report); what was found while developing, and is not measured here, is in `docs/history.md`.\n\n\
+         the tables, figures and verdicts was measured in this run (the simulator is deterministic: the same \
+         command gives the same report); what was found while developing, and is not measured here, is in `docs/history.md`.\n\n\
          ## Summary: paper vs measured\n\n{}\n\
          {matched} of {} results match the paper. The differences are discussed under each experiment.\n\n",
         if run.quick { " --quick (reduced sizes)" } else { "" },
