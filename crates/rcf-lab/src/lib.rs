@@ -8,6 +8,7 @@
 
 pub mod closed_loop;
 pub mod experiments;
+pub mod limits;
 pub mod model_report;
 pub mod plot;
 pub mod reproduce;
