@@ -8,12 +8,16 @@
 //!
 //! `f_y = m ω² (c − p) + h F / z_0`,  `m c̈ = F + f_y`,  `ω² = g / z_0`,  `|f_y| ≤ μ m g`.
 //!
-//! `p` lies between the stance feet that are within reach; the decelerating bound is the
-//! furthest of them along the push. The best foothold policy places every landing foot as far
-//! along the push as its reach allows (`y = c + lateral_max`), and the best centre of pressure at
-//! every instant is the furthest one, cut by friction: the pendulum is monotone in `p` (a larger
-//! `p` never gives a larger `c` or `ċ` later), and a foothold further along the push stays a
-//! larger bound for longer. [`LateralModel::recovers`] simulates that policy.
+//! `p` lies between the stance feet still usable: a foot is lost once the centre of mass has
+//! passed it by more than its reach (`y_j − c < lateral_min`; the leading side is not checked).
+//! The best policy is then the greedy one, which [`LateralModel::simulate`] runs: every landing
+//! foot as far along the push as it reaches (`y_j = c + lateral_max`), the centre of pressure at
+//! the furthest usable foot, cut by friction. The deceleration the feet allow depends only on how
+//! far the centre of mass has travelled since each of them landed, and shrinks with it; the
+//! greedy policy brakes hardest at every instant, so it has the smallest velocity and the
+//! smallest travel at every later instant (a comparison argument), hence the most deceleration
+//! left, and it keeps every foot longest. The flywheel credit is the centre of mass starting
+//! `flywheel_credit` back from the standing footholds, at rest.
 
 use super::trot::{Stance, TrotSchedule};
 use super::LimitError;
@@ -22,11 +26,9 @@ use super::LimitError;
 /// pendulum is integrated exactly within it).
 const DT: f64 = 1e-3;
 /// Time after the push within which the lateral velocity must reach zero \[s\]. Recovery near
-/// the limit is slow (the capture point sits near the edge of the support), so this is long; a
-/// state that is not captured diverges exponentially, with time constant `1/ω`.
+/// the limit can be slow (the capture point near the edge of the support), so this is long; a
+/// state that is not captured leaves its support exponentially, with time constant `1/ω`.
 pub const CAPTURE_HORIZON: f64 = 10.0;
-/// A lateral speed past which the pendulum has escaped every reachable foothold \[m/s\].
-const ESCAPE_SPEED: f64 = 50.0;
 
 /// A foot's reachable lateral interval relative to the centre of mass \[m\].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -71,8 +73,6 @@ pub enum End {
     Recovered,
     /// No stance foot was within reach of the centre of mass.
     LostSupport,
-    /// The lateral speed passed every foothold's reach (50 m/s).
-    Escaped,
     /// Still moving along the push at the end of [`CAPTURE_HORIZON`].
     Horizon,
 }
@@ -140,14 +140,9 @@ impl LateralModel {
                 };
                 x = self.step(x, push, bound, h);
                 out.peak_speed = out.peak_speed.max(x.v);
-                let end = if now >= self.push_duration - 1e-12 && x.v <= 0.0 {
-                    End::Recovered
-                } else if x.v > ESCAPE_SPEED {
-                    End::Escaped
-                } else {
-                    continue;
-                };
-                return Outcome { end, time: now, travel: x.c, ..out };
+                if now >= self.push_duration - 1e-12 && x.v <= 0.0 {
+                    return Outcome { end: End::Recovered, time: now, travel: x.c, ..out };
+                }
             }
             t = t_next;
         }

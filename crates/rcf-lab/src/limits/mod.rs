@@ -68,8 +68,9 @@
 //! 6. **Slow recoveries count.** The velocity may take up to ten seconds to reach zero (the
 //!    simulator watches for four).
 //!
-//! The **diagonal estimate** (`lateral_push_diagonal_n`) is the same model with each pair's
-//! centre of pressure held on its diagonal at the centre of mass's forward coordinate — no
+//! The **diagonal estimate** (`lateral_push_diagonal_n`) is the same model (credit included)
+//! with each pair's centre of pressure held on its diagonal at the centre of mass's forward
+//! coordinate — no
 //! pitching and no forward motion, as in a trot in place — where the furthest point the two
 //! feet's workspaces allow is taken. It is not a bound (a controller may pitch or drift forward
 //! for a while), but it shows what relaxation 1 gives away; a real controller's margin is likely
@@ -313,7 +314,10 @@ pub struct PhysicalLimits {
     pub flywheel_credit_m: f64,
 }
 
-/// Computes the physical limits of `model` under `setup` (see the module documentation).
+/// Computes the physical limits of `model` under `setup` (see the module documentation), in
+/// five steps: the standing geometry ([`StandingGeometry`]), each foot's workspace at stance
+/// height ([`reach`]), the trot's schedule ([`trot`]), the lateral model and its limits
+/// ([`lateral`]), the yaw model and its limit ([`yaw`]).
 pub fn physical_limits(model: &Model, setup: &LimitSetup) -> Result<PhysicalLimits, LimitError> {
     setup.validate()?;
     let geometry =
@@ -322,22 +326,18 @@ pub fn physical_limits(model: &Model, setup: &LimitSetup) -> Result<PhysicalLimi
     let reach = [0, 1, 2, 3].map(|j| workspaces[j].reach);
     let schedule = TrotSchedule::new(setup.step_frequency_hz, setup.duty_factor)?;
     let lateral = lateral_model(&geometry, &reach, schedule, setup);
-    let lateral_push_by_pair_n = [lateral.largest_push(0)?, lateral.largest_push(1)?];
-    let first = if lateral_push_by_pair_n[0] >= lateral_push_by_pair_n[1] { 0 } else { 1 };
-    let (diagonal, diagonal_reach_m) = diagonal_model(&lateral, &workspaces, &setup.stance);
-    let lateral_push_diagonal_n = diagonal.largest_push(0)?.max(diagonal.largest_push(1)?);
-    let bare = LateralModel { flywheel_credit: 0.0, ..lateral.clone() };
+    let lat = lateral_limits(&lateral, &workspaces, &setup.stance)?;
     let yaw = yaw_model(&geometry, &reach, schedule, setup);
     let yaw_torque_by_pair_nm = [yaw.heading_hold_limit(0), yaw.heading_hold_limit(1)];
     let lateral_reach_m = reach.iter().map(|r| r.lateral_max).fold(f64::NEG_INFINITY, f64::max);
     let (m, g, z0) = (geometry.mass, geometry.gravity, geometry.com_height);
     Ok(PhysicalLimits {
-        lateral_push_1s_n: lateral_push_by_pair_n[0].max(lateral_push_by_pair_n[1]),
-        lateral_push_by_pair_n,
-        lateral_at_limit: lateral.simulate(lateral_push_by_pair_n[first], first),
-        lateral_push_diagonal_n,
-        diagonal_reach_m,
-        lateral_push_without_flywheel_n: bare.largest_push(0)?.max(bare.largest_push(1)?),
+        lateral_push_1s_n: lat.by_pair[0].max(lat.by_pair[1]),
+        lateral_push_by_pair_n: lat.by_pair,
+        lateral_at_limit: lat.at_limit,
+        lateral_push_diagonal_n: lat.diagonal,
+        diagonal_reach_m: lat.diagonal_reach,
+        lateral_push_without_flywheel_n: lat.without_flywheel,
         static_push_n: m * g * setup.friction.min(lateral_reach_m / z0),
         yaw_torque_1s_nm: yaw_torque_by_pair_nm[0].max(yaw_torque_by_pair_nm[1]),
         yaw_torque_by_pair_nm,
@@ -360,6 +360,35 @@ pub fn physical_limits(model: &Model, setup: &LimitSetup) -> Result<PhysicalLimi
     })
 }
 
+/// What step 4 finds (fields as in [`PhysicalLimits`]).
+struct LateralLimits {
+    by_pair: [f64; 2],
+    at_limit: lateral::Outcome,
+    diagonal: f64,
+    diagonal_reach: [f64; 2],
+    without_flywheel: f64,
+}
+
+/// Step 4: the lateral limit per push timing, the run at the limit, and the two variants (the
+/// diagonal estimate, and the bound without the flywheel credit).
+fn lateral_limits(
+    lateral: &LateralModel,
+    workspaces: &[Workspace],
+    stance: &[[f64; 2]; 4],
+) -> Result<LateralLimits, LimitError> {
+    let larger = |m: &LateralModel| -> Result<f64, LimitError> { Ok(m.largest_push(0)?.max(m.largest_push(1)?)) };
+    let by_pair = [lateral.largest_push(0)?, lateral.largest_push(1)?];
+    let first = if by_pair[0] >= by_pair[1] { 0 } else { 1 };
+    let (diagonal, diagonal_reach) = diagonal_model(lateral, workspaces, stance);
+    Ok(LateralLimits {
+        by_pair,
+        at_limit: lateral.simulate(by_pair[first], first),
+        diagonal: larger(&diagonal)?,
+        diagonal_reach,
+        without_flywheel: larger(&LateralModel { flywheel_credit: 0.0, ..lateral.clone() })?,
+    })
+}
+
 /// Step 2: each foot's workspace at its standing height.
 fn foot_workspaces(
     model: &Model,
@@ -369,7 +398,7 @@ fn foot_workspaces(
     setup.foot_frames.iter().map(|f| reach::foot_reach(model, &setup.standing, geometry, f)).collect()
 }
 
-/// The diagonal estimate: `lateral` with the centre of pressure of each pair held on its
+/// Step 4's diagonal estimate: `lateral` with the centre of pressure of each pair held on its
 /// diagonal at the centre of mass's forward coordinate, both for the pair's landing footholds
 /// (the furthest crossing over the two feet's workspaces) and for the standing ones. Returns the
 /// model and the landing crossings per pair \[m\].
@@ -394,7 +423,7 @@ fn diagonal_model(
     (m, crossings)
 }
 
-/// Step 4: the lateral model of the standing robot, with the flywheel credit
+/// Step 4's model: the lateral pendulum of the standing robot, with the flywheel credit
 /// `I_roll θ_fall / (m z_0)`.
 fn lateral_model(
     geometry: &StandingGeometry,
