@@ -65,6 +65,14 @@ impl StandingGeometry {
         }
         let ground = feet.iter().map(|f| up.dot(f)).fold(f64::INFINITY, f64::min) - foot_radius;
         let push_height = up.dot(&(base.act_point(push_point) - com));
+        let com_height = up.dot(&com) - ground;
+        if com_height.is_nan() || com_height <= 0.0 {
+            return Err(LimitError::Setup {
+                field: "standing (centre-of-mass height)",
+                value: com_height,
+                expected: "> 0 m",
+            });
+        }
         let mass = model.total_mass();
         let i_com = composite_inertia_about_com(model, &mut data, q, mass, &base.inverse().act_point(&com))?;
         let axis = |v: &Vector3<f64>| {
@@ -78,7 +86,7 @@ impl StandingGeometry {
             forward,
             lateral,
             com,
-            com_height: up.dot(&com) - ground,
+            com_height,
             feet,
             push_height,
             roll_inertia: axis(&forward),

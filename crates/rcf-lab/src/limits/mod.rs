@@ -19,8 +19,10 @@
 //! constant height, the centre of mass `z_0` above the ground — the paper's own assumption behind
 //! its Eq. (22) (`ż_b = 0`), so the feet carry `Σ f_n = m g` — with the trunk level. The push
 //! starts at the start of swing of a diagonal pair, as in the simulated trials, with the robot at
-//! rest on the trot's nominal footholds. A controller that leaves this gait (runs with flight
-//! phases, jumps, crouches, takes extra or early steps) is outside the bound.
+//! rest on the trot's nominal footholds; the lateral push points along the base's +y axis, as in
+//! the simulated trials (for a robot that is not left–right symmetric the other side differs). A
+//! controller that leaves this gait (runs with flight phases, jumps, crouches, takes extra or
+//! early steps) is outside the bound.
 //!
 //! # Lateral push
 //!
@@ -36,12 +38,10 @@
 //! leaves them with the pendulum's time constant `1/ω` (0.24 s for HyQ): in the simulator (held =
 //! not fallen within 4 s of the push start) such a trial falls.
 //!
-//! The best policy is known exactly, so no search is needed: every landing foot as far along the
-//! push as it reaches, the centre of pressure at the furthest usable foot, cut by friction. The
-//! pendulum is monotone in `p` (a larger `p` never gives a larger `c` or `ċ` later), a foothold
-//! further along the push is a larger bound for longer, and the bound left by a foot depends
-//! only on how far the centre of mass has travelled since it landed, which the greedy policy
-//! keeps smallest. The limit is found by bisection on `F` (0.01 N) over that policy's run.
+//! The best policy is known exactly, so no search over policies is needed (the argument is in
+//! [`lateral`]): every landing foot as far along the push as it reaches, the centre of pressure
+//! at the furthest usable foot, cut by friction. The limit is found by bisection on `F` (to
+//! 0.01 N) over that policy's run.
 //!
 //! Every relaxation that makes it optimistic:
 //! 1. **Lateral only.** The centre of pressure may be anywhere between the stance feet along the
@@ -64,16 +64,16 @@
 //!    `I_roll θ_fall / (m z_0)` (the centre of mass starts that far back), free of friction and
 //!    never paid back. It is reported separately (`lateral_push_without_flywheel_n`).
 //! 5. **Tipping is not modelled.** Where even the furthest foot would need more than `μ m g`
-//!    (the centre of mass far past it) the cone's edge is used instead of the feet sliding.
+//!    (the centre of mass far past it), the cone's edge is credited: the real feet would slide,
+//!    or the robot tip over.
 //! 6. **Slow recoveries count.** The velocity may take up to ten seconds to reach zero (the
 //!    simulator watches for four).
 //!
 //! The **diagonal estimate** (`lateral_push_diagonal_n`) is the same model (credit included)
 //! with each pair's centre of pressure held on its diagonal at the centre of mass's forward
-//! coordinate — no
-//! pitching and no forward motion, as in a trot in place — where the furthest point the two
-//! feet's workspaces allow is taken. It is not a bound (a controller may pitch or drift forward
-//! for a while), but it shows what relaxation 1 gives away; a real controller's margin is likely
+//! coordinate — no pitching and no forward motion, as in a trot in place — at the furthest point
+//! the two feet's workspaces allow. It is not a bound (a controller may pitch or drift forward
+//! for a while), but it shows what relaxation 1 gives away; a real trot's margin is likely
 //! nearer to it.
 //!
 //! # Yaw torque
@@ -98,8 +98,8 @@
 //!
 //! # HyQ
 //!
-//! `cargo run --release -p rcf-lab --example physical_limits` prints every quantity (in about
-//! 35 ms). For the embedded HyQ, μ = 0.8, the paper's trot and push:
+//! `cargo run --release -p rcf-lab --example physical_limits` prints every quantity (computed in
+//! about 35 ms). For the embedded HyQ, μ = 0.8, the paper's trot and push:
 //!
 //! | quantity | value |
 //! |---|---|
@@ -116,12 +116,14 @@
 //! | stance before the push (lateral, radius) | 0.33 m, 0.498 m |
 //! | push height above the centre of mass | 0.045 m |
 //! | composite roll, yaw inertia about the centre of mass; flywheel credit | 4.08, 12.6 kg·m²; 0.067 m |
-//! | at the limit: travel, peak speed, longest step | 2.16 m, 2.83 m/s, 1.39 m |
+//! | at the limit: travel, peak speed, longest step (a foot's successive footholds) | 2.16 m, 2.83 m/s, 1.39 m |
+//! | kinematic limit (friction not binding, μ ≥ 1.2) | 847 N |
 //!
 //! The paper's 400, 500 and 600 N are 0.50, 0.63 and 0.75 of the bound: none is beyond what
-//! foot placement could recover, but 600 N is above the diagonal estimate, and at the bound the
-//! robot would run 2 m sideways at nearly 3 m/s with 1.4 m steps — so 600 N held by a trot that
-//! keeps its timing would leave little to spare.
+//! foot placement could recover in this model, but 500 N is just below the diagonal estimate and
+//! 600 N well above it, and at the bound the robot would run 2 m sideways at nearly 3 m/s, a foot
+//! landing 1.4 m from its previous foothold — so 600 N held by a trot that keeps its timing
+//! would leave little to spare.
 
 pub mod geometry;
 pub mod lateral;
