@@ -4,7 +4,7 @@
 
 use rcf_control::controller::ControllerParams;
 use rcf_dynamics::hyq;
-use rcf_lab::experiments::{push_trial, trotting_in_place, PushSpec};
+use rcf_lab::experiments::{trotting_in_place, PushSpec, Warmup};
 use rcf_lab::limits::geometry::StandingGeometry;
 use rcf_lab::limits::{physical_limits, reach, LimitError, LimitSetup, PhysicalLimits, FALL_ROLL};
 
@@ -163,13 +163,13 @@ fn no_simulated_trial_holds_a_lateral_push_above_the_limit() {
     for pair in 0..2 {
         let force = 1.1 * l.lateral_push_by_pair_n[pair];
         let push = PushSpec { pair_leg: pair, observe: 3.0, ..PushSpec::lateral(force) };
-        let out = push_trial(&mut trotting.clone(), &push, false).unwrap();
+        let out = Warmup::from_loop(trotting.clone(), pair).unwrap().push(&push, false).unwrap();
         eprintln!(
             "pair {pair}: {force:.0} N (1.1 × limit; {:.2} × the diagonal estimate): fell {}, max roll {:.1}°, lateral displacement {:.2} m",
             force / l.lateral_push_diagonal_n,
             out.fell,
             out.max_roll.to_degrees(),
-            out.lateral_displacement
+            out.lateral_displacement()
         );
         assert!(out.fell, "a {force:.0} N push from pair {pair}'s swing start was held: {out:?}");
     }
@@ -185,9 +185,9 @@ fn a_yaw_torque_above_the_limit_is_still_turning_at_the_push_end() {
     for pair in 0..2 {
         let torque = 1.1 * l.yaw_torque_by_pair_nm[pair];
         let push = PushSpec { pair_leg: pair, observe: 1.0, ..PushSpec::yaw(torque) };
-        let mut cl = trotting.clone();
-        let out = push_trial(&mut cl, &push, false).unwrap();
-        let lz = cl.world.truth().angular_momentum_com.z;
+        let mut lz = 0.0;
+        let warmup = Warmup::from_loop(trotting.clone(), pair).unwrap();
+        let out = warmup.push_watched(&push, false, |cl| lz = cl.world.truth().angular_momentum_com.z).unwrap();
         eprintln!(
             "pair {pair}: {torque:.0} N·m: L_z at the push end {lz:.1} kg·m²/s, yaw {:.1}°, fell {}",
             out.yaw_displacement.to_degrees(),
