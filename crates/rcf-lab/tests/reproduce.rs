@@ -39,6 +39,31 @@ fn quick_reproduce_writes_the_report_and_the_results_point_the_right_way() {
     assert_eq!(r.rows.len(), 8);
     let res = &r.results;
 
+    // summary.json: the required keys, the results' numbers, the limit beside the margins.
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(json["rows"].as_array().unwrap().len(), r.rows.len());
+    assert_eq!(json["rows"][0]["matches"].as_bool(), Some(r.rows[0].matches));
+    let yaw = json["yaw"].as_array().unwrap();
+    let pairs: Vec<&str> = yaw.iter().map(|y| y["pair"].as_str().unwrap()).collect();
+    assert_eq!(pairs, ["LF_RH", "RF_LH"], "quick: one torque from each pair's swing start");
+    let on = res.table_i.rf_lh[0].pr_on.yaw_displacement.abs().to_degrees();
+    assert_eq!(yaw[1]["pr_on_deg"].as_f64(), Some(on));
+    assert_eq!(yaw[0]["torque_nm"].as_f64(), Some(100.0));
+    let lateral = json["lateral"].as_array().unwrap();
+    let keys: Vec<(&str, &str)> =
+        lateral.iter().map(|l| (l["config"].as_str().unwrap(), l["pair"].as_str().unwrap())).collect();
+    let configs = ["pr_ka", "pr", "none"];
+    let expected: Vec<(&str, &str)> = configs.iter().flat_map(|&c| [(c, "LF_RH"), (c, "RF_LH")]).collect();
+    assert_eq!(keys, expected);
+    assert_eq!(lateral[5]["held_up_to_n"].as_f64(), Some(res.lateral.scans[2].margin_per_pair[1]));
+    let limit = json["limits"]["lateral_push_1s_n"].as_f64().unwrap();
+    assert_eq!(limit, res.limits.lateral_push_1s_n);
+    assert!(json["limits"]["yaw_torque_1s_nm"].as_f64().unwrap() > 0.0);
+    // The limit is an upper bound on every margin.
+    assert!(res.lateral.scans.iter().all(|s| s.margin < limit), "margins {:?} vs limit {limit}", res.lateral.scans);
+    assert!(md.contains("**The physical limit**"));
+
     let off = &res.table_i.lf_rh[0].pr_off;
     let o = &res.lateral.pushes[0].outcomes;
     // The narrow stance is narrower than the default: feet under the hip joints.

@@ -1,11 +1,12 @@
 //! Static limits of a sustained lateral push for the push-recovery workspace (the report's "What
-//! the physics allows").
+//! the push-recovery workspace allows"; the physical limit of any foot placement is
+//! [`crate::limits`]).
 
 use rcf_control::controller::ControllerParams;
 use serde::Serialize;
 
 /// Static limits of a sustained lateral push for the push-recovery workspace (see the report's
-/// "What the physics allows").
+/// "What the push-recovery workspace allows").
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PushBounds {
     /// Height of the push and of the CoM above the ground \[m\].

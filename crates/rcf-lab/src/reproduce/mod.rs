@@ -7,6 +7,7 @@
 //! - [`terrain`]: the walks (Fig. 8's rough terrain, Fig. 4's step);
 //! - [`results`]: what they measured, as named types, with the counts and verdicts;
 //! - [`summary`], [`report`], [`figures`]: the summary rows, the Markdown report, the SVGs;
+//! - [`summary_json`]: the machine-readable `summary.json`;
 //! - [`bounds`]: the static push limits the report compares with.
 //!
 //! Every trial is independent and deterministic; the trials of an experiment run in parallel
@@ -18,11 +19,12 @@ pub mod pushes;
 pub mod report;
 pub mod results;
 pub mod summary;
+pub mod summary_json;
 pub mod terrain;
 
 pub use bounds::{push_bounds, PushBounds};
 pub use pushes::{standing_lateral_response, standing_lateral_stiffness, LateralResponse};
-pub use results::{margin, Results, RoughRun, StepCurves, CONFIGS, TABLE_I};
+pub use results::{margin, Limits, Results, RoughRun, StepCurves, CONFIGS, TABLE_I};
 pub use summary::{summary_rows, summary_table, Row};
 pub use terrain::{rough_walk, step_trajectories};
 
@@ -66,7 +68,8 @@ pub fn reproduce(opts: &Options) -> Result<Report> {
     let roll_response = pushes::roll_response(progress)?;
     let (rough, obstacles) = terrain::rough_terrain(quick, progress)?;
     let step = terrain::step_trajectories()?;
-    let results = Results { table_i, lateral, narrow, roll_response, rough, step, beyond };
+    let limits = pushes::limits()?;
+    let results = Results { table_i, lateral, narrow, roll_response, rough, step, beyond, limits };
 
     figures::write_figures(&opts.out, &results, &obstacles)?;
     let rows = summary_rows(&results, quick);
@@ -74,5 +77,9 @@ pub fn reproduce(opts: &Options) -> Result<Report> {
     let report_path = opts.out.join("report.md");
     std::fs::write(&report_path, report::markdown(&results, &rows, &run))
         .with_context(|| format!("writing {}", report_path.display()))?;
+    let json_path = opts.out.join("summary.json");
+    let json =
+        serde_json::to_string_pretty(&summary_json::summary(&results, &rows)).context("encoding summary.json")?;
+    std::fs::write(&json_path, json + "\n").with_context(|| format!("writing {}", json_path.display()))?;
     Ok(Report { rows, results, report_path, seconds: start.elapsed().as_secs_f64() })
 }

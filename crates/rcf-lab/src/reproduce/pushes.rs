@@ -2,10 +2,11 @@
 //! ([`crate::experiments`]), runs them in parallel and names their outcomes.
 
 use super::results::{
-    params, BeyondThePaper, HeldCount, Impulse, LateralPush, LateralPushes, NarrowStance, PairScan, RollResponse,
-    TableI, YawComparison, CONFIGS, TABLE_I,
+    params, BeyondThePaper, HeldCount, Impulse, LateralPush, LateralPushes, Limits, NarrowStance, PairScan,
+    RollResponse, TableI, YawComparison, CONFIGS, TABLE_I,
 };
 use crate::experiments::{push_once_with, PushOutcome, PushSpec};
+use crate::limits::{physical_limits, LimitSetup};
 use anyhow::{ensure, Context, Result};
 use rayon::prelude::*;
 use rcf_control::controller::ControllerParams;
@@ -69,6 +70,19 @@ fn pair_scan_jobs(params: ControllerParams, config: SimConfig, forces: &[f64]) -
         .flat_map(|&f| [0, 1].map(|pair_leg| PushJob::new(params, PushSpec { pair_leg, ..PushSpec::lateral(f) })))
         .map(|j| j.with_config(config))
         .collect()
+}
+
+/// The physical limits of a 1 s push on HyQ in its default stance and trot (the optimistic model
+/// of [`crate::limits`]).
+pub fn limits() -> Result<Limits> {
+    let model = rcf_dynamics::hyq::model();
+    let l = physical_limits(&model, &LimitSetup::hyq(&model)).context("computing the physical push limits")?;
+    Ok(Limits {
+        lateral_push_1s_n: l.lateral_push_1s_n,
+        lateral_push_by_pair_n: l.lateral_push_by_pair_n,
+        lateral_push_diagonal_n: l.lateral_push_diagonal_n,
+        yaw_torque_1s_nm: l.yaw_torque_1s_nm,
+    })
 }
 
 /// The forces of the lateral scans \[N\].

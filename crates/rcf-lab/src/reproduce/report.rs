@@ -4,8 +4,8 @@
 
 use super::bounds::{push_bounds, PushBounds};
 use super::results::{
-    BeyondThePaper, Depth, LateralPushes, NarrowStance, Results, RollResponse, RoughTerrain, StepCurves, TableI,
-    YawComparison, CONFIGS,
+    BeyondThePaper, Depth, LateralPushes, Limits, NarrowStance, Results, RollResponse, RoughTerrain, StepCurves,
+    TableI, YawComparison, CONFIGS,
 };
 use super::summary::{held_text, outcome_text, summary_table, Row};
 use crate::experiments::{PushOutcome, PushSpec, SETTLE_UNTIL_S, STAND_UP_S};
@@ -40,7 +40,7 @@ pub fn markdown(res: &Results, rows: &[Row], run: &RunInfo) -> String {
         header(rows, run),
         setup(res, robot),
         table_i(&res.table_i),
-        fig6(&res.lateral, robot),
+        fig6(&res.lateral, &res.limits, robot),
         narrow(&res.narrow),
         fig7(&res.roll_response),
         fig8(&res.rough),
@@ -187,7 +187,7 @@ fn table_i(t: &TableI) -> String {
     s
 }
 
-fn fig6(l: &LateralPushes, robot: Robot) -> String {
+fn fig6(l: &LateralPushes, limits: &Limits, robot: Robot) -> String {
     let mut s = String::from(
         "\n## Fig. 6: lateral pushes of 1 s\n\n| force [N] | PR + KA | PR only | neither |\n|---|---|---|---|\n",
     );
@@ -221,17 +221,18 @@ fn fig6(l: &LateralPushes, robot: Robot) -> String {
     }
     let bounds = push_bounds(&ControllerParams::default(), robot.mass, robot.g);
     s += &physics_allows(&bounds);
+    s += &physical_limit(l, limits);
     if !l.fig6_matches_paper() {
         s += &fig6_differences(l, &bounds);
     }
     s
 }
 
-/// "What the physics allows": the static push limits of the workspace.
+/// "What the push-recovery workspace allows": the static push limits of the workspace.
 fn physics_allows(b: &PushBounds) -> String {
     let pr = ControllerParams::default().push_recovery;
     format!(
-        "**What the physics allows.** With two diagonal feet (a trot) the ground forces have no moment about \
+        "**What the push-recovery workspace allows.** With two diagonal feet (a trot) the ground forces have no moment about \
          the line through the feet, so a sustained lateral push F at the trunk's height h = {:.3} m is balanced \
          only if the support line lies d = F h / (m g) beside the CoM. The push-recovery workspace (±{:.2} m, \
          feet ≥ {:.2} m from the midline) shifts the middle of a diagonal pair by at most {:.3} m, which balances \
@@ -246,6 +247,32 @@ fn physics_allows(b: &PushBounds) -> String {
         b.f_1s_diag,
         b.d_outer,
         b.f_static_outer
+    )
+}
+
+/// The optimistic physical limit beside each configuration's margin.
+fn physical_limit(l: &LateralPushes, limits: &Limits) -> String {
+    let ratios: Vec<String> = CONFIGS
+        .iter()
+        .zip(&l.scans)
+        .map(|(c, s)| {
+            let per_pair = [0, 1].map(|k| format!("{:.2}", limits.lateral_ratio(s.margin_per_pair[k], Some(k))));
+            format!("{} {:.2} (LF/RH, RF/LH: {})", c.label, limits.lateral_ratio(s.margin, None), per_pair.join(", "))
+        })
+        .collect();
+    format!(
+        "**The physical limit** (`rcf_lab::limits`, an optimistic model: centroidal dynamics with the trot's \
+         timing, footholds anywhere within the joint limits at stance height, friction μ, the push at the \
+         trunk's side centre): no controller on this robot and trot can recover a 1 s lateral push above \
+         {:.0} N (from LF/RH's swing start {:.0} N, from RF/LH's {:.0} N; with each pair's centre of pressure \
+         kept on its diagonal, an estimate and not a bound, {:.0} N), nor stop within the push the rotation of \
+         a 1 s yaw torque above {:.0} N·m. Measured margins over the limit: {}.\n\n",
+        limits.lateral_push_1s_n,
+        limits.lateral_push_by_pair_n[0],
+        limits.lateral_push_by_pair_n[1],
+        limits.lateral_push_diagonal_n,
+        limits.yaw_torque_1s_nm,
+        ratios.join("; ")
     )
 }
 

@@ -24,6 +24,32 @@ pub struct Results {
     pub step: StepCurves,
     /// Measurements beyond the paper.
     pub beyond: BeyondThePaper,
+    /// The optimistic physical limits the margins are compared with (computed, not measured).
+    pub limits: Limits,
+}
+
+/// The physical limits of a 1 s push on the robot ([`crate::limits::physical_limits`]): upper
+/// bounds from an optimistic model, computed, not measured.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Limits {
+    /// The largest 1 s lateral push any foot placement recovers \[N\] (the better push timing).
+    pub lateral_push_1s_n: f64,
+    /// The same per push timing: the swing start of LF/RH, of RF/LH \[N\].
+    pub lateral_push_by_pair_n: [f64; 2],
+    /// An estimate, not a bound: the lateral limit with each pair's centre of pressure on its
+    /// diagonal \[N\].
+    pub lateral_push_diagonal_n: f64,
+    /// The largest 1 s yaw torque whose rotation any foot placement can stop within the push
+    /// \[N·m\].
+    pub yaw_torque_1s_nm: f64,
+}
+
+impl Limits {
+    /// `measured` \[N\] as a fraction of the lateral limit for the push timing `pair` (0: LF/RH,
+    /// 1: RF/LH; `None`: the better timing).
+    pub fn lateral_ratio(&self, measured: f64, pair: Option<usize>) -> f64 {
+        measured / pair.map_or(self.lateral_push_1s_n, |k| self.lateral_push_by_pair_n[k])
+    }
 }
 
 /// Pushes held out of pushes tried.

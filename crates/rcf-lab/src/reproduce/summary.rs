@@ -1,7 +1,8 @@
 //! The summary "paper vs measured": one [`Row`] per result, its verdict from [`super::results`].
 
 use super::results::{
-    scan_step, Depth, LateralPushes, NarrowStance, Results, RollResponse, RoughTerrain, StepCurves, TableI, CONFIGS,
+    scan_step, Depth, LateralPushes, Limits, NarrowStance, Results, RollResponse, RoughTerrain, StepCurves, TableI,
+    CONFIGS,
 };
 use crate::experiments::PushOutcome;
 use serde::Serialize;
@@ -36,7 +37,7 @@ pub(super) fn outcome_text(o: &PushOutcome) -> &'static str {
 /// The summary rows of every experiment (`quick`: the run had reduced sizes).
 pub fn summary_rows(res: &Results, quick: bool) -> Vec<Row> {
     let mut rows = table_i_rows(&res.table_i);
-    rows.extend(lateral_rows(&res.lateral, quick));
+    rows.extend(lateral_rows(&res.lateral, &res.limits, quick));
     rows.push(narrow_row(&res.narrow));
     rows.push(roll_row(&res.roll_response));
     rows.push(rough_row(&res.rough));
@@ -67,7 +68,7 @@ fn configs_text(held: [bool; 3]) -> String {
     CONFIGS.iter().zip(held).map(|(c, h)| format!("{} {}", c.label, held_text(h))).collect::<Vec<_>>().join(", ")
 }
 
-fn lateral_rows(l: &LateralPushes, quick: bool) -> Vec<Row> {
+fn lateral_rows(l: &LateralPushes, limits: &Limits, quick: bool) -> Vec<Row> {
     let mut rows: Vec<Row> = l
         .pushes
         .iter()
@@ -85,12 +86,21 @@ fn lateral_rows(l: &LateralPushes, quick: bool) -> Vec<Row> {
         measured: format!("held: PR + KA {a}, PR only {b}, neither {c}"),
         matches: l.noisy_matches_paper(),
     });
-    // "PR + KA 250 N (13/24 held), PR only 300 N (13/24), neither 150 N (6/24)"
+    // "PR + KA 250 N (13/24 held; 0.31 × limit), PR only 300 N (13/24; 0.38), …"
     let margins: Vec<String> = CONFIGS
         .iter()
         .zip(&l.scans)
         .enumerate()
-        .map(|(i, (c, s))| format!("{} {:.0} N ({}{})", c.label, s.margin, s.held, if i == 0 { " held" } else { "" }))
+        .map(|(i, (c, s))| {
+            let (held, ratio) = if i == 0 { (" held", " × limit") } else { ("", "") };
+            format!(
+                "{} {:.0} N ({}{held}; {:.2}{ratio})",
+                c.label,
+                s.margin,
+                s.held,
+                limits.lateral_ratio(s.margin, None)
+            )
+        })
         .collect();
     rows.push(Row {
         experiment: format!(
@@ -98,7 +108,12 @@ fn lateral_rows(l: &LateralPushes, quick: bool) -> Vec<Row> {
             scan_step(l.scans[0].forces())
         ),
         paper: "PR + KA ≥ 600 N, PR only ≥ 500 N, neither < 400 N".into(),
-        measured: margins.join(", ") + if quick { " (quick scan)" } else { "" },
+        measured: format!(
+            "{}{}; physical limit {:.0} N",
+            margins.join(", "),
+            if quick { " (quick scan)" } else { "" },
+            limits.lateral_push_1s_n
+        ),
         matches: l.margins_match_paper(),
     });
     rows
