@@ -13,7 +13,7 @@ fn bench(c: &mut Criterion) {
     let mut params = ControllerParams::default();
     params.push_recovery.enabled = true;
     params.push_recovery.model = rcf_control::push_recovery::CaptureModel::StiffStance;
-    let mut cl = hyq_on_flat_ground(params);
+    let mut cl = hyq_on_flat_ground(params).unwrap();
     cl.run_and_measure(2.0, 2.0).unwrap();
     cl.controller.set_command(Command { walk: true, forward_velocity: 0.35, ..Command::default() }).unwrap();
     cl.run_and_measure(4.0, 4.0).unwrap();

@@ -31,7 +31,7 @@ struct Args {
 
 /// One motion with `p`: prints its outcome.
 fn run(p: ControllerParams, vx: f64, vy: f64, wz: f64) -> Result<String> {
-    let mut cl = hyq_on_flat_ground(p);
+    let mut cl = hyq_on_flat_ground(p)?;
     cl.run_and_measure(2.0, 2.0)?;
     cl.controller.set_command(Command {
         walk: true,

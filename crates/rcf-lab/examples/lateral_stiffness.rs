@@ -19,7 +19,7 @@ struct Args {
 
 fn main() -> Result<()> {
     let a = Args::parse();
-    let cl = hyq_on_flat_ground(ControllerParams::default());
+    let cl = hyq_on_flat_ground(ControllerParams::default())?;
     let k_leg = cl.controller.nominal_stance().leg_lateral_stiffness;
     let m = cl.world.model().total_mass();
     let k2 = 2.0 * k_leg / m;

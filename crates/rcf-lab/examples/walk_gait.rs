@@ -16,7 +16,7 @@ fn main() -> anyhow::Result<()> {
         (0.6, 1.6, 0.2, 0.08),
     ] {
         for cg in [0.5, 1.0, 2.0] {
-            let mut cl = hyq_on_flat_ground(ControllerParams::default());
+            let mut cl = hyq_on_flat_ground(ControllerParams::default())?;
             cl.run_and_measure(2.0, 2.0)?;
             cl.controller.set_command(Command {
                 walk: true,

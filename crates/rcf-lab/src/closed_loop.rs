@@ -110,27 +110,38 @@ pub struct WalkMetrics {
     pub height_std: f64,
 }
 
-/// The embedded HyQ standing on flat ground (foot spheres just touching), with a controller.
-pub fn hyq_on_flat_ground(params: ControllerParams) -> ClosedLoop {
+/// How deep the feet start in the ground \[m\]: the standing pose's base is lifted by the foot
+/// radius less this, so that the spheres rest on the plane z = 0 (about the static penetration).
+pub const START_PENETRATION: f64 = 0.0025;
+
+/// The embedded HyQ standing on flat ground (foot spheres just touching), with a controller. An
+/// error if the controller refuses `params`.
+pub fn hyq_on_flat_ground(params: ControllerParams) -> Result<ClosedLoop, LoopError> {
     hyq_on_flat_ground_with(params, rcf_sim::SimConfig::default())
 }
 
-/// [`hyq_on_flat_ground`] with a given simulator configuration.
-pub fn hyq_on_flat_ground_with(params: ControllerParams, config: rcf_sim::SimConfig) -> ClosedLoop {
+/// [`hyq_on_flat_ground`] with a given simulator configuration (an error if the simulator refuses
+/// it).
+pub fn hyq_on_flat_ground_with(params: ControllerParams, config: rcf_sim::SimConfig) -> Result<ClosedLoop, LoopError> {
     hyq_on(rcf_sim::Terrain::default(), params, config)
 }
 
-/// The embedded HyQ standing at the origin of `terrain` (which must be flat under its feet).
-pub fn hyq_on(terrain: rcf_sim::Terrain, params: ControllerParams, config: rcf_sim::SimConfig) -> ClosedLoop {
+/// The embedded HyQ standing at the origin of `terrain` (which must be flat under its feet). An
+/// error if the simulator refuses the terrain or `config`, or the controller `params`.
+pub fn hyq_on(
+    terrain: rcf_sim::Terrain,
+    params: ControllerParams,
+    config: rcf_sim::SimConfig,
+) -> Result<ClosedLoop, LoopError> {
     let model = rcf_dynamics::hyq::model();
     let mut q = rcf_dynamics::hyq::standing(&model);
     // The SRDF pose puts the foot-sphere centres on z = 0; lift by the radius so the spheres
-    // rest on the ground (less the ~1 mm static penetration).
-    q[2] += rcf_dynamics::hyq::FOOT_RADIUS - 0.0025;
+    // rest on the ground (less the static penetration).
+    q[2] += rcf_dynamics::hyq::FOOT_RADIUS - START_PENETRATION;
     let v = vec![0.0; model.nv];
-    let mut world = World::new(model, terrain, config).expect("valid world");
-    world.set_state(&q, &v).expect("valid state");
-    ClosedLoop::new(world, params).expect("valid controller")
+    let mut world = World::new(model, terrain, config)?;
+    world.set_state(&q, &v)?;
+    Ok(ClosedLoop::new(world, params)?)
 }
 
 /// The fall criterion of [`ClosedLoop::run_and_measure`]: trunk origin below 0.35 m, or |roll| or

@@ -266,7 +266,7 @@ fn run() -> Result<()> {
                 lateral_velocity: vy,
                 yaw_rate,
             };
-            let mut cl = rcf_lab::closed_loop::hyq_on_flat_ground(ControllerParams::default());
+            let mut cl = rcf_lab::closed_loop::hyq_on_flat_ground(ControllerParams::default())?;
             let stand = cl.run_and_measure(0.5, 2.0)?;
             println!("standing up 2 s: height {:.4} m, fell {}", stand.mean_height, stand.fell);
             cl.controller.set_command(cmd)?;

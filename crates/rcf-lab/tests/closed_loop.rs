@@ -3,12 +3,12 @@
 
 use rcf_control::controller::{Command, ControllerParams};
 use rcf_control::cpg::Gait;
-use rcf_lab::closed_loop::{hyq_on_flat_ground, WalkMetrics};
+use rcf_lab::closed_loop::{hyq_on_flat_ground, hyq_on_flat_ground_with, WalkMetrics};
 
 const STAND_UP: f64 = 2.0;
 
 fn walk(command: Command, walk_for: f64, measure_after: f64) -> WalkMetrics {
-    let mut cl = hyq_on_flat_ground(ControllerParams::default());
+    let mut cl = hyq_on_flat_ground(ControllerParams::default()).unwrap();
     cl.run_and_measure(STAND_UP, STAND_UP).unwrap();
     cl.controller.set_command(command).unwrap();
     let m = cl.run_and_measure(STAND_UP + measure_after, STAND_UP + walk_for).unwrap();
@@ -17,8 +17,16 @@ fn walk(command: Command, walk_for: f64, measure_after: f64) -> WalkMetrics {
 }
 
 #[test]
+fn a_configuration_the_simulator_refuses_is_an_error_not_a_panic() {
+    let mut config = rcf_sim::SimConfig::default();
+    config.contact.friction = -1.0;
+    let e = hyq_on_flat_ground_with(ControllerParams::default(), config).unwrap_err().to_string();
+    assert!(e.contains("contact.friction"), "{e}");
+}
+
+#[test]
 fn stands_still_for_5_s() {
-    let mut cl = hyq_on_flat_ground(ControllerParams::default());
+    let mut cl = hyq_on_flat_ground(ControllerParams::default()).unwrap();
     let m = cl.run_and_measure(STAND_UP, STAND_UP + 5.0).unwrap();
     eprintln!("stand: {m:?}");
     assert!(!m.fell);
@@ -106,7 +114,7 @@ fn walk_gait_walks() {
 
 #[test]
 fn stops_and_stands_again() {
-    let mut cl = hyq_on_flat_ground(ControllerParams::default());
+    let mut cl = hyq_on_flat_ground(ControllerParams::default()).unwrap();
     cl.run_and_measure(STAND_UP, STAND_UP).unwrap();
     cl.controller.set_command(Command { walk: true, forward_velocity: 0.3, ..Command::default() }).unwrap();
     cl.run_and_measure(STAND_UP + 6.0, STAND_UP + 6.0).unwrap();
@@ -135,7 +143,7 @@ fn adaptive_filter_cuts_the_ellipse_on_a_5_cm_step() {
     let terrain = rcf_sim::Terrain::boxes(0.0, vec![step]).unwrap();
     let mut params = ControllerParams::default();
     params.filter.mode = StepDepthMode::Adaptive;
-    let mut cl = rcf_lab::closed_loop::hyq_on(terrain, params, rcf_sim::SimConfig::default());
+    let mut cl = rcf_lab::closed_loop::hyq_on(terrain, params, rcf_sim::SimConfig::default()).unwrap();
     cl.run_and_measure(STAND_UP, STAND_UP).unwrap();
     cl.controller.set_command(Command { walk: true, forward_velocity: 0.2, ..Command::default() }).unwrap();
     let lf = cl.world.contact_index("lf_foot").unwrap();

@@ -17,7 +17,7 @@ fn roll(cl: &rcf_lab::closed_loop::ClosedLoop) -> f64 {
 fn settle_after_tilt(trunk_on: bool) -> (f64, f64) {
     let mut p = ControllerParams::default();
     p.trunk.enabled = trunk_on;
-    let mut cl = hyq_on_flat_ground(p);
+    let mut cl = hyq_on_flat_ground(p).unwrap();
     cl.run_and_measure(2.0, 2.0).unwrap();
     let torque = Disturbance {
         body: "trunk".into(),
@@ -62,7 +62,7 @@ fn trunk_controller_levels_a_tilted_standing_robot() {
 /// 0.35 m/s; RMS over 10 s after the start-up.
 fn estimator_rms(sensors: SensorConfig) -> (f64, f64) {
     let cfg = SimConfig { sensors, ..SimConfig::default() };
-    let mut cl = hyq_on_flat_ground_with(ControllerParams::default(), cfg);
+    let mut cl = hyq_on_flat_ground_with(ControllerParams::default(), cfg).unwrap();
     cl.run_and_measure(2.0, 2.0).unwrap();
     cl.controller.set_command(Command { walk: true, forward_velocity: 0.35, ..Command::default() }).unwrap();
     cl.run_and_measure(5.0, 5.0).unwrap();
@@ -98,7 +98,7 @@ fn trunk_controller_keeps_the_trot_level() {
     let run = |on: bool| {
         let mut p = ControllerParams::default();
         p.trunk.enabled = on;
-        let mut cl = hyq_on_flat_ground(p);
+        let mut cl = hyq_on_flat_ground(p).unwrap();
         cl.run_and_measure(2.0, 2.0).unwrap();
         cl.controller.set_command(Command { walk: true, forward_velocity: 0.35, ..Command::default() }).unwrap();
         cl.run_and_measure(4.0, 12.0).unwrap()

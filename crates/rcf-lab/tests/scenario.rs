@@ -99,7 +99,7 @@ fn a_minimal_file_keeps_every_default() {
     assert_eq!(p.stance_width, d.stance_width);
     assert_eq!(run.closed_loop.world.config(), &rcf_sim::SimConfig::default());
     // The same start as the closed-loop tests' `hyq_on_flat_ground`.
-    let reference = rcf_lab::closed_loop::hyq_on_flat_ground(d);
+    let reference = rcf_lab::closed_loop::hyq_on_flat_ground(d).unwrap();
     assert_eq!(run.closed_loop.world.q(), reference.world.q());
 }
 

@@ -29,7 +29,7 @@ pub fn trotting_in_place(params: ControllerParams) -> Result<ClosedLoop> {
 
 /// [`trotting_in_place`] with a simulator configuration (contact, friction, sensors).
 pub fn trotting_in_place_with(params: ControllerParams, config: SimConfig) -> Result<ClosedLoop> {
-    let mut cl = hyq_on_flat_ground_with(params, config);
+    let mut cl = hyq_on_flat_ground_with(params, config).context("warm-up: the robot on the ground")?;
     let stand = cl.run_and_measure(STAND_UP_S, STAND_UP_S).context("warm-up: standing up")?;
     ensure!(!stand.fell, "warm-up: the robot fell while standing up, before the push");
     cl.controller.set_command(trot_in_place()).context("warm-up: trot command")?;

@@ -244,7 +244,7 @@ impl LateralResponse {
 /// trunk origin from 3.5 s: the trunk's displacement from 3 s to 6 s.
 pub fn standing_lateral_response(force: f64) -> Result<LateralResponse> {
     use rcf_sim::{Disturbance, Start};
-    let mut cl = crate::closed_loop::hyq_on_flat_ground(ControllerParams::default());
+    let mut cl = crate::closed_loop::hyq_on_flat_ground(ControllerParams::default())?;
     cl.run_and_measure(3.0, 3.0)?;
     let (y0, r0) = (cl.world.truth().base_position.y, cl.world.truth().base_orientation.euler_angles().0);
     let f = nalgebra::Vector3::new(0.0, force, 0.0);

@@ -21,7 +21,7 @@ pub fn rough_walk(seed: u64, adaptive: bool, walk_time: f64) -> Result<(RoughRun
     };
     let mut p = ControllerParams::default();
     p.filter.mode = if adaptive { StepDepthMode::Adaptive } else { StepDepthMode::Fixed };
-    let mut cl = hyq_on(terrain, p, SimConfig::default());
+    let mut cl = hyq_on(terrain, p, SimConfig::default())?;
     cl.run_and_measure(2.0, 2.0)?;
     let c = Command {
         walk: true,
@@ -81,7 +81,7 @@ pub fn rough_terrain(quick: bool, progress: bool) -> Result<(RoughTerrain, Vec<A
 pub fn step_trajectories() -> Result<StepCurves> {
     let step = Aabb::on_floor(0.75, 4.0, -1.5, 1.5, 0.0, 0.05);
     let terrain = Terrain::boxes(0.0, vec![step]).context("step terrain")?;
-    let mut cl = hyq_on(terrain, ControllerParams::default(), SimConfig::default());
+    let mut cl = hyq_on(terrain, ControllerParams::default(), SimConfig::default())?;
     cl.run_and_measure(2.0, 2.0)?;
     let c = Command { walk: true, forward_velocity: 0.2, ..Command::default() };
     cl.controller.set_command(c).context("step command")?;

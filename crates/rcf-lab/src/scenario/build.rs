@@ -6,7 +6,7 @@ use super::error::fmt_num;
 use super::run::{PendingPush, PushStart, Pushes, Scheduled};
 use super::schema::{AxesName, CaptureModelName, InverseDynamicsLegs, NoiseLevel, Pair, TerrainKind};
 use super::{Scenario, ScenarioError, ScenarioRun};
-use crate::closed_loop::ClosedLoop;
+use crate::closed_loop::{ClosedLoop, START_PENETRATION};
 use rcf_control::controller::{Command, ControlError, ControllerParams};
 use rcf_control::cpg::CpgError;
 use rcf_control::output_filter::StepDepthMode;
@@ -93,8 +93,8 @@ impl Scenario {
         SimConfig { sensors, seed: self.sensors.seed.unwrap_or(self.seed), ..SimConfig::default() }
     }
 
-    /// The world with the robot at the origin in the pose of `closed_loop::hyq_on` (feet 2.5 mm
-    /// into the plane z = 0), then lifted until its deepest foot is as deep in this terrain as it
+    /// The world with the robot at the origin in the pose of `closed_loop::hyq_on` (feet
+    /// [`START_PENETRATION`] into the plane z = 0), then lifted until its deepest foot is as deep in this terrain as it
     /// would be in that plane (no lift on flat ground at height 0: the same start).
     fn place_robot(&self, robot: Robot, terrain: Terrain) -> Result<World, ScenarioError> {
         let Robot { model, standing: mut q, key } = robot;
@@ -104,7 +104,7 @@ impl Scenario {
             return Err(self.robot_err(key, "no collision spheres on the feet"));
         }
         let radius = world.contact_points()[feet[0]].radius;
-        q[2] += radius - 0.0025;
+        q[2] += radius - START_PENETRATION;
         let v = vec![0.0; world.model().nv];
         world.set_state(&q, &v).map_err(|e| self.robot_err(key, e))?;
         let target = deepest_foot(&world, &feet, radius).flat;
