@@ -144,11 +144,23 @@ pub fn hyq_on(
     Ok(ClosedLoop::new(world, params)?)
 }
 
-/// The fall criterion of [`ClosedLoop::run_and_measure`]: trunk origin below 0.35 m, or |roll| or
-/// |pitch| above 0.785 rad (45°).
-pub fn has_fallen(t: &rcf_sim::GroundTruth) -> bool {
+/// The robot is down when its trunk origin is lower than this above the ground \[m\] ...
+pub const FALL_HEIGHT: f64 = 0.35;
+
+/// ... or its |roll| or |pitch| is above this \[rad\] (45°).
+pub const FALL_TILT: f64 = 0.785;
+
+/// The one fall criterion: with ground truth `t` and its trunk origin `clearance` \[m\] above the
+/// ground, the trunk is lower than [`FALL_HEIGHT`] or tilted beyond [`FALL_TILT`] in roll or pitch.
+pub fn is_down(t: &rcf_sim::GroundTruth, clearance: f64) -> bool {
     let (roll, pitch, _) = t.base_orientation.euler_angles();
-    t.base_position.z < 0.35 || roll.abs() > 0.785 || pitch.abs() > 0.785
+    clearance < FALL_HEIGHT || roll.abs() > FALL_TILT || pitch.abs() > FALL_TILT
+}
+
+/// The fall criterion of [`ClosedLoop::run_and_measure`] and the push trials: [`is_down`] with
+/// the height of the trunk origin above z = 0 (flat ground).
+pub fn has_fallen(t: &rcf_sim::GroundTruth) -> bool {
+    is_down(t, t.base_position.z)
 }
 
 fn yaw_of(q: &nalgebra::UnitQuaternion<f64>) -> f64 {

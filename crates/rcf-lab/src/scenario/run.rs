@@ -3,7 +3,7 @@
 //! [`RunSummary`] and records the log.
 
 use super::{Scenario, ScenarioError};
-use crate::closed_loop::{wrap_angle, ClosedLoop};
+use crate::closed_loop::{is_down, wrap_angle, ClosedLoop};
 use crate::run_log::RunLog;
 use rcf_control::controller::Command;
 use rcf_sim::DisturbanceId;
@@ -59,8 +59,9 @@ pub struct RunSummary {
     pub name: String,
     /// Simulated time run \[s\].
     pub duration: f64,
-    /// The robot fell: trunk lower than 0.35 m above the ground under it, |roll| or |pitch| above
-    /// 45°, or the trunk touched the ground.
+    /// The robot fell: [`is_down`](crate::closed_loop::is_down) with the trunk's height above the
+    /// ground under it (lower than 0.35 m, |roll| or |pitch| above 45°), or the trunk touched the
+    /// ground.
     pub fell: bool,
     /// When it first fell \[s\].
     pub fell_at: Option<f64>,
@@ -152,8 +153,8 @@ impl Tracker {
     }
 
     /// Updates the metrics after a step that ended at `t_now`: unwrapped yaw, largest |roll| and
-    /// |pitch|, the first fall (trunk lower than 0.35 m above the ground under it, |roll| or
-    /// |pitch| above 45°, or the trunk touching the ground).
+    /// |pitch|, the first fall ([`is_down`] with the trunk's height above the ground under it, or
+    /// the trunk touching the ground).
     fn update(&mut self, cl: &ClosedLoop, t_now: f64) {
         let truth = cl.world.truth();
         let (roll, pitch, yaw) = truth.base_orientation.euler_angles();
@@ -164,7 +165,7 @@ impl Tracker {
         let p = truth.base_position;
         let clearance = p.z - cl.world.terrain().height_at(p.x, p.y);
         let trunk_touch = self.trunk_points.iter().any(|&i| truth.contacts[i].touching);
-        if self.fell_at.is_none() && (clearance < 0.35 || roll.abs() > 0.785 || pitch.abs() > 0.785 || trunk_touch) {
+        if self.fell_at.is_none() && (is_down(truth, clearance) || trunk_touch) {
             self.fell_at = Some(t_now);
         }
     }
