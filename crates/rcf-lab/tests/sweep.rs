@@ -86,6 +86,11 @@ fn shard_parsing() {
         let e = bad.parse::<Shard>().expect_err(bad).to_string();
         assert!(e.contains(says) && e.contains(&format!("'{bad}'")), "{bad}: {e}");
     }
+    // A shard built in code is checked before any cell is run.
+    for bad in [Shard { index: 0, count: 0 }, Shard { index: 2, count: 2 }] {
+        let e = run_sweep(&grid(1, 1), bad, &ProgressBar::hidden()).unwrap_err().to_string();
+        assert!(e.contains(&format!("found {bad}")), "{e}");
+    }
 }
 
 #[test]

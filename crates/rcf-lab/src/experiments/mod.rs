@@ -22,6 +22,7 @@ mod push;
 mod trial;
 mod warmup;
 
+pub(crate) use push::{check_duration, check_phase};
 pub use push::{push_point, AfterFall, PushSpec, TRUNK_HALF_EXTENTS, TRUNK_SIDE_CENTRE};
 pub use trial::{PushOutcome, TrunkSample};
 pub use warmup::{

@@ -96,16 +96,8 @@ impl PushSpec {
         if self.force.norm() > 0.0 && self.torque.norm() > 0.0 {
             bail!("a push is a force or a torque, not both: force {:?}, torque {:?}", self.force, self.torque);
         }
-        ensure!(
-            self.duration.is_finite() && self.duration > 0.0,
-            "push duration must be finite and > 0 s, found {}",
-            self.duration
-        );
-        ensure!(
-            self.phase.is_finite() && (0.0..1.0).contains(&self.phase),
-            "push phase must be in [0, 1), found {}",
-            self.phase
-        );
+        check_duration(self.duration)?;
+        check_phase(self.phase)?;
         ensure!(
             self.observe.is_finite() && self.observe > 0.0,
             "the time a push trial is observed must be finite and > 0 s, found {}",
@@ -123,6 +115,18 @@ impl PushSpec {
             Disturbance::torque("trunk", self.torque, Start::OnTrigger, self.duration)
         }
     }
+}
+
+/// Checks a push's phase: a fraction of the gait cycle in \[0, 1).
+pub(crate) fn check_phase(phase: f64) -> Result<()> {
+    ensure!(phase.is_finite() && (0.0..1.0).contains(&phase), "push phase must be in [0, 1), found {phase}");
+    Ok(())
+}
+
+/// Checks a push's duration: finite and > 0 s.
+pub(crate) fn check_duration(duration: f64) -> Result<()> {
+    ensure!(duration.is_finite() && duration > 0.0, "push duration must be finite and > 0 s, found {duration}");
+    Ok(())
 }
 
 /// The point of application \[m\] (trunk frame) of a horizontal push in direction `direction_deg`

@@ -1,6 +1,7 @@
 //! The one warm-up of every push trial: HyQ stands up, trots in place and reaches the start of
 //! swing of a diagonal pair ([`Warmup`]).
 
+use super::check_phase;
 use crate::closed_loop::{has_fallen, hyq_on_flat_ground_with, ClosedLoop};
 use anyhow::{ensure, Context, Result};
 use rcf_control::controller::{Command, ControllerParams};
@@ -98,7 +99,7 @@ impl Warmup {
 
     /// Steps on to the moment of a push at `phase`. An error if the warm-up is already past it.
     pub fn advance_to(&mut self, phase: f64) -> Result<()> {
-        ensure!(phase.is_finite() && (0.0..1.0).contains(&phase), "push phase must be in [0, 1), found {phase}");
+        check_phase(phase)?;
         let target = self.phase_ticks(phase);
         ensure!(
             target >= self.ticks_after_swing,

@@ -2,7 +2,7 @@
 //! by the push-trial engine [`crate::experiments`]) and the bisection on its force in one cell.
 
 use super::on_off;
-use crate::experiments::{push_point, AfterFall, PushOutcome, PushSpec, Warmup};
+use crate::experiments::{check_duration, check_phase, push_point, AfterFall, PushOutcome, PushSpec, Warmup};
 use anyhow::{anyhow, ensure, Context, Result};
 use rcf_control::controller::ControllerParams;
 use rcf_control::push_recovery::CaptureModel;
@@ -55,17 +55,8 @@ impl PushTrial {
             self.force
         );
         ensure!(self.direction_deg.is_finite(), "push direction must be finite, found {}", self.direction_deg);
-        ensure!(
-            self.phase.is_finite() && (0.0..1.0).contains(&self.phase),
-            "push phase must be in [0, 1), found {}",
-            self.phase
-        );
-        ensure!(
-            self.duration.is_finite() && self.duration > 0.0,
-            "push duration must be finite and > 0 s, found {}",
-            self.duration
-        );
-        Ok(())
+        check_phase(self.phase)?;
+        check_duration(self.duration)
     }
 
     /// The engine's push for this trial when the trunk's heading at the push is `heading` \[rad\]:

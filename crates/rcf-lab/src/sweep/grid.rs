@@ -3,7 +3,7 @@
 
 use super::bisection::{largest_push_held_checked, warmup, Bisection, Bracket, CheckedPush};
 use super::{model_name, on_off};
-use crate::experiments::Warmup;
+use crate::experiments::{check_duration, Warmup};
 use anyhow::{anyhow, bail, ensure, Context, Result};
 use indicatif::ProgressBar;
 use rayon::prelude::*;
@@ -57,12 +57,7 @@ impl SweepGrid {
         ensure!(self.directions >= 1, "a sweep needs at least 1 direction, found {}", self.directions);
         ensure!(self.phases >= 1, "a sweep needs at least 1 phase, found {}", self.phases);
         self.bisection.validate()?;
-        ensure!(
-            self.duration.is_finite() && self.duration > 0.0,
-            "push duration must be finite and > 0 s, found {}",
-            self.duration
-        );
-        Ok(())
+        check_duration(self.duration)
     }
 
     /// Number of cells.
@@ -183,7 +178,13 @@ impl Shard {
     /// The whole grid.
     pub const ALL: Shard = Shard { index: 0, count: 1 };
 
-    /// True when cell `cell_index` belongs to this shard.
+    /// Checks the numbers: `index < count`.
+    pub fn validate(&self) -> Result<()> {
+        ensure!(self.count >= 1 && self.index < self.count, "expected a shard i/N with i < N, found {self}");
+        Ok(())
+    }
+
+    /// True when cell `cell_index` belongs to this shard (of a valid shard: [`Shard::validate`]).
     pub fn contains(&self, cell_index: usize) -> bool {
         cell_index % self.count == self.index
     }
@@ -269,6 +270,7 @@ impl CellResult {
 /// advances by one per cell.
 pub fn run_sweep(grid: &SweepGrid, shard: Shard, progress: &ProgressBar) -> Result<Vec<CellResult>> {
     grid.validate()?;
+    shard.validate()?;
     let base = warmup(grid.push_recovery, grid.capture_model)?;
     let mut used = vec![false; grid.phases];
     for c in (0..grid.cell_count()).filter(|&i| shard.contains(i)) {
@@ -292,7 +294,7 @@ where
     F: Fn(&Cell) -> Result<CellResult> + Sync,
 {
     grid.validate()?;
-    ensure!(shard.count >= 1 && shard.index < shard.count, "expected a shard i/N with i < N, found {shard}");
+    shard.validate()?;
     let cells: Vec<Cell> = (0..grid.cell_count()).filter(|&i| shard.contains(i)).map(|i| grid.cell(i)).collect();
     progress.set_length(cells.len() as u64);
     cells
