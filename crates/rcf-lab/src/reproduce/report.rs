@@ -7,7 +7,9 @@ use super::results::{
     BeyondThePaper, Depth, LateralPushes, NarrowStance, Results, RollResponse, RoughTerrain, StepCurves, TableI,
     YawComparison, CONFIGS,
 };
-use super::summary::{held_text, outcome_text, summary_table, Row};
+use super::summary::{held_text, outcome_text, paper_yaw_text, summary_table, yaw_text, Row};
+use super::terrain::{rough_walk_command, FIG8_DUTY_FACTOR, FIG8_SPEED, FIG8_STEP};
+use crate::closed_loop::{FALL_HEIGHT, FALL_TILT};
 use crate::experiments::{PushOutcome, PushSpec, SETTLE_UNTIL_S, STAND_UP_S};
 use rcf_control::controller::{Command, Controller, ControllerParams};
 use rcf_control::push_recovery::capture_time;
@@ -83,8 +85,8 @@ fn setup(res: &Results, robot: Robot) -> String {
          * Robot: the embedded HyQ model (`models/hyq/hyq.urdf`), {:.1} kg, on flat ground (contact k {:e} N/m, \
          c {} N·s/m, μ {}), {:.0} kHz control and simulation, no sensor noise.\n\
          * Gait for the pushes: trot in place, {:.3} Hz, D_f {}, H_s {} m; {} s standing, {} s trotting, then the push \
-         at the start of swing of LF/RH; outcome read {} s after the push start. Fell = trunk below 0.35 m or \
-         |roll| or |pitch| above 45° at any time.\n\
+         at the start of swing of LF/RH; outcome read {} s after the push start. Fell = trunk below {} m or \
+         |roll| or |pitch| above {:.0}° at any time.\n\
          * Lateral push: +y in world axes at the centre of the trunk's right side (trunk frame (0, −0.17, 0) m), \
          1 s. Yaw disturbance: a pure torque about the vertical, 1 s.\n\
          * Controller: `ControllerParams::default()` for every experiment; an experiment changes only what the \
@@ -93,7 +95,8 @@ fn setup(res: &Results, robot: Robot) -> String {
          the feet ≥ {} m from the midline, yaw lever I_bz/(m r) from the model.\n\
          * Narrow stance: feet under the hip joints, {:.3} m from the centre line instead of {:.2} m (legs parallel), PR off.\n\
          * Rough terrain: `RoughConfig::default()` (boxes 2–10 cm high, 5–40 cm footprints, coverage 0.3, from \
-         x = 0.5 m), seeds {}; H_s = L_s = 0.12 m, D_f 0.55, 0.35 m/s ({:.3} Hz), no heading control.\n\n",
+         x = 0.5 m), seeds {}; H_s = L_s = {FIG8_STEP} m, D_f {FIG8_DUTY_FACTOR}, {FIG8_SPEED} m/s ({:.3} Hz), no \
+         heading control.\n\n",
         robot.mass,
         sim.contact.stiffness,
         sim.contact.damping,
@@ -105,6 +108,8 @@ fn setup(res: &Results, robot: Robot) -> String {
         STAND_UP_S,
         SETTLE_UNTIL_S - STAND_UP_S,
         push.observe,
+        FALL_HEIGHT,
+        FALL_TILT.to_degrees(),
         p.trunk.kp_roll,
         p.trunk.kd_roll,
         p.trunk.kp_height,
@@ -118,18 +123,13 @@ fn setup(res: &Results, robot: Robot) -> String {
         res.narrow.stance_width,
         p.stance_width,
         seeds.join(", "),
-        0.35 * 0.55 / 0.12
+        rough_walk_command().step_frequency_hz
     )
 }
 
 /// A yaw displacement in the report's tables: "54.9°", "356.6° fell".
 fn yaw_cell(o: &PushOutcome) -> String {
     format!("{:.1}°{}", o.yaw_displacement.abs().to_degrees(), if o.fell { " fell" } else { "" })
-}
-
-/// A yaw displacement in the prose: "54.9°", "356.6° (fell)".
-fn yaw_text(o: &PushOutcome) -> String {
-    format!("{:.1}°{}", o.yaw_displacement.abs().to_degrees(), if o.fell { " (fell)" } else { "" })
 }
 
 /// The torques at which push recovery reduced the yaw displacement: "200, 300 N·m" or "none".
@@ -151,9 +151,9 @@ fn table_i(t: &TableI) -> String {
          PR off, RF/LH |\n|---|---|---|---|---|---|---|---|---|\n",
     );
     for ((y, k), r) in t.lf_rh.iter().zip(&t.ka_off).zip(&t.rf_lh) {
-        let (paper_on, paper_off) = y.paper();
+        let (paper_on, paper_off) = paper_yaw_text(y);
         s += &format!(
-            "| {:.0} | {paper_on:.1}° | {paper_off:.1}° | {} | {} | {} | {} | {} | {} |\n",
+            "| {:.0} | {paper_on} | {paper_off} | {} | {} | {} | {} | {} | {} |\n",
             y.torque,
             yaw_cell(&y.pr_on),
             yaw_cell(&y.pr_off),
@@ -165,13 +165,13 @@ fn table_i(t: &TableI) -> String {
     }
     if !t.lf_rh.iter().all(YawComparison::pr_reduces_yaw) {
         let in_part = t.lf_rh.iter().any(YawComparison::pr_reduces_yaw);
-        let ratio = match t.lf_rh.first() {
-            Some(y) if !y.pr_off.fell => format!(
+        let ratio = match t.lf_rh.first().filter(|y| !y.pr_off.fell).and_then(|y| Some((y, y.paper()?.1))) {
+            Some((y, paper_off)) => format!(
                 " Without push recovery our displacement is {:.1}× the paper's at {:.0} N·m.",
-                y.pr_off.yaw_displacement.abs().to_degrees() / y.paper().1,
+                y.pr_off.yaw_displacement.abs().to_degrees() / paper_off,
                 y.torque
             ),
-            _ => String::new(),
+            None => String::new(),
         };
         s += &format!(
             "\n**Does not match**{}. With the full controller, push recovery reduces the yaw \

@@ -138,9 +138,10 @@ pub struct YawComparison {
 }
 
 impl YawComparison {
-    /// The paper's yaw displacements (PR on, PR off) \[deg\] at this torque (NaN if not in Table I).
-    pub fn paper(&self) -> (f64, f64) {
-        TABLE_I.iter().find(|r| r.0 == self.torque).map(|r| (r.1, r.2)).unwrap_or((f64::NAN, f64::NAN))
+    /// The paper's yaw displacements (PR on, PR off) \[deg\] at this torque (`None` if not in
+    /// Table I).
+    pub fn paper(&self) -> Option<(f64, f64)> {
+        TABLE_I.iter().find(|r| r.0 == self.torque).map(|r| (r.1, r.2))
     }
 
     /// The paper's claim: push recovery reduces the yaw displacement (held with it, and fell or

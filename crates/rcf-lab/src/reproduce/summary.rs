@@ -1,7 +1,8 @@
 //! The summary "paper vs measured": one [`Row`] per result, its verdict from [`super::results`].
 
 use super::results::{
-    scan_step, Depth, LateralPushes, NarrowStance, Results, RollResponse, RoughTerrain, StepCurves, TableI, CONFIGS,
+    scan_step, Depth, LateralPushes, NarrowStance, Results, RollResponse, RoughTerrain, StepCurves, TableI,
+    YawComparison, CONFIGS,
 };
 use crate::experiments::PushOutcome;
 use serde::Serialize;
@@ -33,6 +34,20 @@ pub(super) fn outcome_text(o: &PushOutcome) -> &'static str {
     held_text(!o.fell)
 }
 
+/// A yaw displacement in the prose and the summary: "54.9°", "356.6° (fell)".
+pub(super) fn yaw_text(o: &PushOutcome) -> String {
+    format!("{:.1}°{}", o.yaw_displacement.abs().to_degrees(), if o.fell { " (fell)" } else { "" })
+}
+
+/// The paper's yaw displacements (PR on, PR off) at a torque of Table I: "23.5°", "31.5°" (a
+/// dash for a torque the paper did not try).
+pub(super) fn paper_yaw_text(y: &YawComparison) -> (String, String) {
+    match y.paper() {
+        Some((on, off)) => (format!("{on:.1}°"), format!("{off:.1}°")),
+        None => ("—".into(), "—".into()),
+    }
+}
+
 /// The summary rows of every experiment (`quick`: the run had reduced sizes).
 pub fn summary_rows(res: &Results, quick: bool) -> Vec<Row> {
     let mut rows = table_i_rows(&res.table_i);
@@ -45,17 +60,14 @@ pub fn summary_rows(res: &Results, quick: bool) -> Vec<Row> {
 }
 
 fn table_i_rows(t: &TableI) -> Vec<Row> {
-    let show = |o: &PushOutcome| {
-        format!("{:.1}°{}", o.yaw_displacement.abs().to_degrees(), if o.fell { " (fell)" } else { "" })
-    };
     t.lf_rh
         .iter()
         .map(|y| {
-            let (paper_on, paper_off) = y.paper();
+            let (paper_on, paper_off) = paper_yaw_text(y);
             Row {
                 experiment: format!("Table I: yaw torque {:.0} N·m, PR on / off", y.torque),
-                paper: format!("{paper_on:.1}° / {paper_off:.1}°"),
-                measured: format!("{} / {}", show(&y.pr_on), show(&y.pr_off)),
+                paper: format!("{paper_on} / {paper_off}"),
+                measured: format!("{} / {}", yaw_text(&y.pr_on), yaw_text(&y.pr_off)),
                 matches: y.pr_reduces_yaw(),
             }
         })

@@ -10,8 +10,30 @@ use rcf_control::output_filter::StepDepthMode;
 use rcf_sim::terrain::{Aabb, RoughConfig};
 use rcf_sim::{SimConfig, Terrain};
 
-/// One rough-terrain walk: the paper's Fig. 8 gait (H_s = L_s = 0.12 m, D_f 0.55, 0.35 m/s, no
-/// heading control) for `walk_time` seconds after standing up; with the terrain's boxes.
+/// Fig. 8's walking speed \[m/s\].
+pub const FIG8_SPEED: f64 = 0.35;
+
+/// Fig. 8's step length `L_s` and step height `H_s` \[m\].
+pub const FIG8_STEP: f64 = 0.12;
+
+/// Fig. 8's duty factor `D_f`.
+pub const FIG8_DUTY_FACTOR: f64 = 0.55;
+
+/// The paper's Fig. 8 gait: a trot at [`FIG8_SPEED`] with `H_s = L_s =` [`FIG8_STEP`] and
+/// [`FIG8_DUTY_FACTOR`], so the step frequency `V D_f / L_s`; no heading control.
+pub fn rough_walk_command() -> Command {
+    Command {
+        walk: true,
+        forward_velocity: FIG8_SPEED,
+        step_height: FIG8_STEP,
+        duty_factor: FIG8_DUTY_FACTOR,
+        step_frequency_hz: FIG8_SPEED * FIG8_DUTY_FACTOR / FIG8_STEP,
+        ..Command::default()
+    }
+}
+
+/// One rough-terrain walk: the paper's Fig. 8 gait ([`rough_walk_command`]) for `walk_time`
+/// seconds after standing up; with the terrain's boxes.
 pub fn rough_walk(seed: u64, adaptive: bool, walk_time: f64) -> Result<(RoughRun, Vec<Aabb>)> {
     let cfg = RoughConfig::default();
     let terrain = Terrain::rough(seed, &cfg).context("rough terrain")?;
@@ -23,15 +45,7 @@ pub fn rough_walk(seed: u64, adaptive: bool, walk_time: f64) -> Result<(RoughRun
     p.filter.mode = if adaptive { StepDepthMode::Adaptive } else { StepDepthMode::Fixed };
     let mut cl = hyq_on(terrain, p, SimConfig::default())?;
     cl.run_and_measure(2.0, 2.0)?;
-    let c = Command {
-        walk: true,
-        forward_velocity: 0.35,
-        step_height: 0.12,
-        duty_factor: 0.55,
-        step_frequency_hz: 0.35 * 0.55 / 0.12,
-        ..Command::default()
-    };
-    cl.controller.set_command(c).context("rough-terrain command")?;
+    cl.controller.set_command(rough_walk_command()).context("rough-terrain command")?;
     let mut run = RoughRun::default();
     let t0 = cl.world.time();
     let mut k = 0usize;
