@@ -86,7 +86,7 @@ impl ClosedLoop {
 /// What a walking run measured (ground truth, metrics only).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WalkMetrics {
-    /// The trunk fell (height below 0.35 m, |roll| or |pitch| above 45°: [`has_fallen`]).
+    /// The trunk fell at some tick of the run, settling included ([`has_fallen`]).
     pub fell: bool,
     /// Simulated seconds measured (after the settling time).
     pub duration: f64,
@@ -96,7 +96,7 @@ pub struct WalkMetrics {
     pub mean_lateral_speed: f64,
     /// Mean yaw rate \[rad/s\].
     pub mean_yaw_rate: f64,
-    /// Largest |roll| and |pitch| \[rad\].
+    /// Largest |roll| \[rad\].
     pub max_roll: f64,
     /// Largest |pitch| \[rad\].
     pub max_pitch: f64,
@@ -104,7 +104,7 @@ pub struct WalkMetrics {
     pub duty_factor: f64,
     /// Touchdowns per foot per second \[Hz\].
     pub step_frequency_hz: f64,
-    /// Mean and spread of the base height \[m\].
+    /// Mean base height \[m\].
     pub mean_height: f64,
     /// Standard deviation of the base height \[m\].
     pub height_std: f64,

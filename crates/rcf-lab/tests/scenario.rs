@@ -538,7 +538,6 @@ fn negative_or_unknown_gains_are_named() {
 fn a_nested_table_is_an_unknown_key_not_a_syntax_error() {
     // `[controller.gains]` without `[controller]`: a table the span map cannot follow.
     let e = parse_err("duration = 3.0\n[controller.gains]\nkp = 1.0\n");
-    eprintln!("{e}");
     assert!(matches!(e, ScenarioError::Invalid { .. }), "{e}");
     assert!(e.to_string().contains("gains") && e.to_string().contains("unknown key"), "{e}");
     assert_eq!(e.line(), Some(2), "{e}");

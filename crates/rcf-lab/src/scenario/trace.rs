@@ -23,6 +23,7 @@
 use super::{RunSummary, ScenarioError, ScenarioRun};
 use crate::run_log::{horizontal_velocity, status_name};
 use nalgebra::Vector3;
+use rcf_control::coords;
 use rcf_control::leg_ik::{hyq_legs, LegError, LegGeometry};
 use std::io::{self, Write};
 use thiserror::Error;
@@ -226,15 +227,16 @@ fn vec3(v: &Vector3<f64>, decimals: usize) -> String {
     format!("({:+.*} {:+.*} {:+.*})", decimals, v.x, decimals, v.y, decimals, v.z)
 }
 
-/// Leg `i`'s three entries of a joint vector.
+/// Leg `i`'s three entries of a vector of the twelve joints.
 fn leg_of(v: &[f64], i: usize) -> [f64; 3] {
-    [v[3 * i], v[3 * i + 1], v[3 * i + 2]]
+    let j = coords::leg_joints(i);
+    [v[j.start], v[j.start + 1], v[j.start + 2]]
 }
 
 /// The true joint positions and velocities (the twelve actuated joints).
 fn true_joints(run: &ScenarioRun) -> (&[f64], &[f64]) {
     let w = &run.closed_loop.world;
-    (&w.q()[7..19], &w.v()[6..18])
+    (&w.q()[coords::config::JOINTS], &w.v()[coords::dynamics::JOINTS])
 }
 
 /// `legs`: per leg, foot position and velocity (base frame, from the true joints) against the

@@ -7,10 +7,6 @@ use super::{Scenario, ScenarioError};
 use rcf_sim::terrain::{RoughConfig, TerrainError};
 use rcf_sim::SimConfig;
 
-// ---------------------------------------------------------------------------------------------
-// Parsing and validation
-// ---------------------------------------------------------------------------------------------
-
 impl Scenario {
     /// Checks every value's range and the combinations of keys (done by [`Scenario::parse`] and
     /// [`Scenario::build`]; call it again after changing fields in code).
