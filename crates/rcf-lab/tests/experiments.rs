@@ -57,3 +57,28 @@ fn a_sweep_trial_is_an_engine_push() {
     let turned = PushTrial { direction_deg: 90.0, ..t }.spec(std::f64::consts::FRAC_PI_2);
     assert!((turned.point - rcf_lab::experiments::push_point(0.0)).norm() < 1e-12, "{:?}", turned.point);
 }
+
+/// `scenarios/lateral_push_100.toml` says it is the engine's 100 N lateral push with push recovery
+/// on, bit for bit: the same push start and the same displacement 4 s later.
+#[test]
+fn the_lateral_push_100_scenario_is_the_engine_push() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/lateral_push_100.toml");
+    let mut scenario = rcf_lab::scenario::Scenario::from_file(&path).unwrap();
+    scenario.duration = 10.0;
+    let mut run = scenario.build().unwrap();
+    while run.push_time(0).is_none() {
+        run.step().unwrap();
+    }
+    let (t0, p0) = (run.time(), run.closed_loop.world.truth().base_position);
+    while run.time() < t0 + 4.0 - 1e-12 {
+        run.step().unwrap();
+    }
+    let displacement = run.closed_loop.world.truth().base_position - p0;
+
+    let mut params = ControllerParams::default();
+    params.push_recovery.enabled = true;
+    let w = Warmup::new(params, SimConfig::default(), 0).unwrap();
+    assert_eq!(w.closed_loop().world.time(), t0, "the push starts at the same tick");
+    let o = w.push(&PushSpec::lateral(100.0), false).unwrap();
+    assert_eq!(o.displacement, displacement);
+}
