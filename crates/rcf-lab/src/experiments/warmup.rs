@@ -77,11 +77,6 @@ impl Warmup {
         self.pair_leg
     }
 
-    /// The gait period \[s\].
-    pub fn gait_period(&self) -> f64 {
-        self.period
-    }
-
     /// The closed loop at this point of the warm-up.
     pub fn closed_loop(&self) -> &ClosedLoop {
         &self.cl

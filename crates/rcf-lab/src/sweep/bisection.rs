@@ -83,12 +83,6 @@ pub fn warmup(push_recovery: bool, capture_model: CaptureModel) -> Result<Warmup
     Warmup::new(params, SimConfig::default(), 0)
 }
 
-/// Runs one push trial from its own warm-up (several seconds of simulation: to run many trials,
-/// make one [`warmup`] and use [`push_trial_from`]).
-pub fn push_trial(trial: &PushTrial) -> Result<PushOutcome> {
-    push_trial_from(&warmup(trial.push_recovery, trial.capture_model)?, trial)
-}
-
 /// Runs one push trial from a shared warm-up ([`warmup`]), which must have the same push-recovery
 /// setting and must not be past the trial's phase.
 pub fn push_trial_from(warmup: &Warmup, trial: &PushTrial) -> Result<PushOutcome> {

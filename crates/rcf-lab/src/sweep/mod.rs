@@ -57,7 +57,7 @@ pub mod grid;
 pub mod heatmap;
 
 pub use bisection::{
-    largest_push_held, largest_push_held_checked, push_trial, push_trial_from, warmup, Bisection, Bracket, CheckedPush,
+    largest_push_held, largest_push_held_checked, push_trial_from, warmup, Bisection, Bracket, CheckedPush,
     LargestPush, PushTrial, MAX_RESTARTS, RECOVERY_WINDOW_S,
 };
 pub use csv::{merge, parse_csv, read_csv, to_csv, write_csv, SweepFile, CSV_COLUMNS};
