@@ -25,6 +25,7 @@
 use crate::closed_loop::ClosedLoop;
 use crate::plot::{line_plot, Series};
 use rcf_control::controller::{Fault, Status};
+use rcf_control::coords;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
@@ -143,9 +144,10 @@ impl RunLog {
         row[C_EST..C_EST + 3].copy_from_slice(st.base_velocity_h.as_slice());
         let q = cl.world.q();
         let qd = cl.world.v();
+        let (q0, qd0) = (coords::config::JOINTS.start, coords::dynamics::JOINTS.start);
         for k in 0..12 {
-            row[C_Q + k] = q.get(7 + k).copied().unwrap_or(f64::NAN);
-            row[C_QD + k] = qd.get(6 + k).copied().unwrap_or(f64::NAN);
+            row[C_Q + k] = q.get(q0 + k).copied().unwrap_or(f64::NAN);
+            row[C_QD + k] = qd.get(qd0 + k).copied().unwrap_or(f64::NAN);
             row[C_TAU + k] = t.joint_torque.get(k).copied().unwrap_or(f64::NAN);
         }
         for (i, foot) in self.feet.iter().enumerate() {

@@ -8,7 +8,7 @@ use super::results::{
 use crate::experiments::{push_once_with, PushOutcome, PushSpec};
 use anyhow::{ensure, Context, Result};
 use rayon::prelude::*;
-use rcf_control::controller::ControllerParams;
+use rcf_control::controller::{Controller, ControllerParams};
 use rcf_control::push_recovery::CaptureModel;
 use rcf_sim::{SensorConfig, SimConfig};
 
@@ -217,6 +217,10 @@ pub fn beyond_the_paper(scan: &[f64], quick: bool, progress: bool) -> Result<Bey
         stiff_yaw_100: yaw_o[0].clone(),
         grippy: [PairScan::new(scan, g_off), PairScan::new(scan, g_on)],
         standing_stiffness: standing_lateral_stiffness()?,
+        leg_lateral_stiffness: Controller::new(rcf_dynamics::hyq::model(), ControllerParams::default())
+            .context("the default controller")?
+            .nominal_stance()
+            .leg_lateral_stiffness,
     })
 }
 

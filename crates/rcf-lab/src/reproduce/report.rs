@@ -11,7 +11,7 @@ use super::summary::{held_text, outcome_text, paper_yaw_text, summary_table, yaw
 use super::terrain::{rough_walk_command, FIG8_DUTY_FACTOR, FIG8_SPEED, FIG8_STEP};
 use crate::closed_loop::{FALL_HEIGHT, FALL_TILT};
 use crate::experiments::{PushOutcome, PushSpec, SETTLE_UNTIL_S, STAND_UP_S};
-use rcf_control::controller::{Command, Controller, ControllerParams};
+use rcf_control::controller::{Command, ControllerParams};
 use rcf_control::push_recovery::capture_time;
 use rcf_sim::SimConfig;
 
@@ -405,9 +405,7 @@ fn kinematic_adjustment_per_pair(l: &LateralPushes) -> String {
 fn stiff_stance(b: &BeyondThePaper, robot: Robot) -> String {
     let p = ControllerParams::default();
     let c = Command::default();
-    let m = rcf_dynamics::hyq::model();
-    // The controller derives the stance legs' lateral stiffness from the model.
-    let k_leg = Controller::new(m, p).map_or(f64::NAN, |c| c.nominal_stance().leg_lateral_stiffness);
+    let k_leg = b.leg_lateral_stiffness;
     let (h0, g, mass) = (p.stance_height, robot.g, robot.mass);
     let t_st = c.duty_factor / c.step_frequency_hz;
     let f_stiff = capture_time(h0, g, 2.0 * k_leg / mass, t_st);

@@ -435,4 +435,8 @@ pub struct BeyondThePaper {
     pub grippy: [PairScan; 2],
     /// The standing robot's net lateral stiffness (four feet) \[N/m\].
     pub standing_stiffness: f64,
+    /// One stance leg's lateral stiffness \[N/m\] that the default controller derives from its
+    /// stance PD and the leg Jacobian at the nominal stance
+    /// ([`NominalStance::leg_lateral_stiffness`](rcf_control::controller::NominalStance::leg_lateral_stiffness)).
+    pub leg_lateral_stiffness: f64,
 }
