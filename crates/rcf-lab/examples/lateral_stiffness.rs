@@ -5,7 +5,7 @@
 //! `cargo run --release -p rcf-lab --example lateral_stiffness -- [--forces 25,50,100]`
 use anyhow::Result;
 use clap::Parser;
-use rcf_control::controller::ControllerParams;
+use rcf_control::controller::{Command, ControllerParams};
 use rcf_lab::closed_loop::hyq_on_flat_ground;
 use rcf_lab::reproduce::standing_lateral_response;
 
@@ -19,16 +19,19 @@ struct Args {
 
 fn main() -> Result<()> {
     let a = Args::parse();
-    let cl = hyq_on_flat_ground(ControllerParams::default())?;
+    let p = ControllerParams::default();
+    let c = Command::default();
+    let cl = hyq_on_flat_ground(p)?;
     let k_leg = cl.controller.nominal_stance().leg_lateral_stiffness;
     let m = cl.world.model().total_mass();
+    let (g, h) = (cl.world.model().gravity.norm(), p.stance_height);
     let k2 = 2.0 * k_leg / m;
-    let t = rcf_control::push_recovery::capture_time(0.58, 9.81, k2, 0.55 / 1.604);
+    let t = rcf_control::push_recovery::capture_time(h, g, k2, c.duty_factor / c.step_frequency_hz);
     println!(
         "model: one stance leg's lateral stiffness {:.0} N/m (from the joint PD), two legs over the mass {k2:.1} 1/s², g/h {:.1} 1/s²; capture factor {t:.4} s vs the paper's {:.4} s",
         k_leg,
-        9.81 / 0.58,
-        (0.58f64 / 9.81).sqrt()
+        g / h,
+        (h / g).sqrt()
     );
     for &f in &a.forces {
         let r = standing_lateral_response(f)?;
@@ -37,7 +40,7 @@ fn main() -> Result<()> {
             r.displacement,
             r.roll_change.to_degrees(),
             r.stiffness(),
-            m * 9.81 / 0.595,
+            m * g / 0.595,
             r.slipping
         );
     }
