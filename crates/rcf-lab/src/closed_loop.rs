@@ -86,7 +86,7 @@ impl ClosedLoop {
 /// What a walking run measured (ground truth, metrics only).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WalkMetrics {
-    /// The trunk fell (height below 0.35 m, |roll| or |pitch| above 45°: [`has_fallen`]).
+    /// The trunk fell at some tick of the run, settling included ([`has_fallen`]).
     pub fell: bool,
     /// Simulated seconds measured (after the settling time).
     pub duration: f64,
@@ -96,7 +96,7 @@ pub struct WalkMetrics {
     pub mean_lateral_speed: f64,
     /// Mean yaw rate \[rad/s\].
     pub mean_yaw_rate: f64,
-    /// Largest |roll| and |pitch| \[rad\].
+    /// Largest |roll| \[rad\].
     pub max_roll: f64,
     /// Largest |pitch| \[rad\].
     pub max_pitch: f64,
@@ -104,40 +104,63 @@ pub struct WalkMetrics {
     pub duty_factor: f64,
     /// Touchdowns per foot per second \[Hz\].
     pub step_frequency_hz: f64,
-    /// Mean and spread of the base height \[m\].
+    /// Mean base height \[m\].
     pub mean_height: f64,
     /// Standard deviation of the base height \[m\].
     pub height_std: f64,
 }
 
-/// The embedded HyQ standing on flat ground (foot spheres just touching), with a controller.
-pub fn hyq_on_flat_ground(params: ControllerParams) -> ClosedLoop {
+/// How deep the feet start in the ground \[m\]: the standing pose's base is lifted by the foot
+/// radius less this, so that the spheres rest on the plane z = 0 (about the static penetration).
+pub const START_PENETRATION: f64 = 0.0025;
+
+/// The embedded HyQ standing on flat ground (foot spheres just touching), with a controller. An
+/// error if the controller refuses `params`.
+pub fn hyq_on_flat_ground(params: ControllerParams) -> Result<ClosedLoop, LoopError> {
     hyq_on_flat_ground_with(params, rcf_sim::SimConfig::default())
 }
 
-/// [`hyq_on_flat_ground`] with a given simulator configuration.
-pub fn hyq_on_flat_ground_with(params: ControllerParams, config: rcf_sim::SimConfig) -> ClosedLoop {
+/// [`hyq_on_flat_ground`] with a given simulator configuration (an error if the simulator refuses
+/// it).
+pub fn hyq_on_flat_ground_with(params: ControllerParams, config: rcf_sim::SimConfig) -> Result<ClosedLoop, LoopError> {
     hyq_on(rcf_sim::Terrain::default(), params, config)
 }
 
-/// The embedded HyQ standing at the origin of `terrain` (which must be flat under its feet).
-pub fn hyq_on(terrain: rcf_sim::Terrain, params: ControllerParams, config: rcf_sim::SimConfig) -> ClosedLoop {
+/// The embedded HyQ standing at the origin of `terrain` (which must be flat under its feet). An
+/// error if the simulator refuses the terrain or `config`, or the controller `params`.
+pub fn hyq_on(
+    terrain: rcf_sim::Terrain,
+    params: ControllerParams,
+    config: rcf_sim::SimConfig,
+) -> Result<ClosedLoop, LoopError> {
     let model = rcf_dynamics::hyq::model();
     let mut q = rcf_dynamics::hyq::standing(&model);
     // The SRDF pose puts the foot-sphere centres on z = 0; lift by the radius so the spheres
-    // rest on the ground (less the ~1 mm static penetration).
-    q[2] += rcf_dynamics::hyq::FOOT_RADIUS - 0.0025;
+    // rest on the ground (less the static penetration).
+    q[2] += rcf_dynamics::hyq::FOOT_RADIUS - START_PENETRATION;
     let v = vec![0.0; model.nv];
-    let mut world = World::new(model, terrain, config).expect("valid world");
-    world.set_state(&q, &v).expect("valid state");
-    ClosedLoop::new(world, params).expect("valid controller")
+    let mut world = World::new(model, terrain, config)?;
+    world.set_state(&q, &v)?;
+    Ok(ClosedLoop::new(world, params)?)
 }
 
-/// The fall criterion of [`ClosedLoop::run_and_measure`]: trunk origin below 0.35 m, or |roll| or
-/// |pitch| above 0.785 rad (45°).
-pub fn has_fallen(t: &rcf_sim::GroundTruth) -> bool {
+/// The robot is down when its trunk origin is lower than this above the ground \[m\] ...
+pub const FALL_HEIGHT: f64 = 0.35;
+
+/// ... or its |roll| or |pitch| is above this \[rad\] (45°).
+pub const FALL_TILT: f64 = 0.785;
+
+/// The one fall criterion: with ground truth `t` and its trunk origin `clearance` \[m\] above the
+/// ground, the trunk is lower than [`FALL_HEIGHT`] or tilted beyond [`FALL_TILT`] in roll or pitch.
+pub fn is_down(t: &rcf_sim::GroundTruth, clearance: f64) -> bool {
     let (roll, pitch, _) = t.base_orientation.euler_angles();
-    t.base_position.z < 0.35 || roll.abs() > 0.785 || pitch.abs() > 0.785
+    clearance < FALL_HEIGHT || roll.abs() > FALL_TILT || pitch.abs() > FALL_TILT
+}
+
+/// The fall criterion of [`ClosedLoop::run_and_measure`] and the push trials: [`is_down`] with
+/// the height of the trunk origin above z = 0 (flat ground).
+pub fn has_fallen(t: &rcf_sim::GroundTruth) -> bool {
+    is_down(t, t.base_position.z)
 }
 
 fn yaw_of(q: &nalgebra::UnitQuaternion<f64>) -> f64 {

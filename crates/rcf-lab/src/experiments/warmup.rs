@@ -1,6 +1,7 @@
 //! The one warm-up of every push trial: HyQ stands up, trots in place and reaches the start of
 //! swing of a diagonal pair ([`Warmup`]).
 
+use super::check_phase;
 use crate::closed_loop::{has_fallen, hyq_on_flat_ground_with, ClosedLoop};
 use anyhow::{ensure, Context, Result};
 use rcf_control::controller::{Command, ControllerParams};
@@ -29,7 +30,7 @@ pub fn trotting_in_place(params: ControllerParams) -> Result<ClosedLoop> {
 
 /// [`trotting_in_place`] with a simulator configuration (contact, friction, sensors).
 pub fn trotting_in_place_with(params: ControllerParams, config: SimConfig) -> Result<ClosedLoop> {
-    let mut cl = hyq_on_flat_ground_with(params, config);
+    let mut cl = hyq_on_flat_ground_with(params, config).context("warm-up: the robot on the ground")?;
     let stand = cl.run_and_measure(STAND_UP_S, STAND_UP_S).context("warm-up: standing up")?;
     ensure!(!stand.fell, "warm-up: the robot fell while standing up, before the push");
     cl.controller.set_command(trot_in_place()).context("warm-up: trot command")?;
@@ -76,11 +77,6 @@ impl Warmup {
         self.pair_leg
     }
 
-    /// The gait period \[s\].
-    pub fn gait_period(&self) -> f64 {
-        self.period
-    }
-
     /// The closed loop at this point of the warm-up.
     pub fn closed_loop(&self) -> &ClosedLoop {
         &self.cl
@@ -98,7 +94,7 @@ impl Warmup {
 
     /// Steps on to the moment of a push at `phase`. An error if the warm-up is already past it.
     pub fn advance_to(&mut self, phase: f64) -> Result<()> {
-        ensure!(phase.is_finite() && (0.0..1.0).contains(&phase), "push phase must be in [0, 1), found {phase}");
+        check_phase(phase)?;
         let target = self.phase_ticks(phase);
         ensure!(
             target >= self.ticks_after_swing,

@@ -9,7 +9,7 @@ use crate::experiments::{push_once_with, PushOutcome, PushSpec};
 use crate::limits::{physical_limits, LimitSetup};
 use anyhow::{ensure, Context, Result};
 use rayon::prelude::*;
-use rcf_control::controller::ControllerParams;
+use rcf_control::controller::{Controller, ControllerParams};
 use rcf_control::push_recovery::CaptureModel;
 use rcf_sim::{SensorConfig, SimConfig};
 
@@ -231,6 +231,10 @@ pub fn beyond_the_paper(scan: &[f64], quick: bool, progress: bool) -> Result<Bey
         stiff_yaw_100: yaw_o[0].clone(),
         grippy: [PairScan::new(scan, g_off), PairScan::new(scan, g_on)],
         standing_stiffness: standing_lateral_stiffness()?,
+        leg_lateral_stiffness: Controller::new(rcf_dynamics::hyq::model(), ControllerParams::default())
+            .context("the default controller")?
+            .nominal_stance()
+            .leg_lateral_stiffness,
     })
 }
 
@@ -258,7 +262,7 @@ impl LateralResponse {
 /// trunk origin from 3.5 s: the trunk's displacement from 3 s to 6 s.
 pub fn standing_lateral_response(force: f64) -> Result<LateralResponse> {
     use rcf_sim::{Disturbance, Start};
-    let mut cl = crate::closed_loop::hyq_on_flat_ground(ControllerParams::default());
+    let mut cl = crate::closed_loop::hyq_on_flat_ground(ControllerParams::default())?;
     cl.run_and_measure(3.0, 3.0)?;
     let (y0, r0) = (cl.world.truth().base_position.y, cl.world.truth().base_orientation.euler_angles().0);
     let f = nalgebra::Vector3::new(0.0, force, 0.0);

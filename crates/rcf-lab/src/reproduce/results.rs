@@ -164,9 +164,10 @@ pub struct YawComparison {
 }
 
 impl YawComparison {
-    /// The paper's yaw displacements (PR on, PR off) \[deg\] at this torque (NaN if not in Table I).
-    pub fn paper(&self) -> (f64, f64) {
-        TABLE_I.iter().find(|r| r.0 == self.torque).map(|r| (r.1, r.2)).unwrap_or((f64::NAN, f64::NAN))
+    /// The paper's yaw displacements (PR on, PR off) \[deg\] at this torque (`None` if not in
+    /// Table I).
+    pub fn paper(&self) -> Option<(f64, f64)> {
+        TABLE_I.iter().find(|r| r.0 == self.torque).map(|r| (r.1, r.2))
     }
 
     /// The paper's claim: push recovery reduces the yaw displacement (held with it, and fell or
@@ -460,4 +461,8 @@ pub struct BeyondThePaper {
     pub grippy: [PairScan; 2],
     /// The standing robot's net lateral stiffness (four feet) \[N/m\].
     pub standing_stiffness: f64,
+    /// One stance leg's lateral stiffness \[N/m\] that the default controller derives from its
+    /// stance PD and the leg Jacobian at the nominal stance
+    /// ([`NominalStance::leg_lateral_stiffness`](rcf_control::controller::NominalStance::leg_lateral_stiffness)).
+    pub leg_lateral_stiffness: f64,
 }

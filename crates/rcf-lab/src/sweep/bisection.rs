@@ -2,7 +2,7 @@
 //! by the push-trial engine [`crate::experiments`]) and the bisection on its force in one cell.
 
 use super::on_off;
-use crate::experiments::{push_point, AfterFall, PushOutcome, PushSpec, Warmup};
+use crate::experiments::{check_duration, check_phase, push_point, AfterFall, PushOutcome, PushSpec, Warmup};
 use anyhow::{anyhow, ensure, Context, Result};
 use rcf_control::controller::ControllerParams;
 use rcf_control::push_recovery::CaptureModel;
@@ -55,17 +55,8 @@ impl PushTrial {
             self.force
         );
         ensure!(self.direction_deg.is_finite(), "push direction must be finite, found {}", self.direction_deg);
-        ensure!(
-            self.phase.is_finite() && (0.0..1.0).contains(&self.phase),
-            "push phase must be in [0, 1), found {}",
-            self.phase
-        );
-        ensure!(
-            self.duration.is_finite() && self.duration > 0.0,
-            "push duration must be finite and > 0 s, found {}",
-            self.duration
-        );
-        Ok(())
+        check_phase(self.phase)?;
+        check_duration(self.duration)
     }
 
     /// The engine's push for this trial when the trunk's heading at the push is `heading` \[rad\]:
@@ -90,12 +81,6 @@ pub fn warmup(push_recovery: bool, capture_model: CaptureModel) -> Result<Warmup
     params.push_recovery.enabled = push_recovery;
     params.push_recovery.model = capture_model;
     Warmup::new(params, SimConfig::default(), 0)
-}
-
-/// Runs one push trial from its own warm-up (several seconds of simulation: to run many trials,
-/// make one [`warmup`] and use [`push_trial_from`]).
-pub fn push_trial(trial: &PushTrial) -> Result<PushOutcome> {
-    push_trial_from(&warmup(trial.push_recovery, trial.capture_model)?, trial)
 }
 
 /// Runs one push trial from a shared warm-up ([`warmup`]), which must have the same push-recovery
