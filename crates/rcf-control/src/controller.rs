@@ -17,8 +17,10 @@ use crate::inverse_dynamics::contact_consistent_torques;
 use crate::kinematic_adjustment::{horizontal_to_base, Attitude};
 use crate::leg_ik::{hyq_legs, LegError, LegGeometry};
 use crate::output_filter::{sigma_f2, FilterParams, LegFilter, StepDepthMode};
-use crate::push_recovery::{capture_offsets_with, capture_time, CaptureModel, PushRecoveryParams};
-use crate::touchdown::{foot_force_from_torques, TouchdownParams};
+use crate::push_recovery::{
+    capture_offsets_with, capture_time, pendulum_acceleration, CaptureModel, PushRecoveryParams,
+};
+use crate::touchdown::{foot_force_from_torques, load_timer, TouchdownParams};
 use crate::trunk::{fuse_velocity, leg_odometry, stance_jacobian, trunk_torques, BaseRotation, TrunkParams};
 use nalgebra::{DMatrix, Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
 use rcf_dynamics::{self as dy, DynamicsError, Model, ReferenceFrame};
@@ -225,6 +227,24 @@ pub struct ControllerParams {
     /// wrong; with the friction fixed the two sets trade robustness to different pushes
     /// (docs/paper-map.md).
     pub id_loaded_legs_only: bool,
+    /// The trunk acceleration the inverse dynamics asks for while stepping (default
+    /// [`StanceModel::Pendulum`], the paper's Fig. 5 model).
+    pub stance_model: StanceModel,
+}
+
+/// What the stance legs do to the trunk in the inverse dynamics (Sec. III-C) while stepping.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StanceModel {
+    /// The paper's model of Sec. IV-B (Fig. 5, Eqs. 18–23): the stance legs push along their
+    /// foot→hip lines, so a foothold off the hip accelerates the trunk sideways and in yaw
+    /// ([`crate::push_recovery::pendulum_acceleration`]). The inverse dynamics asks for that
+    /// acceleration (zero roll, pitch, height and forward acceleration): the capture point's
+    /// footholds then act on the trunk as Eqs. (24)–(29) assume.
+    Pendulum,
+    /// DEVIATION from Sec. IV-B's model: the inverse dynamics asks for zero trunk acceleration,
+    /// so its contact forces cancel the legs' pendulum forces and a foothold produces no lateral or
+    /// yaw force by itself (only through the joint PD). The behaviour before issue #12.
+    Rigid,
 }
 
 impl Default for ControllerParams {
@@ -251,6 +271,7 @@ impl Default for ControllerParams {
             odometry_settle_time: 0.04,
             max_acceleration: 0.5,
             id_loaded_legs_only: false,
+            stance_model: StanceModel::Pendulum,
         }
     }
 }
@@ -268,6 +289,9 @@ pub struct NominalStance {
     pub yaw_lever: f64,
     /// One stance leg's lateral stiffness \[N/m\] ([`PushRecoveryParams::leg_lateral_stiffness`]).
     pub leg_lateral_stiffness: f64,
+    /// `I_bz` \[kg·m²\]: the whole robot's yaw inertia about the trunk's vertical axis in the
+    /// nominal stance (CRBA; 0 without one, never for a valid model).
+    pub yaw_inertia: f64,
 }
 
 impl NominalStance {
@@ -288,14 +312,10 @@ impl NominalStance {
         // I_bz / (m_b r): the whole robot's yaw inertia about the base's vertical axis in the
         // nominal standing pose (CRBA), its mass, and r = half the hip distance. Without a CRBA
         // (never for a valid model) the yaw term is dropped rather than NaN.
-        let yaw_lever = pr.yaw_lever.unwrap_or_else(|| match dy::crba(model, &mut data, &q_stand) {
-            Ok(m) => {
-                m[(dynamics::BASE_ANGULAR.start + 2, dynamics::BASE_ANGULAR.start + 2)]
-                    / (model.total_mass() * params.stance_length)
-            }
-            Err(_) => 0.0,
-        });
-        Self { offset, origins, yaw_lever, leg_lateral_stiffness }
+        let yaw = dynamics::BASE_ANGULAR.start + 2;
+        let yaw_inertia = dy::crba(model, &mut data, &q_stand).map_or(0.0, |m| m[(yaw, yaw)]);
+        let yaw_lever = pr.yaw_lever.unwrap_or(yaw_inertia / (model.total_mass() * params.stance_length));
+        Self { offset, origins, yaw_lever, leg_lateral_stiffness, yaw_inertia }
     }
 }
 
@@ -356,8 +376,16 @@ pub struct ControllerState {
     pub last_measurement: Option<Measurement>,
     /// Stance flags used by the inverse dynamics, per leg.
     pub stance: [bool; 4],
-    /// Touchdown detected this tick, per leg.
+    /// Touchdown confirmed this tick, per leg (a descending swing foot loaded for
+    /// [`TouchdownParams::confirm_time`]).
     pub touchdown: [bool; 4],
+    /// A false touchdown found this tick, per leg: a stance younger than
+    /// [`TouchdownParams::bounce_time`] whose foot has been unloaded for
+    /// [`TouchdownParams::confirm_time`].
+    pub unloaded: [bool; 4],
+    /// How long each foot's estimated load has stayed above (positive) or at or below (negative)
+    /// the touchdown threshold \[s\] ([`crate::touchdown::load_timer`]).
+    pub load_timer: [f64; 4],
     /// Estimated vertical foot force \[N\], per leg.
     pub foot_force_z: [f64; 4],
     /// The trunk's translational velocity in the horizontal frame (Eq. 30 leg odometry fused with
@@ -584,6 +612,8 @@ impl Controller {
                 last_measurement: None,
                 stance: [true; 4],
                 touchdown: [false; 4],
+                unloaded: [false; 4],
+                load_timer: [0.0; 4],
                 foot_force_z: [0.0; 4],
                 base_velocity_h: Vector3::zeros(),
                 capture_offsets: [0.0; 4],
@@ -649,9 +679,10 @@ impl Controller {
         let tau_tc = self.trunk_control(&meas.joint_position, &att);
         self.state.trunk_active = tau_tc.is_some();
         // Joint-space control (Sec. III-C): touchdown detection (III-A), inverse dynamics, PD.
-        let rb = self.rigid_body_terms(&meas, &joints.qdd)?;
+        let base_acc = self.base_acceleration(&meas.joint_position, &att.rotation);
+        let rb = self.rigid_body_terms(&meas, &base_acc, &joints.qdd)?;
         let foot_force_z = foot_forces_z(&rb, &meas.joint_torque);
-        self.state.touchdown = self.detect_touchdowns(&feet.swing, &foot_force_z);
+        self.detect_contact_events(&feet.swing, &foot_force_z);
         let tau_ff = self.feed_forward(&rb, &foot_force_z);
         self.state.foot_force_z = foot_force_z;
         let tau = self.joint_control(&meas, &joints, &tau_ff, &tau_tc.unwrap_or([0.0; NJ]));
@@ -742,10 +773,10 @@ impl Controller {
         if !(self.stepping() && pr.enabled) {
             return [0.0; 4];
         }
-        let t = self.capture_factor();
-        // The scale acts before the clamp to the workspace.
+        // Each leg's own factor (its z_0j), scaled before the clamp to the workspace.
+        let t: [f64; 4] = std::array::from_fn(|j| self.capture_factor(j) * pr.gain);
         let v = &self.state.base_velocity_h;
-        let d = capture_offsets_with(v.y, yaw_rate, &[t * pr.gain; 4], self.nominal.yaw_lever, pr.max_offset);
+        let d = capture_offsets_with(v.y, yaw_rate, &t, self.nominal.yaw_lever, pr.max_offset);
         let mut offsets = self.state.capture_offsets;
         for i in 0..4 {
             if !self.state.stance[i] {
@@ -759,18 +790,21 @@ impl Controller {
         offsets
     }
 
-    /// The capture point's `Δy / v` \[s\] for the configured [`CaptureModel`].
-    fn capture_factor(&self) -> f64 {
+    /// The capture point's `Δy / v` \[s\] of leg `leg` (its ellipse origin's height `z_0j`) for the
+    /// configured [`CaptureModel`].
+    fn capture_factor(&self, leg: usize) -> f64 {
         let g = self.model.gravity.norm();
+        // z_0j: the height of leg j's ellipse origin in the horizontal frame (notes).
+        let z0 = self.nominal.origins[leg].z;
         match self.params.push_recovery.model {
-            // Eqs. (28)–(29): √(−z_0 / g), z_0 = −stance_height.
-            CaptureModel::Lip => (self.params.stance_height / g).sqrt(),
+            // Eqs. (28)–(29): √(−z_0j / g).
+            CaptureModel::Lip => (-z0 / g).max(0.0).sqrt(),
             CaptureModel::StiffStance => {
                 // The stance after this leg lands: about 4·D_f legs (a trot's pair) for D_f/f.
                 let c = &self.command;
                 let n_stance = (4.0 * c.duty_factor).floor().max(1.0);
                 let k_over_m = n_stance * self.nominal.leg_lateral_stiffness / self.mass;
-                capture_time(self.params.stance_height, g, k_over_m, c.duty_factor / c.step_frequency_hz)
+                capture_time(-z0, g, k_over_m, c.duty_factor / c.step_frequency_hz)
             }
         }
     }
@@ -819,7 +853,7 @@ impl Controller {
             let (xp, xdp) = leg_primitive(&s, &d, i, &vi, &c);
             let f = &mut self.state.filters[i];
             if fp.mode == StepDepthMode::Adaptive {
-                f.adapt(xp.z, xdp.z, c.step_height, self.state.touchdown[i]);
+                f.adapt(xp.z, xdp.z, c.step_height, self.state.touchdown[i], self.state.unloaded[i]);
             }
             f.step(&fp, dt, &xp, &xdp, c.step_height, &vi);
             let z_td = if fp.mode == StepDepthMode::Fixed { 0.0 } else { f.z_td };
@@ -914,11 +948,42 @@ impl Controller {
         trunk_torques(&jh, rows, &ups, tp).map(|t| t.into())
     }
 
+    /// The trunk acceleration the inverse dynamics asks for (`[linear, angular]` in the base
+    /// frame, the order of [`crate::coords::dynamics::BASE`]): while stepping with the
+    /// [`StanceModel::Pendulum`], the lateral and yaw acceleration of the paper's stance model
+    /// (Eqs. 18–23) for the stance feet at the joint positions `q` and the trunk rotation `rot`
+    /// (the base origin's acceleration, from the CoM's); zero otherwise.
+    fn base_acceleration(&self, q: &[f64; NJ], rot: &BaseRotation) -> [f64; 6] {
+        if !(self.stepping() && self.params.stance_model == StanceModel::Pendulum) {
+            return [0.0; 6];
+        }
+        let r = &rot.r;
+        let feet: [Vector3<f64>; 4] = std::array::from_fn(|i| r * self.legs[i].forward(&leg_values(q, i)));
+        let hips: [Vector3<f64>; 4] = std::array::from_fn(|i| r * self.legs[i].hip);
+        let com = r * Vector3::new(self.nominal.offset[0], self.nominal.offset[1], 0.0);
+        let g = self.model.gravity.norm();
+        let Some((ay, yaw_acc)) =
+            pendulum_acceleration(&feet, &hips, &self.state.stance, &com, self.mass, self.nominal.yaw_inertia, g)
+        else {
+            return [0.0; 6];
+        };
+        // The CoM accelerates by (0, ÿ, 0); the trunk origin by that minus ψ̈ ẑ × (com − origin).
+        let angular = Vector3::new(0.0, 0.0, yaw_acc);
+        let linear = Vector3::new(0.0, ay, 0.0) - angular.cross(&com);
+        let (lin_b, ang_b) = (r.transpose() * linear, r.transpose() * angular);
+        [lin_b.x, lin_b.y, lin_b.z, ang_b.x, ang_b.y, ang_b.z]
+    }
+
     /// The rigid-body terms for the inverse dynamics and the touchdown estimate, in the
     /// controller's own model: base at the origin with its orientation and angular velocity from
-    /// the IMU and zero linear velocity and acceleration; joints at `meas` with the desired
-    /// accelerations `qdd_des`.
-    fn rigid_body_terms(&mut self, meas: &Measurement, qdd_des: &[f64; NJ]) -> Result<RigidBodyTerms, ControlError> {
+    /// the IMU, zero linear velocity and the acceleration `base_acc`
+    /// ([`Self::base_acceleration`]); joints at `meas` with the desired accelerations `qdd_des`.
+    fn rigid_body_terms(
+        &mut self,
+        meas: &Measurement,
+        base_acc: &[f64; 6],
+        qdd_des: &[f64; NJ],
+    ) -> Result<RigidBodyTerms, ControlError> {
         let c = meas.imu.orientation.coords;
         self.q[config::BASE_POSITION].copy_from_slice(&[0.0; 3]);
         self.q[config::BASE_ORIENTATION].copy_from_slice(&[c[0], c[1], c[2], c[3]]);
@@ -926,7 +991,7 @@ impl Controller {
         self.v[dynamics::BASE_LINEAR].copy_from_slice(&[0.0; 3]);
         self.v[dynamics::BASE_ANGULAR].copy_from_slice(meas.imu.angular_velocity.as_slice());
         self.v[dynamics::JOINTS].copy_from_slice(&meas.joint_velocity);
-        self.a[dynamics::BASE].copy_from_slice(&[0.0; 6]);
+        self.a[dynamics::BASE].copy_from_slice(base_acc);
         self.a[dynamics::JOINTS].copy_from_slice(qdd_des);
         dy::rnea(&self.model, &mut self.data, &self.q, &self.v, &self.a)?;
         dy::compute_joint_jacobians(&self.model, &mut self.data, &self.q)?;
@@ -939,15 +1004,25 @@ impl Controller {
         Ok(RigidBodyTerms { b, foot_jacobians })
     }
 
-    /// Touchdown detection (Sec. III-A), per leg: while stepping, a leg of `swing` whose foot
-    /// target descends and whose estimated vertical foot force `foot_force_z` \[N\] is above the
-    /// threshold.
-    fn detect_touchdowns(&self, swing: &[bool; 4], foot_force_z: &[f64; 4]) -> [bool; 4] {
-        let stepping = self.stepping();
-        let threshold = self.params.touchdown.force_threshold;
-        std::array::from_fn(|i| {
-            stepping && swing[i] && self.state.filters[i].vel.z < 0.0 && foot_force_z[i] > threshold
-        })
+    /// Touchdown detection (Sec. III-A), per leg, from the estimated vertical foot forces
+    /// `foot_force_z` \[N\] and this tick's `swing` legs: updates the load timers, then flags a
+    /// touchdown (while stepping, a swing leg whose foot target descends and whose foot has been
+    /// loaded above the threshold for the confirmation time) and a false touchdown (a stance leg
+    /// younger than [`TouchdownParams::bounce_time`] whose foot has carried no more than the
+    /// threshold for the confirmation time). The output filters act on both at the next tick
+    /// ([`LegFilter::adapt`]).
+    fn detect_contact_events(&mut self, swing: &[bool; 4], foot_force_z: &[f64; 4]) {
+        let (stepping, td, dt) = (self.stepping(), self.params.touchdown, self.params.dt);
+        // Half a tick of slack: the timer sums `dt` and must reach the window in whole ticks.
+        let confirmed = td.confirm_time - 0.5 * dt;
+        for i in 0..4 {
+            let timer = load_timer(self.state.load_timer[i], foot_force_z[i], td.force_threshold, dt);
+            let descending = self.state.filters[i].vel.z < 0.0;
+            self.state.load_timer[i] = timer;
+            self.state.touchdown[i] = stepping && swing[i] && descending && timer >= confirmed;
+            let young = self.state.stance_time[i] <= td.bounce_time;
+            self.state.unloaded[i] = stepping && !swing[i] && young && timer <= -confirmed;
+        }
     }
 
     /// The inverse-dynamics feed-forward (Sec. III-C): contact-consistent torques for the desired
@@ -1238,7 +1313,7 @@ mod tests {
     fn rigid_body_terms_give_the_weight_on_four_standing_feet() {
         let mut c = hyq(ControllerParams::default());
         let model = rcf_dynamics::hyq::model();
-        let rb = c.rigid_body_terms(&standing_measurement(), &[0.0; NJ]).unwrap();
+        let rb = c.rigid_body_terms(&standing_measurement(), &[0.0; 6], &[0.0; NJ]).unwrap();
         // At rest b is the gravity vector: its vertical base force is the robot's weight.
         let weight = model.total_mass() * model.gravity.norm();
         assert!((rb.b[dynamics::BASE_LINEAR.start + 2] - weight).abs() < 1e-9 * weight, "{}", rb.b);

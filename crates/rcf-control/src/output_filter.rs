@@ -98,19 +98,27 @@ impl LegFilter {
     }
 
     /// Adaptive step depth (lab practice, see the implementation notes), called every tick with
-    /// the primitive height `z_p`, its rate `zd_p`, `h_s`, and whether a touchdown is detected.
+    /// the primitive height `z_p`, its rate `zd_p`, `h_s`, and the leg's confirmed contact
+    /// events: `touchdown` (the foot has carried load for the confirmation time while it
+    /// descends) and `unloaded` (the foot has carried none for that time).
     ///
-    /// A small state machine: in stance, lift-off happens when the primitive rises back above
-    /// `z_td`; `z_td` is then reset below the ellipse (`−2 H_s`) so that the swing can reach down
-    /// into a hole. Once the swing has passed its top (the primitive descends), a detected
-    /// touchdown sets `z_td` to the current primitive height (the stance starts where the ground
-    /// was found); if the primitive reaches the bottom of the ellipse without a contact, the stance
-    /// starts there.
-    pub fn adapt(&mut self, z_p: f64, zd_p: f64, h_s: f64, touchdown: bool) {
+    /// A small state machine:
+    /// - in stance, lift-off happens when the primitive rises back above `z_td`; `z_td` is then
+    ///   reset below the ellipse (`−2 H_s`) so that the swing can reach down into a hole;
+    /// - a stance whose foot unloads while the primitive still descends was a false touchdown (a
+    ///   brush against the ground, or a foot lifted by the trunk's roll): it is rejected, and the
+    ///   leg searches on as a swing;
+    /// - once the swing has passed its top (the primitive descends), a touchdown sets `z_td` to
+    ///   the current primitive height (the stance starts where the ground was found);
+    /// - no contact by `z_p ≤ −0.4 H_s`: the foot keeps going down slowly, `z_td = z_p − 0.005`
+    ///   (notes), until a touchdown or the bottom of the ellipse, where the stance starts.
+    pub fn adapt(&mut self, z_p: f64, zd_p: f64, h_s: f64, touchdown: bool, unloaded: bool) {
         if self.touched_down {
-            if zd_p > 0.0 && z_p > self.z_td {
+            let lift_off = zd_p > 0.0 && z_p > self.z_td;
+            let false_touchdown = unloaded && zd_p < 0.0;
+            if lift_off || false_touchdown {
                 self.touched_down = false;
-                self.descending = false;
+                self.descending = !lift_off;
                 self.z_td = -2.0 * h_s;
             }
             return;
@@ -125,6 +133,12 @@ impl LegFilter {
         if (touchdown && z_p < 0.5 * h_s) || bottom_reached {
             self.z_td = z_p;
             self.touched_down = true;
+        } else if z_p <= -0.4 * h_s {
+            self.z_td = z_p - SEARCH_DEPTH;
         }
     }
 }
+
+/// How far below the primitive the step depth follows a foot that has found no ground by
+/// `z̄_p ≤ −0.4 H_s` \[m\] (the lab's 5 mm, notes).
+pub const SEARCH_DEPTH: f64 = 0.005;

@@ -6,6 +6,8 @@
 //! `Δy_cj = √(−z_0j / g) (ẏ_b ± I_bz/(m_b r) ψ̇_b)`, `+` for the front legs 1, 2 and `−` for the
 //! hind legs 3, 4 (Eqs. 28–29).
 
+use nalgebra::Vector3;
+
 /// Push-recovery parameters (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PushRecoveryParams {
@@ -121,6 +123,49 @@ pub fn capture_offsets_with(vy: f64, yaw_rate: f64, t: &[f64; 4], yaw_lever: f64
         out[j] = (t[j] * (vy + sign * lever * yaw_rate)).clamp(-max_offset, max_offset);
     }
     out
+}
+
+/// The trunk's lateral and yaw acceleration on its stance legs by the paper's simplified model
+/// (Fig. 5, Eqs. 18–23), generalised from two to `n ≥ 2` stance legs: massless legs that push
+/// only along the line from the foot to the hip, each carrying the weight share `m g / n`, so leg
+/// `j` pushes the trunk sideways with `(m g / n) (y_hip − y_foot) / h_j` (`h_j` the hip's height
+/// above the foot; Eq. 18 with Eq. 19 balanced) and turns it with that force times the hip's
+/// longitudinal distance from the centre of mass (Eq. 20).
+///
+/// Inputs, in the horizontal frame relative to the trunk origin \[m\]: the feet `feet`, the hips
+/// `hips`, the centre of mass `com`; `stance` selects the legs; `mass` \[kg\] is `m_b` and
+/// `yaw_inertia` \[kg·m²\] `I_bz`; `g` \[m/s²\]. Returns `(ÿ_b \[m/s²\], ψ̈_b \[rad/s²\])`, or `None` with fewer than two stance legs
+/// (the model needs a support line) or a leg whose hip is not above its foot.
+///
+/// With the feet under the hips both are zero; a foot placed out toward the trunk's motion (the
+/// capture point of Eqs. 28–29) decelerates it. This is the restoring effect the capture point
+/// relies on (Eqs. 24–27 are these equations per hip).
+pub fn pendulum_acceleration(
+    feet: &[Vector3<f64>; 4],
+    hips: &[Vector3<f64>; 4],
+    stance: &[bool; 4],
+    com: &Vector3<f64>,
+    mass: f64,
+    yaw_inertia: f64,
+    g: f64,
+) -> Option<(f64, f64)> {
+    let n = stance.iter().filter(|&&s| s).count();
+    if n < 2 || !(yaw_inertia > 0.0) {
+        return None;
+    }
+    let (mut lateral, mut yaw) = (0.0, 0.0);
+    for j in (0..4).filter(|&j| stance[j]) {
+        let h = hips[j].z - feet[j].z;
+        if !(h > 0.0) {
+            return None;
+        }
+        // Per unit mass: the lateral force of Eq. (18) over m.
+        let a_j = g / n as f64 * (hips[j].y - feet[j].y) / h;
+        lateral += a_j;
+        yaw += (hips[j].x - com.x) * a_j;
+    }
+    // Eq. (20): I_bz ψ̈ = Σ (x_hip − x_com) m a_j.
+    Some((lateral, mass * yaw / yaw_inertia))
 }
 
 #[cfg(test)]

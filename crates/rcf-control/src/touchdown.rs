@@ -12,13 +12,37 @@ use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 /// Touchdown detection parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TouchdownParams {
-    /// Vertical force threshold \[N\] (default 50, the notes' ≈ 50 N).
+    /// Vertical force threshold \[N\] (notes: ≈ 50 N; default 50).
     pub force_threshold: f64,
+    /// How long the estimated force must stay above the threshold before a touchdown is accepted,
+    /// and at or below it before a young stance is taken as a false touchdown \[s\] (default
+    /// 0.003). One sample is not evidence: the estimate of a swinging leg spikes with its own
+    /// accelerations. A longer window costs: the target keeps descending into the ground until
+    /// the touchdown is accepted (measured with 10 ms: the trot without push recovery fell at
+    /// 150 N instead of 250 N, `examples/push_table.rs`).
+    pub confirm_time: f64,
+    /// A stance whose foot unloads within this time of its touchdown was a false touchdown (a
+    /// brush against the ground, a bounce): the leg searches on \[s\] (default 0.04). Later in the
+    /// stance an unloading foot is real (a leg lifted by the trunk's roll under a push) and is
+    /// left alone: extending it would roll the trunk further (measured: rejecting at any time in
+    /// the first half of the stance felled the trot at 250 N with and without push recovery).
+    pub bounce_time: f64,
 }
 
 impl Default for TouchdownParams {
     fn default() -> Self {
-        Self { force_threshold: 50.0 }
+        Self { force_threshold: 50.0, confirm_time: 0.003, bounce_time: 0.04 }
+    }
+}
+
+/// The signed time a foot's load has kept its side of the threshold \[s\]: positive while the
+/// estimated vertical force `fz` \[N\] stays above `threshold`, negative while it stays at or
+/// below; `timer` is last tick's value, `dt` the tick. A change of side restarts the count.
+pub fn load_timer(timer: f64, fz: f64, threshold: f64, dt: f64) -> f64 {
+    if fz > threshold {
+        timer.max(0.0) + dt
+    } else {
+        timer.min(0.0) - dt
     }
 }
 
