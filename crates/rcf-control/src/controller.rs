@@ -198,7 +198,8 @@ pub struct ControllerParams {
     pub kp_swing: f64,
     /// Joint PD damping in swing \[N·m·s/rad\] (default 8).
     pub kd_swing: f64,
-    /// Joint PD stiffness in stance \[N·m/rad\] (default 300).
+    /// Joint PD stiffness in stance \[N·m/rad\] (default 300, from `examples/gain_sweep.rs`; the
+    /// paper gives no gains).
     pub kp_stance: f64,
     /// Joint PD damping in stance \[N·m·s/rad\] (default 10).
     pub kd_stance: f64,
@@ -228,22 +229,25 @@ pub struct ControllerParams {
     /// (docs/paper-map.md).
     pub id_loaded_legs_only: bool,
     /// The trunk acceleration the inverse dynamics asks for while stepping (default
-    /// [`StanceModel::Pendulum`], the paper's Fig. 5 model).
+    /// [`StanceModel::Rigid`]; [`StanceModel::Pendulum`] is the paper's Fig. 5 model, under
+    /// evaluation: docs/paper-map.md).
     pub stance_model: StanceModel,
 }
 
 /// What the stance legs do to the trunk in the inverse dynamics (Sec. III-C) while stepping.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StanceModel {
-    /// The paper's model of Sec. IV-B (Fig. 5, Eqs. 18–23): the stance legs push along their
-    /// foot→hip lines, so a foothold off the hip accelerates the trunk sideways and in yaw
-    /// ([`crate::push_recovery::pendulum_acceleration`]). The inverse dynamics asks for that
-    /// acceleration (zero roll, pitch, height and forward acceleration): the capture point's
-    /// footholds then act on the trunk as Eqs. (24)–(29) assume.
+    /// The paper's model of Sec. IV-B (Fig. 5, Eqs. 18–23): the stance legs push along the lines
+    /// from their feet to their pivots, so a foothold off its nominal place accelerates the trunk
+    /// sideways and in yaw ([`crate::push_recovery::pendulum_acceleration`]). The inverse dynamics
+    /// asks for that acceleration (zero roll, pitch, height and forward acceleration): the capture
+    /// point's footholds then act on the trunk as Eqs. (24)–(29) assume. An option under
+    /// evaluation (docs/paper-map.md): with it push recovery reduces the yaw displacement of
+    /// Table I, but the lateral margins and the rough-terrain walks change with the stance gain.
     Pendulum,
-    /// DEVIATION from Sec. IV-B's model: the inverse dynamics asks for zero trunk acceleration,
-    /// so its contact forces cancel the legs' pendulum forces and a foothold produces no lateral or
-    /// yaw force by itself (only through the joint PD). The behaviour before issue #12.
+    /// DEVIATION from Sec. IV-B's model (the default): the inverse dynamics asks for zero trunk
+    /// acceleration, so its contact forces cancel the legs' pendulum forces and a foothold produces
+    /// no lateral or yaw force by itself, only through the joint PD.
     Rigid,
 }
 
@@ -271,7 +275,7 @@ impl Default for ControllerParams {
             odometry_settle_time: 0.04,
             max_acceleration: 0.5,
             id_loaded_legs_only: false,
-            stance_model: StanceModel::Pendulum,
+            stance_model: StanceModel::Rigid,
         }
     }
 }
@@ -853,7 +857,7 @@ impl Controller {
             let (xp, xdp) = leg_primitive(&s, &d, i, &vi, &c);
             let f = &mut self.state.filters[i];
             if fp.mode == StepDepthMode::Adaptive {
-                f.adapt(xp.z, xdp.z, c.step_height, self.state.touchdown[i], self.state.unloaded[i]);
+                f.adapt(xp.z, xdp.z, c.step_height, self.state.touchdown[i], self.state.unloaded[i], fp.search_depth);
             }
             f.step(&fp, dt, &xp, &xdp, c.step_height, &vi);
             let z_td = if fp.mode == StepDepthMode::Fixed { 0.0 } else { f.z_td };
@@ -959,7 +963,16 @@ impl Controller {
         }
         let r = &rot.r;
         let feet: [Vector3<f64>; 4] = std::array::from_fn(|i| r * self.legs[i].forward(&leg_values(q, i)));
-        let hips: [Vector3<f64>; 4] = std::array::from_fn(|i| r * self.legs[i].hip);
+        // DEVIATION from Eqs. (18)–(20): each leg pivots above its ellipse origin (its nominal
+        // foothold), at the hips' height, not at its hip. The paper's model stands on feet under
+        // the hips; HyQ's stance puts them 12 cm outside, and with the real hips every diagonal
+        // pair would twist the trunk at rest (measured: ±3° roll and pitch, 3° of yaw drift
+        // trotting in place). Relative to the nominal footholds the capture offsets of Eqs.
+        // (28)–(29) are exactly the Δy of the model.
+        let hips: [Vector3<f64>; 4] = std::array::from_fn(|i| {
+            let o = self.nominal.origins[i];
+            r * Vector3::new(o.x, o.y, self.legs[i].hip.z)
+        });
         let com = r * Vector3::new(self.nominal.offset[0], self.nominal.offset[1], 0.0);
         let g = self.model.gravity.norm();
         let Some((ay, yaw_acc)) =
@@ -1260,6 +1273,30 @@ mod tests {
             assert_eq!(end.vel[i], Vector3::zeros());
         }
         assert!(end.deep_stance.iter().all(|&d| d) && end.swing.iter().all(|&s| !s));
+    }
+
+    #[test]
+    fn touchdowns_need_the_confirmation_window_and_young_stances_that_unload_are_flagged() {
+        let mut p = ControllerParams::default();
+        p.touchdown.confirm_time = 0.003;
+        p.touchdown.bounce_time = 0.04;
+        let mut c = hyq(p);
+        c.state.status = Status::Walking;
+        c.state.filters[0].vel.z = -0.2; // LF's target descends
+        let swing = [true, false, false, false];
+        let loaded = [80.0, 300.0, 300.0, 300.0];
+        for tick in 1..=3 {
+            c.detect_contact_events(&swing, &loaded);
+            assert_eq!(c.state.touchdown[0], tick == 3, "tick {tick}");
+        }
+        // A young stance (RF) that carries nothing for the window is a false touchdown; an old
+        // one (LH) is left alone.
+        c.state.stance_time = [0.0, 0.01, 0.2, 0.2];
+        let unloaded = [80.0, 0.0, 0.0, 300.0];
+        for _ in 0..3 {
+            c.detect_contact_events(&swing, &unloaded);
+        }
+        assert_eq!(c.state.unloaded, [false, true, false, false]);
     }
 
     #[test]

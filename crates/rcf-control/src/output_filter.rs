@@ -24,13 +24,19 @@ pub struct FilterParams {
     pub b_f: f64,
     /// Clamp of each component of `Ẋ_f` \[m/s\] (default 10, as the lab used).
     pub max_rate: f64,
+    /// With the adaptive step depth: how far below the primitive `z_td` follows a foot that has
+    /// found no ground by `z̄_p ≤ −0.4 H_s` \[m\] (`Some(0.005)`: the notes' lab rule, "keep going
+    /// down slowly"; default `None`: the stance starts at the ellipse's bottom). Measured on
+    /// lateral pushes with the pendulum stance model, `examples/push_table.rs --search-depth`:
+    /// neutral.
+    pub search_depth: Option<f64>,
     /// Fixed or adaptive step depth (default adaptive).
     pub mode: StepDepthMode,
 }
 
 impl Default for FilterParams {
     fn default() -> Self {
-        Self { k_c: 60.0, b_f: 50.0, max_rate: 10.0, mode: StepDepthMode::Adaptive }
+        Self { k_c: 60.0, b_f: 50.0, max_rate: 10.0, search_depth: None, mode: StepDepthMode::Adaptive }
     }
 }
 
@@ -110,9 +116,10 @@ impl LegFilter {
     ///   leg searches on as a swing;
     /// - once the swing has passed its top (the primitive descends), a touchdown sets `z_td` to
     ///   the current primitive height (the stance starts where the ground was found);
-    /// - no contact by `z_p ≤ −0.4 H_s`: the foot keeps going down slowly, `z_td = z_p − 0.005`
-    ///   (notes), until a touchdown or the bottom of the ellipse, where the stance starts.
-    pub fn adapt(&mut self, z_p: f64, zd_p: f64, h_s: f64, touchdown: bool, unloaded: bool) {
+    /// - no contact by the bottom of the ellipse: the stance starts there; with `search_depth`
+    ///   `Some(d)` (the notes' lab rule, d = 0.005 m), from `z_p ≤ −0.4 H_s` on the foot keeps going
+    ///   down slowly, `z_td = z_p − d`, until a touchdown or the bottom.
+    pub fn adapt(&mut self, z_p: f64, zd_p: f64, h_s: f64, touchdown: bool, unloaded: bool, search_depth: Option<f64>) {
         if self.touched_down {
             let lift_off = zd_p > 0.0 && z_p > self.z_td;
             let false_touchdown = unloaded && zd_p < 0.0;
@@ -133,12 +140,55 @@ impl LegFilter {
         if (touchdown && z_p < 0.5 * h_s) || bottom_reached {
             self.z_td = z_p;
             self.touched_down = true;
-        } else if z_p <= -0.4 * h_s {
-            self.z_td = z_p - SEARCH_DEPTH;
+        } else if let Some(d) = search_depth.filter(|_| z_p <= -0.4 * h_s) {
+            self.z_td = z_p - d;
         }
     }
 }
 
-/// How far below the primitive the step depth follows a foot that has found no ground by
-/// `z̄_p ≤ −0.4 H_s` \[m\] (the lab's 5 mm, notes).
-pub const SEARCH_DEPTH: f64 = 0.005;
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A filter that has passed its swing's top and descends (the search phase).
+    fn descending() -> LegFilter {
+        LegFilter { descending: true, z_td: -0.16, ..LegFilter::new(Vector3::zeros()) }
+    }
+
+    #[test]
+    fn a_touchdown_sets_the_step_depth_and_a_bounce_is_rejected() {
+        let h = 0.08;
+        let mut f = descending();
+        f.adapt(0.01, -0.5, h, true, false, None);
+        assert!(f.touched_down && f.z_td == 0.01, "{f:?}");
+        // Unloaded while the primitive still descends: a false touchdown, the leg searches on.
+        f.adapt(0.0, -0.5, h, false, true, None);
+        assert!(!f.touched_down && f.descending && f.z_td == -2.0 * h, "{f:?}");
+        // A real touchdown after it, then lift-off when the primitive rises above z_td.
+        f.adapt(-0.01, -0.5, h, true, false, None);
+        assert!(f.touched_down && f.z_td == -0.01);
+        f.adapt(-0.02, -0.1, h, false, true, None);
+        assert!(!f.touched_down, "an unloaded foot is rejected only by the controller's window");
+        let mut g = descending();
+        g.adapt(-0.01, -0.5, h, true, false, None);
+        g.adapt(0.0, 0.3, h, false, false, None);
+        assert!(!g.touched_down && !g.descending && g.z_td == -2.0 * h, "{g:?}");
+    }
+
+    #[test]
+    fn without_ground_the_foot_keeps_going_down_only_with_a_search_depth() {
+        let h = 0.08;
+        // Above −0.4 H_s nothing changes; below it z_td follows 5 mm under the primitive.
+        let mut f = descending();
+        f.adapt(-0.02, -0.5, h, false, false, Some(0.005));
+        assert_eq!(f.z_td, -0.16);
+        f.adapt(-0.04, -0.5, h, false, false, Some(0.005));
+        assert!((f.z_td - (-0.045)).abs() < 1e-15, "{}", f.z_td);
+        // Without it, the step depth stays until the bottom, where the stance starts.
+        let mut g = descending();
+        g.adapt(-0.04, -0.5, h, false, false, None);
+        assert_eq!(g.z_td, -0.16);
+        g.adapt(-0.08, 0.0, h, false, false, None);
+        assert!(g.touched_down && g.z_td == -0.08);
+    }
+}

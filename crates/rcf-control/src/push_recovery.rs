@@ -150,13 +150,13 @@ pub fn pendulum_acceleration(
     g: f64,
 ) -> Option<(f64, f64)> {
     let n = stance.iter().filter(|&&s| s).count();
-    if n < 2 || !(yaw_inertia > 0.0) {
+    if n < 2 || yaw_inertia.is_nan() || yaw_inertia <= 0.0 {
         return None;
     }
     let (mut lateral, mut yaw) = (0.0, 0.0);
     for j in (0..4).filter(|&j| stance[j]) {
         let h = hips[j].z - feet[j].z;
-        if !(h > 0.0) {
+        if h.is_nan() || h <= 0.0 {
             return None;
         }
         // Per unit mass: the lateral force of Eq. (18) over m.
@@ -187,6 +187,39 @@ mod tests {
         // Clamped.
         let p2 = PushRecoveryParams { max_offset: 0.1, ..p };
         assert_eq!(capture_offsets(5.0, 0.0, &z0, 9.81, &p2), [0.1; 4]);
+    }
+
+    #[test]
+    fn the_pendulum_matches_eqs_22_and_23_by_hand() {
+        // Two stance legs (LF, RH) on pivots at (±0.37, ±0.2, 0); LF's foot 0.05 m left of its
+        // pivot, RH's under its pivot; 0.58 m below; the CoM at the origin.
+        let (g, m, izz, h) = (9.81, 80.0, 10.0, 0.58);
+        let pivots = [
+            Vector3::new(0.37, 0.2, 0.0),
+            Vector3::new(0.37, -0.2, 0.0),
+            Vector3::new(-0.37, 0.2, 0.0),
+            Vector3::new(-0.37, -0.2, 0.0),
+        ];
+        let mut feet = pivots.map(|p| p - Vector3::new(0.0, 0.0, h));
+        feet[0].y += 0.05;
+        let stance = [true, false, false, true];
+        let (ay, yaw) = pendulum_acceleration(&feet, &pivots, &stance, &Vector3::zeros(), m, izz, g).unwrap();
+        // Eq. (22): ÿ = g/2 (Δy_1/z_01 + Δy_4/z_04) with Δy = foot − pivot, z_0 = −h: the trunk is
+        // pushed away from the foot.
+        let ay_eq22 = g / 2.0 * (0.05 / -h + 0.0);
+        assert!((ay - ay_eq22).abs() < 1e-15, "{ay} vs {ay_eq22}");
+        // Eq. (23) with r = 0.37: I_bz/(m r) ψ̈ = g/2 (Δy_1/z_01 − Δy_4/z_04).
+        let yaw_eq23 = g / 2.0 * (0.05 / -h) * m * 0.37 / izz;
+        assert!((yaw - yaw_eq23).abs() < 1e-12, "{yaw} vs {yaw_eq23}");
+        // Feet under their pivots: no acceleration; fewer than two legs or a pivot below its
+        // foot: no model.
+        let under = pivots.map(|p| p - Vector3::new(0.0, 0.0, h));
+        assert_eq!(pendulum_acceleration(&under, &pivots, &[true; 4], &Vector3::zeros(), m, izz, g), Some((0.0, 0.0)));
+        assert_eq!(
+            pendulum_acceleration(&feet, &pivots, &[true, false, false, false], &Vector3::zeros(), m, izz, g),
+            None
+        );
+        assert_eq!(pendulum_acceleration(&pivots, &feet, &stance, &Vector3::zeros(), m, izz, g), None);
     }
 
     #[test]

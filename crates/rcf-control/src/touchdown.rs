@@ -16,22 +16,22 @@ pub struct TouchdownParams {
     pub force_threshold: f64,
     /// How long the estimated force must stay above the threshold before a touchdown is accepted,
     /// and at or below it before a young stance is taken as a false touchdown \[s\] (default
-    /// 0.003). One sample is not evidence: the estimate of a swinging leg spikes with its own
-    /// accelerations. A longer window costs: the target keeps descending into the ground until
-    /// the touchdown is accepted (measured with 10 ms: the trot without push recovery fell at
-    /// 150 N instead of 250 N, `examples/push_table.rs`).
+    /// 0.001: one sample at 1 kHz, the notes' rule). A longer window filters the estimate's
+    /// spikes but the target keeps descending into the ground until the touchdown is accepted
+    /// (measured with 10 ms: the trot without push recovery fell at 150 N instead of 250 N,
+    /// `examples/push_table.rs --touchdown-confirm`).
     pub confirm_time: f64,
     /// A stance whose foot unloads within this time of its touchdown was a false touchdown (a
-    /// brush against the ground, a bounce): the leg searches on \[s\] (default 0.04). Later in the
-    /// stance an unloading foot is real (a leg lifted by the trunk's roll under a push) and is
-    /// left alone: extending it would roll the trunk further (measured: rejecting at any time in
-    /// the first half of the stance felled the trot at 250 N with and without push recovery).
+    /// brush against the ground, a bounce): the leg searches on \[s\] (default 0: never). Later in
+    /// the stance an unloading foot is real (a leg lifted by the trunk's roll under a push) and
+    /// must be left alone: extending it rolls the trunk further (measured: rejecting at any time
+    /// in the first half of the stance felled the trot at 250 N with and without push recovery).
     pub bounce_time: f64,
 }
 
 impl Default for TouchdownParams {
     fn default() -> Self {
-        Self { force_threshold: 50.0, confirm_time: 0.003, bounce_time: 0.04 }
+        Self { force_threshold: 50.0, confirm_time: 0.001, bounce_time: 0.0 }
     }
 }
 
@@ -62,5 +62,26 @@ pub fn foot_force_from_torques(
     match jl.transpose().try_inverse() {
         Some(inv) => -(inv * r),
         None => Vector3::zeros(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_load_timer_counts_each_side_of_the_threshold_and_restarts_on_a_change() {
+        let (th, dt) = (50.0, 0.001);
+        let mut t = 0.0;
+        for k in 1..=3 {
+            t = load_timer(t, 60.0, th, dt);
+            assert!((t - k as f64 * dt).abs() < 1e-15, "{t}");
+        }
+        // At the threshold counts as unloaded; the count restarts from zero.
+        t = load_timer(t, 50.0, th, dt);
+        assert_eq!(t, -dt);
+        t = load_timer(t, 10.0, th, dt);
+        assert_eq!(t, -2.0 * dt);
+        assert_eq!(load_timer(t, 51.0, th, dt), dt);
     }
 }

@@ -118,10 +118,15 @@ fn non_finite_sensors_give_a_fault_and_finite_torques() {
 
 #[test]
 fn a_tick_allocates_nothing() {
-    // Every block on, push recovery too (with the stiff-stance capture point).
+    // Every block on, push recovery too (with the stiff-stance capture point), the pendulum
+    // stance model and every touchdown option.
     let mut p = ControllerParams::default();
     p.push_recovery.enabled = true;
     p.push_recovery.model = rcf_control::push_recovery::CaptureModel::StiffStance;
+    p.stance_model = rcf_control::controller::StanceModel::Pendulum;
+    p.touchdown.confirm_time = 0.003;
+    p.touchdown.bounce_time = 0.04;
+    p.filter.search_depth = Some(0.005);
     let mut c = Controller::new(rcf_dynamics::hyq::model(), p).unwrap();
     c.set_command(Command { walk: true, forward_velocity: 0.3, ..Command::default() }).unwrap();
     // Warm up through stand-up into walking (the stand-up lasts 1.5 s).

@@ -166,7 +166,7 @@ fn filter_cuts_the_ellipse_at_the_step_depth() {
             let (x, xd) = (Vector3::from(x), Vector3::from(xd));
             // A "ground" at z_cut above the ellipse origin: touchdown when the output reaches it.
             let touchdown = f.pos.z <= z_cut + 1e-3;
-            f.adapt(x.z, xd.z, p.step_height[0], touchdown, false);
+            f.adapt(x.z, xd.z, p.step_height[0], touchdown, false, None);
             f.step(&fp, DT, &x, &xd, p.step_height[0], &v);
             if k > 4000 {
                 zmin = zmin.min(f.pos.z);

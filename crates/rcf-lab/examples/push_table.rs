@@ -8,12 +8,13 @@
 //! - `impulse`: 0.1 s lateral forces giving (default) 10–80 N·s.
 //!
 //! The options change the controller (`--stiff-stance`, `--no-kinematic-adjustment`, `--pr-gain`,
-//! `--kp-stance`, `--no-inverse-dynamics`, `--id-loaded-legs-only`, `--no-yaw-pr`, `--ka-gain`),
+//! `--kp-stance`, `--no-inverse-dynamics`, `--id-loaded-legs-only`, `--no-yaw-pr`, `--ka-gain`,
+//! `--pendulum-stance`, `--touchdown-confirm`, `--bounce-time`, `--search-depth`),
 //! the ground and sensors (`--friction`, `--noise-seed`) or the pushes (`--levels`, `--direction`);
 //! `--help` lists them.
 use anyhow::Result;
 use clap::{Parser, ValueEnum};
-use rcf_control::controller::ControllerParams;
+use rcf_control::controller::{ControllerParams, StanceModel};
 use rcf_control::push_recovery::CaptureModel;
 use rcf_lab::experiments::{push_once_with, PushSpec};
 use rcf_sim::{SensorConfig, SimConfig};
@@ -69,6 +70,19 @@ struct Args {
     /// Typical sensor noise with this seed.
     #[arg(long)]
     noise_seed: Option<u64>,
+    /// The paper's pendulum stance model in the inverse dynamics (`StanceModel::Pendulum`).
+    #[arg(long)]
+    pendulum_stance: bool,
+    /// Touchdown confirmation window [s] (`TouchdownParams::confirm_time`).
+    #[arg(long)]
+    touchdown_confirm: Option<f64>,
+    /// False-touchdown window [s] (`TouchdownParams::bounce_time`).
+    #[arg(long)]
+    bounce_time: Option<f64>,
+    /// Keep going down below −0.4 H_s this far under the primitive [m]
+    /// (`FilterParams::search_depth`; the notes' lab rule is 0.005).
+    #[arg(long)]
+    search_depth: Option<f64>,
 }
 
 impl Args {
@@ -91,6 +105,16 @@ impl Args {
         if let Some(k) = self.ka_gain {
             p.kinematic_adjustment_gain = k;
         }
+        if self.pendulum_stance {
+            p.stance_model = StanceModel::Pendulum;
+        }
+        if let Some(t) = self.touchdown_confirm {
+            p.touchdown.confirm_time = t;
+        }
+        if let Some(t) = self.bounce_time {
+            p.touchdown.bounce_time = t;
+        }
+        p.filter.search_depth = self.search_depth;
         p
     }
 

@@ -486,6 +486,19 @@ fn capture_model_reaches_the_controller_and_a_bad_one_is_named() {
 // --- controller keys ----------------------------------------------------------------------------
 
 #[test]
+fn stance_model_reaches_the_controller_and_a_bad_one_is_named() {
+    use rcf_control::controller::StanceModel;
+    let params =
+        |text: &str| *Scenario::parse(text, "s.toml").unwrap().build().unwrap().closed_loop.controller.params();
+    assert_eq!(params("").stance_model, StanceModel::Rigid, "the default");
+    assert_eq!(params("[controller]\nstance_model = \"rigid\"\n").stance_model, StanceModel::Rigid);
+    assert_eq!(params("[controller]\nstance_model = \"pendulum\"\n").stance_model, StanceModel::Pendulum);
+    let e = parse_err("[controller]\nstance_model = \"stiff\"\n");
+    assert_points_at(&e, "controller.stance_model", 2, "stiff");
+    assert!(e.to_string().contains("pendulum") && e.to_string().contains("rigid"), "lists the names: {e}");
+}
+
+#[test]
 fn inverse_dynamics_legs_reaches_the_controller_and_a_bad_one_is_named() {
     let params =
         |text: &str| *Scenario::parse(text, "s.toml").unwrap().build().unwrap().closed_loop.controller.params();

@@ -4,10 +4,10 @@
 
 use super::error::fmt_num;
 use super::run::{PendingPush, PushStart, Pushes, Scheduled};
-use super::schema::{AxesName, CaptureModelName, InverseDynamicsLegs, NoiseLevel, Pair, TerrainKind};
+use super::schema::{AxesName, CaptureModelName, InverseDynamicsLegs, NoiseLevel, Pair, StanceModelName, TerrainKind};
 use super::{Scenario, ScenarioError, ScenarioRun};
 use crate::closed_loop::{ClosedLoop, START_PENETRATION};
-use rcf_control::controller::{Command, ControlError, ControllerParams};
+use rcf_control::controller::{Command, ControlError, ControllerParams, StanceModel};
 use rcf_control::cpg::CpgError;
 use rcf_control::output_filter::StepDepthMode;
 use rcf_control::push_recovery::CaptureModel;
@@ -178,6 +178,12 @@ impl Scenario {
         set(&mut p.inverse_dynamics, c.inverse_dynamics);
         if let Some(legs) = c.inverse_dynamics_legs {
             p.id_loaded_legs_only = legs == InverseDynamicsLegs::Loaded;
+        }
+        if let Some(m) = c.stance_model {
+            p.stance_model = match m {
+                StanceModelName::Pendulum => StanceModel::Pendulum,
+                StanceModelName::Rigid => StanceModel::Rigid,
+            };
         }
         set(&mut p.kp_stance, c.kp_stance);
         set(&mut p.kd_stance, c.kd_stance);

@@ -39,6 +39,7 @@
 //! [controller]
 //! push_recovery = true
 //! inverse_dynamics_legs = "planned_stance"   # or "loaded"
+//! stance_model = "pendulum"                  # or "rigid"
 //! ```
 //!
 //! All sections, their keys, units and defaults are documented on the types of [`schema`]
@@ -69,7 +70,7 @@ pub use error::ScenarioError;
 pub use run::{RunSummary, ScenarioRun};
 pub use schema::{
     AxesName, BoxSpec, CaptureModelName, CommandEntry, ControllerSwitches, DisturbanceSpec, GaitName, GaitSpec,
-    InverseDynamicsLegs, LogSpec, NoiseLevel, Pair, RobotModel, RobotSpec, Scenario, SensorSpec, TerrainKind,
-    TerrainSpec,
+    InverseDynamicsLegs, LogSpec, NoiseLevel, Pair, RobotModel, RobotSpec, Scenario, SensorSpec, StanceModelName,
+    TerrainKind, TerrainSpec,
 };
 pub use trace::{trace, TraceError, TraceOptions};

@@ -351,6 +351,11 @@ pub struct ControllerSwitches {
     /// foot force, estimated from the joint torques, is above the touchdown threshold). A
     /// measured trade-off: the two sets hold different pushes (docs/paper-map.md, Sec. III-C).
     pub inverse_dynamics_legs: Option<InverseDynamicsLegs>,
+    /// The trunk acceleration the inverse dynamics asks for while stepping
+    /// (`ControllerParams::stance_model`): `rigid` (the default: zero, the stance legs' forces
+    /// cancel the pendulum's) or `pendulum` (the lateral and yaw acceleration of the paper's
+    /// stance model, Eqs. 18–23; under evaluation). docs/paper-map.md, Sec. IV-B.
+    pub stance_model: Option<StanceModelName>,
     /// Joint PD stiffness in stance \[N·m/rad\], ≥ 0 (default 300). It also sets the legs'
     /// lateral stiffness in the `stiff_stance` capture model.
     pub kp_stance: Option<f64>,
@@ -384,6 +389,16 @@ pub enum InverseDynamicsLegs {
     PlannedStance,
     /// Only the planned-stance legs whose foot is loaded (`id_loaded_legs_only = true`).
     Loaded,
+}
+
+/// `controller.stance_model`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StanceModelName {
+    /// `StanceModel::Pendulum`, the paper's Fig. 5 model.
+    Pendulum,
+    /// `StanceModel::Rigid`: zero trunk acceleration (default).
+    Rigid,
 }
 
 /// `controller.capture_model`.
