@@ -9,7 +9,7 @@
 //!
 //! The options change the controller (`--stiff-stance`, `--no-kinematic-adjustment`, `--pr-gain`,
 //! `--kp-stance`, `--no-inverse-dynamics`, `--id-loaded-legs-only`, `--no-yaw-pr`, `--ka-gain`,
-//! `--pendulum-stance`, `--touchdown-confirm`, `--bounce-time`, `--search-depth`),
+//! `--stance-width`, `--pendulum-stance`, `--touchdown-confirm`, `--bounce-time`, `--search-depth`),
 //! the ground and sensors (`--friction`, `--noise-seed`) or the pushes (`--levels`, `--direction`);
 //! `--help` lists them.
 use anyhow::Result;
@@ -70,6 +70,11 @@ struct Args {
     /// Typical sensor noise with this seed.
     #[arg(long)]
     noise_seed: Option<u64>,
+    /// Lateral distance of the ellipse origins from the trunk's centre line [m]
+    /// (`ControllerParams::stance_width`; default 0.33, the SRDF's splayed stance; 0.207 puts the
+    /// feet under the hips, the narrow stance).
+    #[arg(long)]
+    stance_width: Option<f64>,
     /// The paper's pendulum stance model in the inverse dynamics (`StanceModel::Pendulum`).
     #[arg(long)]
     pendulum_stance: bool,
@@ -104,6 +109,9 @@ impl Args {
         }
         if let Some(k) = self.ka_gain {
             p.kinematic_adjustment_gain = k;
+        }
+        if let Some(w) = self.stance_width {
+            p.stance_width = w;
         }
         if self.pendulum_stance {
             p.stance_model = StanceModel::Pendulum;
