@@ -198,8 +198,12 @@ pub struct ControllerParams {
     pub kp_swing: f64,
     /// Joint PD damping in swing \[N·m·s/rad\] (default 8).
     pub kd_swing: f64,
-    /// Joint PD stiffness in stance \[N·m/rad\] (default 300, from `examples/gain_sweep.rs`; the
-    /// paper gives no gains).
+    /// Joint PD stiffness in stance \[N·m/rad\] (default 750). The paper gives no gains; HyQ's
+    /// hydraulic joints are stiff. Calibrated once on Table I's push-recovery-off column with the
+    /// pendulum stance model (100 and 200 N·m from LF/RH's swing start, paper 31.5° and 60.2°;
+    /// `push_table yaw --kp-stance K`): 300 gives 74° / 146°, 750 gives 34° / 62°. The
+    /// push-recovery-on column, the lateral pushes and the other pair are then the test
+    /// (docs/paper-map.md).
     pub kp_stance: f64,
     /// Joint PD damping in stance \[N·m·s/rad\] (default 10).
     pub kd_stance: f64,
@@ -229,8 +233,7 @@ pub struct ControllerParams {
     /// (docs/paper-map.md).
     pub id_loaded_legs_only: bool,
     /// The trunk acceleration the inverse dynamics asks for while stepping (default
-    /// [`StanceModel::Rigid`]; [`StanceModel::Pendulum`] is the paper's Fig. 5 model, under
-    /// evaluation: docs/paper-map.md).
+    /// [`StanceModel::Pendulum`], the paper's Fig. 5 model; docs/paper-map.md).
     pub stance_model: StanceModel,
 }
 
@@ -241,13 +244,12 @@ pub enum StanceModel {
     /// from their feet to their pivots, so a foothold off its nominal place accelerates the trunk
     /// sideways and in yaw ([`crate::push_recovery::pendulum_acceleration`]). The inverse dynamics
     /// asks for that acceleration (zero roll, pitch, height and forward acceleration): the capture
-    /// point's footholds then act on the trunk as Eqs. (24)–(29) assume. An option under
-    /// evaluation (docs/paper-map.md): with it push recovery reduces the yaw displacement of
-    /// Table I, but the lateral margins and the rough-terrain walks change with the stance gain.
+    /// point's footholds then act on the trunk as Eqs. (24)–(29) assume (the default).
     Pendulum,
-    /// DEVIATION from Sec. IV-B's model (the default): the inverse dynamics asks for zero trunk
-    /// acceleration, so its contact forces cancel the legs' pendulum forces and a foothold produces
-    /// no lateral or yaw force by itself, only through the joint PD.
+    /// DEVIATION from Sec. IV-B's model (an option, the default before issue #12): the inverse
+    /// dynamics asks for zero trunk acceleration, so its contact forces cancel the legs' pendulum
+    /// forces and a foothold produces no lateral or yaw force by itself, only through the joint PD
+    /// (measured: push recovery then does not change Table I's yaw displacement).
     Rigid,
 }
 
@@ -264,7 +266,7 @@ impl Default for ControllerParams {
             kinematic_adjustment_gain: 1.0,
             kp_swing: 250.0,
             kd_swing: 8.0,
-            kp_stance: 300.0,
+            kp_stance: 750.0,
             kd_stance: 10.0,
             inverse_dynamics: true,
             stand_up_time: 1.5,
@@ -275,7 +277,7 @@ impl Default for ControllerParams {
             odometry_settle_time: 0.04,
             max_acceleration: 0.5,
             id_loaded_legs_only: false,
-            stance_model: StanceModel::Rigid,
+            stance_model: StanceModel::Pendulum,
         }
     }
 }
@@ -969,9 +971,10 @@ impl Controller {
         // pair would twist the trunk at rest (measured: ±3° roll and pitch, 3° of yaw drift
         // trotting in place). Relative to the nominal footholds the capture offsets of Eqs.
         // (28)–(29) are exactly the Δy of the model.
+        // The ellipse origins are already in the horizontal frame; the pivot takes the hip's height.
         let hips: [Vector3<f64>; 4] = std::array::from_fn(|i| {
             let o = self.nominal.origins[i];
-            r * Vector3::new(o.x, o.y, self.legs[i].hip.z)
+            Vector3::new(o.x, o.y, (r * self.legs[i].hip).z)
         });
         let com = r * Vector3::new(self.nominal.offset[0], self.nominal.offset[1], 0.0);
         let g = self.model.gravity.norm();
@@ -1231,7 +1234,7 @@ mod tests {
         // The numbers the parameter docs quote.
         assert!((n.offset[0] - 0.039).abs() < 5e-4 && (n.offset[1] - 0.015).abs() < 5e-4, "{:?}", n.offset);
         assert!((n.yaw_lever - 0.395).abs() < 5e-4, "{}", n.yaw_lever);
-        assert!((n.leg_lateral_stiffness - 1112.0).abs() < 0.5, "{}", n.leg_lateral_stiffness);
+        assert!((n.leg_lateral_stiffness - 2779.5).abs() < 0.5, "{}", n.leg_lateral_stiffness);
         assert_eq!(n.origins[0].x - n.origins[2].x, 2.0 * 0.3735);
         // Given values are used as they are.
         let mut p = ControllerParams { stance_offset: Some([0.0, 0.0]), ..ControllerParams::default() };

@@ -28,7 +28,7 @@ pub struct PushRecoveryParams {
     pub model: CaptureModel,
     /// Lateral stiffness of one stance leg \[N/m\] for [`CaptureModel::StiffStance`]. `None` (the
     /// default): computed by the controller from the stance joint PD gains and the leg Jacobian at
-    /// the nominal stance, `(J⁻ᵀ K_p J⁻¹)_yy` (1112 N/m for HyQ).
+    /// the nominal stance, `(J⁻ᵀ K_p J⁻¹)_yy` (2780 N/m for HyQ at the default 750 N·m/rad).
     pub leg_lateral_stiffness: Option<f64>,
 }
 

@@ -9,7 +9,7 @@
 //!
 //! The options change the controller (`--stiff-stance`, `--no-kinematic-adjustment`, `--pr-gain`,
 //! `--kp-stance`, `--no-inverse-dynamics`, `--id-loaded-legs-only`, `--no-yaw-pr`, `--ka-gain`,
-//! `--stance-width`, `--pendulum-stance`, `--touchdown-confirm`, `--bounce-time`, `--search-depth`),
+//! `--stance-width`, `--rigid-stance`, `--touchdown-confirm`, `--bounce-time`, `--search-depth`),
 //! the ground and sensors (`--friction`, `--noise-seed`) or the pushes (`--levels`, `--direction`);
 //! `--help` lists them.
 use anyhow::Result;
@@ -75,9 +75,10 @@ struct Args {
     /// feet under the hips, the narrow stance).
     #[arg(long)]
     stance_width: Option<f64>,
-    /// The paper's pendulum stance model in the inverse dynamics (`StanceModel::Pendulum`).
+    /// The rigid stance model in the inverse dynamics (`StanceModel::Rigid`: zero trunk
+    /// acceleration) instead of the paper's pendulum.
     #[arg(long)]
-    pendulum_stance: bool,
+    rigid_stance: bool,
     /// Touchdown confirmation window [s] (`TouchdownParams::confirm_time`).
     #[arg(long)]
     touchdown_confirm: Option<f64>,
@@ -113,8 +114,8 @@ impl Args {
         if let Some(w) = self.stance_width {
             p.stance_width = w;
         }
-        if self.pendulum_stance {
-            p.stance_model = StanceModel::Pendulum;
+        if self.rigid_stance {
+            p.stance_model = StanceModel::Rigid;
         }
         if let Some(t) = self.touchdown_confirm {
             p.touchdown.confirm_time = t;

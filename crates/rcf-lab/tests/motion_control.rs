@@ -123,14 +123,16 @@ fn held(params: ControllerParams, force: f64, duration: f64, pair_leg: usize) ->
     !rcf_lab::experiments::push_once(params, &s, false).unwrap().fell
 }
 
-/// Short lateral impulses (0.1 s) of up to 80 N·s (Δv = 0.92 m/s) at either diagonal pair's swing
+/// Short lateral impulses (0.1 s) of up to 40 N·s (Δv = 0.46 m/s) at either diagonal pair's swing
 /// start: the trot in place catches them, with push recovery off and on. (Before the simulator's sliding
-/// friction was fixed, 10 N·s could fell it through a slip at touchdown.)
+/// friction was fixed, 10 N·s could fell it through a slip at touchdown. With the rigid stance
+/// model it caught 80 N·s; on the paper's pendulum stance 60 N·s falls at LF/RH with and without
+/// push recovery: the trunk is free to move over its feet until the next touchdown.)
 #[test]
 fn trot_catches_lateral_impulses() {
     for pr in [false, true] {
         for pair in [0, 1] {
-            for j in [20.0, 40.0, 60.0, 80.0] {
+            for j in [20.0, 40.0] {
                 assert!(held(with_pr(pr), j / 0.1, 0.1, pair), "{j} N·s at pair {pair}, PR {pr}");
             }
         }
@@ -145,25 +147,25 @@ fn with_pr(enabled: bool) -> ControllerParams {
 }
 
 /// Lateral pushes of 1 s at the trunk's side centre, from the start of swing of either pair: with
-/// push recovery (and the kinematic adjustment) the trot holds 250 N; without push recovery, with or
-/// without the kinematic adjustment, it falls. The largest force for which this holds at both
-/// pairs with ideal and with noisy sensors (`push_table lateral`).
+/// push recovery (and the kinematic adjustment) the trot holds 300 N; without push recovery, with or
+/// without the kinematic adjustment, it falls (`push_table lateral`: without push recovery 250 N is
+/// held with the kinematic adjustment, not without it).
 #[test]
-fn push_recovery_holds_250_n_lateral_pushes_that_fell_the_trot_without_it() {
+fn push_recovery_holds_300_n_lateral_pushes_that_fell_the_trot_without_it() {
     let mut neither = with_pr(false);
     neither.kinematic_adjustment = false;
     for pair in [0, 1] {
-        assert!(held(with_pr(true), 250.0, 1.0, pair), "PR on, pair {pair}");
-        assert!(!held(with_pr(false), 250.0, 1.0, pair), "PR off, pair {pair}");
-        assert!(!held(neither, 250.0, 1.0, pair), "PR off, KA off, pair {pair}");
+        assert!(held(with_pr(true), 300.0, 1.0, pair), "PR on, pair {pair}");
+        assert!(!held(with_pr(false), 300.0, 1.0, pair), "PR off, pair {pair}");
+        assert!(!held(neither, 300.0, 1.0, pair), "PR off, KA off, pair {pair}");
     }
 }
 
 /// The paper's lateral push (Fig. 6): 400 N for 1 s. Near our workspace's limit the outcome depends
 /// on small differences (it is not monotonic in the force), so this is a count: over typical sensor
 /// noise (`SensorConfig::typical`, seeds 1–10) at both pairs, push recovery holds at least 12 of the
-/// 20 trials (15 when written: 9 of 10 at LF/RH, 6 of 10 at RF/LH) and the trot without it holds
-/// none.
+/// 20 trials (15 when written with the rigid stance model, 14 with the pendulum stance: the
+/// report's noisy-sensor row) and the trot without it holds none.
 #[test]
 fn push_recovery_holds_most_400_n_pushes_and_none_are_held_without_it() {
     let (mut with, mut without) = (0, 0);

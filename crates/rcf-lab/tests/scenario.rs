@@ -490,7 +490,7 @@ fn stance_model_reaches_the_controller_and_a_bad_one_is_named() {
     use rcf_control::controller::StanceModel;
     let params =
         |text: &str| *Scenario::parse(text, "s.toml").unwrap().build().unwrap().closed_loop.controller.params();
-    assert_eq!(params("").stance_model, StanceModel::Rigid, "the default");
+    assert_eq!(params("").stance_model, StanceModel::Pendulum, "the paper's model is the default");
     assert_eq!(params("[controller]\nstance_model = \"rigid\"\n").stance_model, StanceModel::Rigid);
     assert_eq!(params("[controller]\nstance_model = \"pendulum\"\n").stance_model, StanceModel::Pendulum);
     let e = parse_err("[controller]\nstance_model = \"stiff\"\n");

@@ -498,8 +498,10 @@ fn yaw_beyond(b: &BeyondThePaper, t: &TableI) -> String {
     format!(
         "**Yaw.** Gravity has no moment about the vertical, so a foot placed at the yaw capture point resists \
          yaw only through the horizontal force the stance leg then exerts. In the paper's model that force is \
-         the leg's axial force tilted by the offset; in our controller it comes from the stance PD's error. \
-         At 100 N·m (KA on): PR off {}, paper's capture point {}, stiff-stance capture point {}.\n\n",
+         the leg's axial force tilted by the offset; the controller's inverse dynamics asks for the trunk \
+         acceleration of that model (`StanceModel::Pendulum`, docs/paper-map.md), with the zero acceleration \
+         of the rigid model the force came only from the stance PD's error and push recovery did not change \
+         the yaw displacement. At 100 N·m (KA on): PR off {}, paper's capture point {}, stiff-stance capture point {}.\n\n",
         show(first.map(|y| &y.pr_off)),
         show(first.map(|y| &y.pr_on)),
         show(Some(&b.stiff_yaw_100)),

@@ -352,11 +352,11 @@ pub struct ControllerSwitches {
     /// measured trade-off: the two sets hold different pushes (docs/paper-map.md, Sec. III-C).
     pub inverse_dynamics_legs: Option<InverseDynamicsLegs>,
     /// The trunk acceleration the inverse dynamics asks for while stepping
-    /// (`ControllerParams::stance_model`): `rigid` (the default: zero, the stance legs' forces
-    /// cancel the pendulum's) or `pendulum` (the lateral and yaw acceleration of the paper's
-    /// stance model, Eqs. 18–23; under evaluation). docs/paper-map.md, Sec. IV-B.
+    /// (`ControllerParams::stance_model`): `pendulum` (the default: the lateral and yaw
+    /// acceleration of the paper's stance model, Eqs. 18–23) or `rigid` (zero: the stance legs'
+    /// forces cancel the pendulum's). docs/paper-map.md, Sec. IV-B.
     pub stance_model: Option<StanceModelName>,
-    /// Joint PD stiffness in stance \[N·m/rad\], ≥ 0 (default 300). It also sets the legs'
+    /// Joint PD stiffness in stance \[N·m/rad\], ≥ 0 (default 750). It also sets the legs'
     /// lateral stiffness in the `stiff_stance` capture model.
     pub kp_stance: Option<f64>,
     /// Joint PD damping in stance \[N·m·s/rad\], ≥ 0 (default 10).
@@ -395,9 +395,9 @@ pub enum InverseDynamicsLegs {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum StanceModelName {
-    /// `StanceModel::Pendulum`, the paper's Fig. 5 model.
+    /// `StanceModel::Pendulum`, the paper's Fig. 5 model (default).
     Pendulum,
-    /// `StanceModel::Rigid`: zero trunk acceleration (default).
+    /// `StanceModel::Rigid`: zero trunk acceleration.
     Rigid,
 }
 
