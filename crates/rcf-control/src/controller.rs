@@ -923,14 +923,17 @@ impl Controller {
     /// settled after their touchdown and are well inside their stance (`deep_stance`): a foot near
     /// touchdown or lift-off is still moving, and its joint rates would be read as trunk motion.
     fn estimate_velocity(&self, meas: &Measurement, att: &TrunkAttitude, deep_stance: &[bool; 4]) -> Vector3<f64> {
-        let mut legs = [false; 4];
+        // Each used leg weighted by its estimated load (a lightly loaded foot is the one that slides).
+        let mut weights = [0.0; 4];
         for i in 0..4 {
-            legs[i] = deep_stance[i]
+            let fz = self.state.foot_force_z[i];
+            let used = deep_stance[i]
                 && self.state.stance_time[i] >= self.params.odometry_settle_time
-                && self.state.foot_force_z[i] > self.params.touchdown.force_threshold;
+                && fz > self.params.touchdown.force_threshold;
+            weights[i] = if used { fz } else { 0.0 };
         }
         let (q, qd) = (&meas.joint_position, &meas.joint_velocity);
-        let odometry = leg_odometry(&self.legs, q, qd, &att.rotation, &att.euler_rates(), &legs);
+        let odometry = leg_odometry(&self.legs, q, qd, &att.rotation, &att.euler_rates(), &weights);
         // The measured acceleration in the horizontal frame, a_h = R_b^h f + g (f: specific force).
         let a_h = att.rotation.r * meas.imu.linear_acceleration + self.model.gravity;
         fuse_velocity(&self.state.base_velocity_h, &a_h, odometry, self.params.dt, self.params.velocity_filter_tau)

@@ -192,22 +192,37 @@ pub fn trunk_torques(
 }
 
 /// Eq. (30): the trunk's translational velocity in the horizontal frame from leg odometry,
-/// `Ẋ_b = −(R J_b q̇ + M Φ̇)` for each stance leg (feet assumed still), averaged over the stance
-/// legs, for joint positions `q`, rates `qd`, the base rotation `rot` and Euler rates `phi_dot`.
-/// `None` with no stance leg.
+/// `Ẋ_b = −(R J_b q̇ + M Φ̇)` for each stance leg (feet assumed still), for joint positions `q`,
+/// rates `qd`, the base rotation `rot` and Euler rates `phi_dot`, averaged with the weights
+/// `weights` (a leg with weight 0 is not used). `None` when no leg has a positive weight.
+///
+/// DEVIATION from Eq. (30)'s plain average: the controller weights each leg by its estimated
+/// vertical load. A lightly loaded stance foot is the one that slides (friction scales with the
+/// load), and a sliding foot reads as a slower trunk: in a 350 N lateral push the unloaded
+/// trailing foot slid and the plain average lagged the true lateral velocity by 0.2–0.3 m/s.
 pub fn leg_odometry(
     legs: &[LegGeometry; 4],
     q: &[f64; NJ],
     qd: &[f64; NJ],
     rot: &BaseRotation,
     phi_dot: &Vector3<f64>,
-    stance: &[bool; 4],
+    weights: &[f64; 4],
 ) -> Option<Vector3<f64>> {
-    let (j, rows) = stance_jacobian(legs, q, rot, stance);
+    let used = weights.map(|w| w > 0.0);
+    let (j, rows) = stance_jacobian(legs, q, rot, &used);
     if rows == 0 {
         return None;
     }
-    let mut sum = Vector3::zeros();
+    // The used legs in order, as stance_jacobian stacks their rows.
+    let mut w_used = [0.0; 4];
+    let mut n = 0;
+    for (i, &w) in weights.iter().enumerate() {
+        if used[i] {
+            w_used[n] = w;
+            n += 1;
+        }
+    }
+    let (mut sum, mut total) = (Vector3::zeros(), 0.0);
     for k in 0..rows / 3 {
         let mut v = Vector3::zeros();
         for r in 0..3 {
@@ -221,9 +236,10 @@ pub fn leg_odometry(
             }
             v[r] = -acc;
         }
-        sum += v;
+        sum += v * w_used[k];
+        total += w_used[k];
     }
-    Some(sum / (rows / 3) as f64)
+    Some(sum / total)
 }
 
 /// Odometry samples further than this from the IMU prediction of the velocity estimate are
@@ -367,8 +383,18 @@ mod tests {
             let qdl = -(rj.try_inverse().unwrap() * (v + m * phi_dot));
             qd[3 * i..3 * i + 3].copy_from_slice(qdl.as_slice());
         }
-        let est = leg_odometry(&legs, &q, &qd, &rot, &phi_dot, &stance).unwrap();
+        let est = leg_odometry(&legs, &q, &qd, &rot, &phi_dot, &stance.map(|s| if s { 1.0 } else { 0.0 })).unwrap();
         assert!((est - v).amax() < 1e-12, "{est:?}");
+        // Weighted: a leg reading a slower trunk (a sliding foot) counts by its weight.
+        let mut qd_slide = qd;
+        for c in 0..3 {
+            qd_slide[c] = 0.0; // LF's joints still: it reads the trunk as moving with its foot
+        }
+        let w = [1.0, 3.0, 3.0, 3.0];
+        let est = leg_odometry(&legs, &q, &qd_slide, &rot, &phi_dot, &w).unwrap();
+        let lf = leg_odometry(&legs, &q, &qd_slide, &rot, &phi_dot, &[1.0, 0.0, 0.0, 0.0]).unwrap();
+        assert!((est - (lf + v * 9.0) / 10.0).amax() < 1e-12, "{est:?}");
+        assert_eq!(leg_odometry(&legs, &q, &qd, &rot, &phi_dot, &[0.0; 4]), None);
     }
 
     #[test]

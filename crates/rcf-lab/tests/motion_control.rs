@@ -164,8 +164,8 @@ fn push_recovery_holds_300_n_lateral_pushes_that_fell_the_trot_without_it() {
 /// The paper's lateral push (Fig. 6): 400 N for 1 s. Near our workspace's limit the outcome depends
 /// on small differences (it is not monotonic in the force), so this is a count: over typical sensor
 /// noise (`SensorConfig::typical`, seeds 1–10) at both pairs, push recovery holds at least 12 of the
-/// 20 trials (15 when written with the rigid stance model, 14 with the pendulum stance: the
-/// report's noisy-sensor row) and the trot without it holds none.
+/// 20 trials (15 when written with the rigid stance model, 15 with the pendulum stance and the
+/// load-weighted odometry: the report's noisy-sensor row) and the trot without it holds none.
 #[test]
 fn push_recovery_holds_most_400_n_pushes_and_none_are_held_without_it() {
     let (mut with, mut without) = (0, 0);
