@@ -146,7 +146,10 @@ fn table_i(t: &TableI) -> String {
     let mut s = String::from(
         "## Table I: yaw torque for 1 s\n\nThe summary uses the full controller (KA on) with the torque from the \
          start of swing of LF/RH; the next columns repeat the trials with the kinematic adjustment off, then \
-         from the start of swing of RF/LH (the paper does not say which pair it used).\n\n| torque [N·m] | \
+         from the start of swing of RF/LH (the paper does not say which pair it used). **Calibration:** the \
+         stance joint stiffness, which the paper does not give, was chosen once so that the push-recovery-off \
+         column at 100 and 200 N·m from LF/RH comes near the paper's (`ControllerParams::kp_stance`, \
+         docs/paper-map.md); that column is therefore not evidence, the others are.\n\n| torque [N·m] | \
          paper PR on | paper PR off | PR on | PR off | PR on, KA off | PR off, KA off | PR on, RF/LH | \
          PR off, RF/LH |\n|---|---|---|---|---|---|---|---|---|\n",
     );
@@ -176,8 +179,7 @@ fn table_i(t: &TableI) -> String {
         s += &format!(
             "\n**Does not match**{}. With the full controller, push recovery reduces the yaw \
              displacement at: {}; with the kinematic adjustment off, at: {}; from the other pair's swing \
-             start, at: {}.{ratio} Our displacements depend on the stance joint stiffness, which the paper does not \
-             give.\n",
+             start, at: {}.{ratio}\n",
             if in_part { " (in part)" } else { "" },
             torques_reduced(&t.lf_rh),
             torques_reduced(&t.ka_off),
