@@ -406,6 +406,9 @@ pub struct ControllerState {
     pub velocity_command: Vector3<f64>,
     /// Capture-point offsets fed to the CPG (Eq. 2) \[m\], per leg; updated only while the leg swings.
     pub capture_offsets: [f64; 4],
+    /// Sagittal capture-point offsets \[m\], per leg, added to the primitive's x̄; updated only
+    /// while the leg swings ([`PushRecoveryParams::sagittal_max_offset`]; zero when off).
+    pub sagittal_offsets: [f64; 4],
     /// The trunk controller produced torques this tick (false: off, fewer than two stance legs,
     /// or a singular J_H).
     pub trunk_active: bool,
@@ -623,6 +626,7 @@ impl Controller {
                 foot_force_z: [0.0; 4],
                 base_velocity_h: Vector3::zeros(),
                 capture_offsets: [0.0; 4],
+                sagittal_offsets: [0.0; 4],
                 velocity_command: Vector3::zeros(),
                 stopped_for: 0.0,
                 stance_time: [0.0; 4],
@@ -675,6 +679,7 @@ impl Controller {
         }
         // Push recovery (Sec. IV-B, Eqs. 28–29) feeds the CPG's Δy_c.
         self.state.capture_offsets = self.capture_offsets(att.yaw_rate);
+        self.state.sagittal_offsets = self.sagittal_offsets();
         // Motion generation (Sec. III): CPG and output filters (Eqs. 1–9), kinematic adjustment
         // (III-B) and k⁻¹.
         let feet = self.foot_targets(meas.time);
@@ -796,6 +801,27 @@ impl Controller {
         offsets
     }
 
+    /// The sagittal capture-point offsets of the swing legs (stance legs keep theirs), see
+    /// [`PushRecoveryParams::sagittal_max_offset`]: `√(−z_0j/g)` times the estimated forward
+    /// velocity less the commanded one. Zero when push recovery or the option is off, or not
+    /// stepping.
+    fn sagittal_offsets(&self) -> [f64; 4] {
+        let pr = &self.params.push_recovery;
+        let Some(max) = pr.sagittal_max_offset.filter(|_| self.stepping() && pr.enabled) else {
+            return [0.0; 4];
+        };
+        let g = self.model.gravity.norm();
+        let dv = self.state.base_velocity_h.x - self.state.velocity_command.x;
+        std::array::from_fn(|j| {
+            if self.state.stance[j] {
+                self.state.sagittal_offsets[j]
+            } else {
+                let t = (-self.nominal.origins[j].z / g).max(0.0).sqrt() * pr.gain;
+                (t * dv).clamp(-max, max)
+            }
+        })
+    }
+
     /// The capture point's `Δy / v` \[s\] of leg `leg` (its ellipse origin's height `z_0j`) for the
     /// configured [`CaptureModel`].
     fn capture_factor(&self, leg: usize) -> f64 {
@@ -856,7 +882,10 @@ impl Controller {
         for i in 0..4 {
             let o = self.nominal.origins[i];
             let vi = stance_velocity(&self.state.velocity_command, &o);
-            let (xp, xdp) = leg_primitive(&s, &d, i, &vi, &c);
+            let (mut xp, xdp) = leg_primitive(&s, &d, i, &vi, &c);
+            // The sagittal offset moves the primitive; the output filter smooths it in swing and
+            // holds it in stance.
+            xp.x += self.state.sagittal_offsets[i];
             let f = &mut self.state.filters[i];
             if fp.mode == StepDepthMode::Adaptive {
                 f.adapt(xp.z, xdp.z, c.step_height, self.state.touchdown[i], self.state.unloaded[i], fp.search_depth);
@@ -1279,6 +1308,26 @@ mod tests {
             assert_eq!(end.vel[i], Vector3::zeros());
         }
         assert!(end.deep_stance.iter().all(|&d| d) && end.swing.iter().all(|&s| !s));
+    }
+
+    #[test]
+    fn sagittal_offsets_move_only_swing_feet_by_the_forward_velocity_error() {
+        let mut p = ControllerParams::default();
+        p.push_recovery.enabled = true;
+        let mut c = hyq(p);
+        c.state.status = Status::Walking;
+        c.state.stance = [true, false, false, true];
+        c.state.base_velocity_h = Vector3::new(0.4, 0.0, 0.0);
+        c.state.sagittal_offsets = [0.01; 4];
+        // Off by default.
+        assert_eq!(c.sagittal_offsets(), [0.0; 4]);
+        c.params.push_recovery.sagittal_max_offset = Some(0.2);
+        let d = c.sagittal_offsets();
+        let t = (0.58f64 / c.model.gravity.norm()).sqrt();
+        assert_eq!((d[0], d[3]), (0.01, 0.01), "stance legs keep theirs");
+        assert!((d[1] - 0.4 * t).abs() < 1e-12 && d[1] == d[2], "{d:?}");
+        c.state.base_velocity_h.x = 5.0;
+        assert_eq!(c.sagittal_offsets()[1], 0.2, "clamped");
     }
 
     #[test]

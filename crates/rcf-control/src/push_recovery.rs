@@ -30,6 +30,13 @@ pub struct PushRecoveryParams {
     /// default): computed by the controller from the stance joint PD gains and the leg Jacobian at
     /// the nominal stance, `(J⁻ᵀ K_p J⁻¹)_yy` (2780 N/m for HyQ at the default 750 N·m/rad).
     pub leg_lateral_stiffness: Option<f64>,
+    /// DEVIATION (beyond the paper, whose push recovery is lateral and yaw only): a sagittal
+    /// capture point for the swing legs, `Δx_c = √(−z_0j/g) (ẋ_b − V_x,cmd)`, clamped to
+    /// ±this \[m\] (`Some(0.2)`: the lab's ±0.2 m in x, notes; default `None`: off). Under forward
+    /// pushes the trot in place otherwise lets the trunk run ahead of its feet, and the lateral
+    /// capture point then amplifies the sideways sway (the robustness map held less forward with
+    /// push recovery than without: docs/paper-map.md).
+    pub sagittal_max_offset: Option<f64>,
 }
 
 /// The model behind the capture point.
@@ -78,9 +85,7 @@ pub fn capture_time(h: f64, g: f64, k_over_m: f64, t_stance: f64) -> f64 {
 
 impl Default for PushRecoveryParams {
     fn default() -> Self {
-        // Off by default: in our closed loop push recovery does not yet make the trot more robust
-        // (`examples/push_table.rs`; the motion-control issue's notes give the measurements and
-        // the diagnosis). The pieces are tested; the loop is not done.
+        // Off by default, as in the paper's comparisons (the push scenarios switch it on).
         Self {
             enabled: false,
             yaw_lever: None,
@@ -89,6 +94,7 @@ impl Default for PushRecoveryParams {
             gain: 1.0,
             model: CaptureModel::Lip,
             leg_lateral_stiffness: None,
+            sagittal_max_offset: None,
         }
     }
 }

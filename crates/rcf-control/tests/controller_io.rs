@@ -127,6 +127,7 @@ fn a_tick_allocates_nothing() {
     p.touchdown.confirm_time = 0.003;
     p.touchdown.bounce_time = 0.04;
     p.filter.search_depth = Some(0.005);
+    p.push_recovery.sagittal_max_offset = Some(0.2);
     let mut c = Controller::new(rcf_dynamics::hyq::model(), p).unwrap();
     c.set_command(Command { walk: true, forward_velocity: 0.3, ..Command::default() }).unwrap();
     // Warm up through stand-up into walking (the stand-up lasts 1.5 s).

@@ -165,6 +165,9 @@ impl Scenario {
             };
         }
         set(&mut p.push_recovery.gain, c.push_recovery_gain);
+        if let Some(x) = c.push_recovery_sagittal_offset {
+            p.push_recovery.sagittal_max_offset = Some(x);
+        }
         if let Some(lever) = c.push_recovery_yaw_lever {
             p.push_recovery.yaw_lever = Some(lever);
         }

@@ -332,6 +332,9 @@ pub struct ControllerSwitches {
     /// The yaw term's lever `I_bz / (m_b r)` of Eqs. 28–29 \[m\], ≥ 0 (`push_recovery.yaw_lever`;
     /// default: computed from the model, 0.395 m for HyQ; 0 drops the yaw term).
     pub push_recovery_yaw_lever: Option<f64>,
+    /// A sagittal capture point beyond the paper, clamped to ± this \[m\], > 0
+    /// (`push_recovery.sagittal_max_offset`; default: off; the lab's x clamp is 0.2 m).
+    pub push_recovery_sagittal_offset: Option<f64>,
     /// Kinematic adjustment (default on).
     pub kinematic_adjustment: Option<bool>,
     /// Scale of the angles the kinematic adjustment compensates, ≥ 0 (default 1: full, the

@@ -215,6 +215,9 @@ impl Scenario {
         if let Some(w) = c.stance_width {
             self.check("controller.stance_width", w, w > 0.0 && w <= 0.5, "a width in (0, 0.5] m")?;
         }
+        if let Some(x) = c.push_recovery_sagittal_offset {
+            self.check("controller.push_recovery_sagittal_offset", x, x > 0.0 && x <= 0.5, "an offset in (0, 0.5] m")?;
+        }
         let non_negative = [
             ("controller.push_recovery_gain", c.push_recovery_gain),
             ("controller.push_recovery_yaw_lever", c.push_recovery_yaw_lever),
