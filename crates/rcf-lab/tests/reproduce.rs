@@ -21,6 +21,7 @@ fn quick_reproduce_writes_the_report_and_the_results_point_the_right_way() {
         "## Table I: yaw torque for 1 s",
         "## Fig. 6: lateral pushes of 1 s",
         "## Narrow stance, push recovery off",
+        "## Which stance the paper pushed in",
         "## Fig. 7: roll response",
         "## Fig. 8: rough terrain",
         "## Fig. 4: the ellipse and the cut ellipse",
@@ -63,6 +64,11 @@ fn quick_reproduce_writes_the_report_and_the_results_point_the_right_way() {
     // The limit is an upper bound on every margin.
     assert!(res.lateral.scans.iter().all(|s| s.margin < limit), "margins {:?} vs limit {limit}", res.lateral.scans);
     assert!(md.contains("**The physical limit**"));
+    // Both stances: the narrow one repeats Table I, Fig. 6 and Fig. 7.
+    assert_eq!((res.narrow.table_i.len(), res.narrow.pushes.len()), (1, 1));
+    let fitting = json["stances"]["fitting"].as_str().unwrap();
+    assert_eq!(fitting, ["splayed", "narrow"][res.fitting_stance()]);
+    assert!(json["stances"]["narrow"]["fig6_matching"]["tried"].as_u64() == Some(1));
 
     let off = &res.table_i.lf_rh[0].pr_off;
     let o = &res.lateral.pushes[0].outcomes;

@@ -167,7 +167,8 @@ fn noisy_400(quick: bool, progress: bool) -> Result<[HeldCount; 3]> {
     Ok([0, 1, 2].map(|c| HeldCount::of(&o[c * per..(c + 1) * per])))
 }
 
-/// The narrow stance (legs parallel: feet under the hip joints), PR off: a scan of lateral pushes.
+/// The narrow stance (legs parallel: feet under the hip joints): a scan of lateral pushes with
+/// PR off, and Table I (from LF/RH, KA on), Fig. 6 and Fig. 7 again in that stance.
 pub fn narrow_stance(quick: bool, progress: bool) -> Result<NarrowStance> {
     let model = rcf_dynamics::hyq::model();
     let legs = rcf_control::leg_ik::hyq_legs(&model).context("HyQ legs")?;
@@ -176,16 +177,66 @@ pub fn narrow_stance(quick: bool, progress: bool) -> Result<NarrowStance> {
     let width = legs[0].hip.y.abs();
     let step = if quick { 60.0 } else { 20.0 };
     let forces: Vec<f64> = (1..=(300.0 / step) as usize).map(|k| step * k as f64).collect();
-    let p = ControllerParams { stance_width: width, ..params(false, true) };
-    let jobs: Vec<PushJob> = forces.iter().map(|&f| PushJob::new(p, PushSpec::lateral(f))).collect();
+    let narrow = |p: ControllerParams| ControllerParams { stance_width: width, ..p };
+    let jobs: Vec<PushJob> =
+        forces.iter().map(|&f| PushJob::new(narrow(params(false, true)), PushSpec::lateral(f))).collect();
     let o = run_pushes(&jobs, "narrow stance (PR off)", progress)?;
-    Ok(NarrowStance::new(width, &forces, &o))
+    let (scan, margin) = NarrowStance::scan(&forces, &o);
+    Ok(NarrowStance {
+        stance_width: width,
+        scan,
+        margin,
+        table_i: narrow_table_i(quick, &narrow, progress)?,
+        pushes: fig6_pushes(quick, &narrow, progress)?,
+        roll_response: roll_response_with(&narrow, progress)?,
+    })
+}
+
+/// Table I's torques from LF/RH (KA on), PR on and off, with the parameters `adjust` makes.
+fn narrow_table_i(
+    quick: bool,
+    adjust: &dyn Fn(ControllerParams) -> ControllerParams,
+    progress: bool,
+) -> Result<Vec<YawComparison>> {
+    let torques: Vec<f64> = if quick { vec![100.0] } else { TABLE_I.iter().map(|r| r.0).collect() };
+    let jobs: Vec<PushJob> = torques
+        .iter()
+        .flat_map(|&t| [true, false].map(|pr| PushJob::new(adjust(params(pr, true)), PushSpec::yaw(t))))
+        .collect();
+    let o = run_pushes(&jobs, "narrow stance: Table I", progress)?;
+    Ok(torques
+        .iter()
+        .zip(o.chunks_exact(2))
+        .map(|(&torque, r)| YawComparison { torque, pr_on: r[0].clone(), pr_off: r[1].clone() })
+        .collect())
+}
+
+/// Fig. 6's pushes in the three configurations, with the parameters `adjust` makes (no traces).
+fn fig6_pushes(
+    quick: bool,
+    adjust: &dyn Fn(ControllerParams) -> ControllerParams,
+    progress: bool,
+) -> Result<Vec<LateralPush>> {
+    let forces: Vec<f64> = if quick { vec![400.0] } else { vec![400.0, 500.0, 600.0] };
+    let jobs: Vec<PushJob> =
+        forces.iter().flat_map(|&f| CONFIGS.map(|c| PushJob::new(adjust(c.params()), PushSpec::lateral(f)))).collect();
+    let o = run_pushes(&jobs, "narrow stance: Fig. 6", progress)?;
+    Ok(forces
+        .iter()
+        .zip(o.chunks_exact(3))
+        .map(|(&force, o)| LateralPush { force, outcomes: [o[0].clone(), o[1].clone(), o[2].clone()] })
+        .collect())
 }
 
 /// Fig. 7: the roll response to one lateral push, PR on and off (KA on), with traces.
 pub fn roll_response(progress: bool) -> Result<RollResponse> {
+    roll_response_with(&|p| p, progress)
+}
+
+/// [`roll_response`] with the parameters `adjust` makes.
+fn roll_response_with(adjust: &dyn Fn(ControllerParams) -> ControllerParams, progress: bool) -> Result<RollResponse> {
     let force = 200.0;
-    let jobs = [true, false].map(|pr| PushJob::new(params(pr, true), PushSpec::lateral(force)).recorded());
+    let jobs = [true, false].map(|pr| PushJob::new(adjust(params(pr, true)), PushSpec::lateral(force)).recorded());
     let o = run_pushes(&jobs, "Fig. 7 (roll response)", progress)?;
     Ok(RollResponse { force, pr_on: o[0].clone(), pr_off: o[1].clone() })
 }

@@ -4,8 +4,8 @@
 
 use super::bounds::{push_bounds, PushBounds};
 use super::results::{
-    BeyondThePaper, Depth, LateralPushes, Limits, NarrowStance, Results, RollResponse, RoughTerrain, StepCurves,
-    TableI, YawComparison, CONFIGS,
+    BeyondThePaper, Depth, LateralPushes, Limits, NarrowStance, Results, RollResponse, RoughTerrain, StanceFit,
+    StepCurves, TableI, YawComparison, CONFIGS, TABLE_I,
 };
 use super::summary::{held_text, outcome_text, paper_yaw_text, summary_table, yaw_text, Row};
 use super::terrain::{rough_walk_command, FIG8_DUTY_FACTOR, FIG8_SPEED, FIG8_STEP};
@@ -44,6 +44,7 @@ pub fn markdown(res: &Results, rows: &[Row], run: &RunInfo) -> String {
         table_i(&res.table_i),
         fig6(&res.lateral, &res.limits, robot),
         narrow(&res.narrow),
+        stances(res),
         fig7(&res.roll_response),
         fig8(&res.rough),
         fig4(&res.step),
@@ -324,6 +325,60 @@ fn narrow(n: &NarrowStance) -> String {
              we have not analysed why), so a bisection would not be meaningful and the report gives the scan."
         } else {
             ""
+        }
+    )
+}
+
+/// Table I, Fig. 6 and Fig. 7 in both stances, and which one the evidence points to.
+fn stances(res: &Results) -> String {
+    let n = &res.narrow;
+    let fits = res.stance_fits();
+    let yaw = |t: &[YawComparison], torque: f64, on: bool| {
+        t.iter().find(|y| y.torque == torque).map_or("–".to_string(), |y| {
+            let o = if on { &y.pr_on } else { &y.pr_off };
+            format!("{:.1}°{}", o.yaw_displacement.abs().to_degrees(), if o.fell { " (fell)" } else { "" })
+        })
+    };
+    let mut s = format!(
+        "## Which stance the paper pushed in
+
+The summary's pushes are in the SRDF's splayed stance (feet \
+         {:.3} m from the centre line). The paper ties its push-recovery-off falls to a narrow stance, so Table I \
+         (LF/RH, KA on), Fig. 6 and Fig. 7 were run again with the feet under the hips ({:.3} m).\n\n\
+         | | paper | splayed | narrow |\n|---|---|---|---|\n",
+        ControllerParams::default().stance_width,
+        n.stance_width
+    );
+    for (torque, paper_on, paper_off) in TABLE_I {
+        s += &format!(
+            "| Table I {torque:.0} N·m, PR on / off | {paper_on:.1}° / {paper_off:.1}° | {} / {} | {} / {} |\n",
+            yaw(&res.table_i.lf_rh, torque, true),
+            yaw(&res.table_i.lf_rh, torque, false),
+            yaw(&n.table_i, torque, true),
+            yaw(&n.table_i, torque, false)
+        );
+    }
+    let err =
+        |f: &StanceFit| f.table_i_pr_off_error.map_or("– (a trial fell)".into(), |e| format!("{:.0} %", 100.0 * e));
+    s += &format!(
+        "| Table I PR off, mean error at 100 and 200 N·m | – | {} | {} |\n| Fig. 6 pushes matching the paper | – | {} | {} |\n\
+         | Fig. 7 matches the paper | – | {} | {} |\n\n",
+        err(&fits[0]),
+        err(&fits[1]),
+        fits[0].fig6_matching,
+        fits[1].fig6_matching,
+        if fits[0].fig7_matches { "yes" } else { "no" },
+        if fits[1].fig7_matches { "yes" } else { "no" }
+    );
+    let (name, other) = if res.fitting_stance() == 0 { ("splayed", "narrow") } else { ("narrow", "splayed") };
+    s + &format!(
+        "The evidence points to the **{name}** stance (Table I's push-recovery-off column first, then Fig. 6 and \
+         Fig. 7; the stance gain was calibrated in the splayed stance, which favours it on that column). The \
+         summary's verdicts are the splayed stance's{}.\n\n",
+        if name == "narrow" {
+            format!("; read the {name} column above for the {name} stance's, not the {other}")
+        } else {
+            String::new()
         }
     )
 }

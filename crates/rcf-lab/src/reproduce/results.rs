@@ -298,14 +298,22 @@ pub struct NarrowStance {
     pub scan: Vec<ScanPoint>,
     /// Every push of the scan held up to \[N\].
     pub margin: f64,
+    /// Table I's torques in this stance from LF/RH's swing start (KA on).
+    pub table_i: Vec<YawComparison>,
+    /// Fig. 6's pushes in this stance in the three configurations.
+    pub pushes: Vec<LateralPush>,
+    /// Fig. 7's push in this stance.
+    pub roll_response: RollResponse,
 }
 
 impl NarrowStance {
-    /// From the scan's forces and outcomes.
-    pub fn new(stance_width: f64, forces: &[f64], outcomes: &[PushOutcome]) -> Self {
+    /// The scan points of `forces` and their `outcomes`, and the largest force up to which every
+    /// push was held.
+    pub fn scan(forces: &[f64], outcomes: &[PushOutcome]) -> (Vec<ScanPoint>, f64) {
         let scan: Vec<ScanPoint> =
             forces.iter().zip(outcomes).map(|(&force, o)| ScanPoint { force, held: !o.fell }).collect();
-        Self { stance_width, margin: margin(scan.iter().map(|p| (p.force, p.held))), scan }
+        let m = margin(scan.iter().map(|p| (p.force, p.held)));
+        (scan, m)
     }
 
     /// The paper's 120 N within 40 N.
@@ -316,6 +324,69 @@ impl NarrowStance {
     /// A larger push was held after a smaller one fell.
     pub fn not_monotonic(&self) -> bool {
         self.scan.windows(2).any(|w| !w[0].held && w[1].held)
+    }
+}
+
+/// Which stance the paper's pushes fit: the same experiments in two stances, compared with the
+/// paper by the mean relative error of Table I's push-recovery-off column (100 and 200 N·m, from
+/// LF/RH) and by how many of Fig. 6's pushes and Fig. 7's outcome match.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StanceFit {
+    /// Mean of |measured − paper| / paper over Table I's PR-off 100 and 200 N·m (`None` without
+    /// them, or when a trial fell).
+    pub table_i_pr_off_error: Option<f64>,
+    /// Fig. 6 pushes whose three outcomes are the paper's, of those run.
+    pub fig6_matching: HeldCount,
+    /// Fig. 7's outcome is the paper's.
+    pub fig7_matches: bool,
+}
+
+impl Results {
+    /// The fit of the default (splayed) stance and of the narrow stance ([`StanceFit`]).
+    pub fn stance_fits(&self) -> [StanceFit; 2] {
+        let n = &self.narrow;
+        [
+            StanceFit::of(&self.table_i.lf_rh, &self.lateral.pushes, &self.roll_response),
+            StanceFit::of(&n.table_i, &n.pushes, &n.roll_response),
+        ]
+    }
+
+    /// The stance the evidence points to: 0 the default (splayed), 1 the narrow one; by Table I's
+    /// PR-off error (a stance where a trial fell loses), then by the Fig. 6 and Fig. 7 matches.
+    pub fn fitting_stance(&self) -> usize {
+        let [a, b] = self.stance_fits();
+        let score = |f: &StanceFit| f.fig6_matching.held + f.fig7_matches as usize;
+        match (a.table_i_pr_off_error, b.table_i_pr_off_error) {
+            (Some(x), Some(y)) if (x - y).abs() > 0.05 => (y < x) as usize,
+            (Some(_), None) => 0,
+            (None, Some(_)) => 1,
+            _ => (score(&b) > score(&a)) as usize,
+        }
+    }
+}
+
+impl StanceFit {
+    /// The fit of Table I's rows `table_i`, Fig. 6's `pushes` and Fig. 7's `roll`.
+    pub fn of(table_i: &[YawComparison], pushes: &[LateralPush], roll: &RollResponse) -> Self {
+        let errors: Vec<Option<f64>> = table_i
+            .iter()
+            .filter(|y| y.torque <= 200.0)
+            .map(|y| {
+                let paper_off = y.paper()?.1;
+                (!y.pr_off.fell).then(|| (y.pr_off.yaw_displacement.abs().to_degrees() - paper_off).abs() / paper_off)
+            })
+            .collect();
+        let table_i_pr_off_error = if errors.is_empty() || errors.iter().any(Option::is_none) {
+            None
+        } else {
+            Some(errors.iter().flatten().sum::<f64>() / errors.len() as f64)
+        };
+        let held = pushes.iter().filter(|p| p.matches_paper()).count();
+        Self {
+            table_i_pr_off_error,
+            fig6_matching: HeldCount { held, tried: pushes.len() },
+            fig7_matches: roll.matches_paper(),
+        }
     }
 }
 

@@ -2,7 +2,7 @@
 //! be added): the summary rows, Table I from both pairs' swing starts, the lateral margins per
 //! configuration and pair, and the physical limits.
 
-use super::results::{Configuration, Results, YawComparison, CONFIGS};
+use super::results::{Configuration, Results, StanceFit, YawComparison, CONFIGS};
 use super::summary::Row;
 use serde::Serialize;
 
@@ -17,6 +17,19 @@ pub struct Summary {
     pub lateral: Vec<LateralEntry>,
     /// The optimistic physical limits.
     pub limits: LimitsEntry,
+    /// How the paper's pushes fit each stance.
+    pub stances: StancesEntry,
+}
+
+/// The fit of each stance ([`StanceFit`]) and the one the evidence points to.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StancesEntry {
+    /// The SRDF's splayed stance (the summary's).
+    pub splayed: StanceFit,
+    /// Feet under the hips.
+    pub narrow: StanceFit,
+    /// `splayed` or `narrow`.
+    pub fitting: &'static str,
 }
 
 /// One torque of Table I from one pair's swing start.
@@ -111,6 +124,10 @@ pub fn summary(res: &Results, rows: &[Row]) -> Summary {
             yaw_torque_1s_nm: lim.yaw_torque_1s_nm,
             lateral_push_by_pair_n: lim.lateral_push_by_pair_n,
             lateral_push_diagonal_n: lim.lateral_push_diagonal_n,
+        },
+        stances: {
+            let [splayed, narrow] = res.stance_fits();
+            StancesEntry { splayed, narrow, fitting: ["splayed", "narrow"][res.fitting_stance()] }
         },
     }
 }
