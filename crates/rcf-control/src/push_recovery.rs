@@ -138,10 +138,12 @@ pub fn capture_offsets_with(vy: f64, yaw_rate: f64, t: &[f64; 4], yaw_lever: f64
 /// above the foot; Eq. 18 with Eq. 19 balanced) and turns it with that force times the hip's
 /// longitudinal distance from the centre of mass (Eq. 20).
 ///
-/// Inputs, in the horizontal frame relative to the trunk origin \[m\]: the feet `feet`, the hips
-/// `hips`, the centre of mass `com`; `stance` selects the legs; `mass` \[kg\] is `m_b` and
-/// `yaw_inertia` \[kg·m²\] `I_bz`; `g` \[m/s²\]. Returns `(ÿ_b \[m/s²\], ψ̈_b \[rad/s²\])`, or `None` with fewer than two stance legs
-/// (the model needs a support line) or a leg whose hip is not above its foot.
+/// Inputs, in the horizontal frame relative to the trunk origin \[m\]: the feet `feet`, the
+/// legs' pivots `hips` (the paper's hips; the controller passes points above the nominal
+/// footholds at the hips' height, see [`crate::controller::StanceModel::Pendulum`]), the centre
+/// of mass `com`; `stance` selects the legs; `mass` \[kg\] is `m_b` and `yaw_inertia` \[kg·m²\]
+/// `I_bz`; `g` \[m/s²\]. Returns `(ÿ_b \[m/s²\], ψ̈_b \[rad/s²\])`, or `None` with fewer than
+/// two stance legs (the model needs a support line) or a leg whose pivot is not above its foot.
 ///
 /// With the feet under the hips both are zero; a foot placed out toward the trunk's motion (the
 /// capture point of Eqs. 28–29) decelerates it. This is the restoring effect the capture point
