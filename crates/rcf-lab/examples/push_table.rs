@@ -9,7 +9,8 @@
 //!
 //! The options change the controller (`--stiff-stance`, `--no-kinematic-adjustment`, `--pr-gain`,
 //! `--kp-stance`, `--no-inverse-dynamics`, `--id-loaded-legs-only`, `--no-yaw-pr`, `--ka-gain`,
-//! `--stance-width`, `--rigid-stance`, `--touchdown-confirm`, `--bounce-time`, `--search-depth`),
+//! `--stance-width`, `--rigid-stance`, `--touchdown-confirm`, `--bounce-time`, `--search-depth`,
+//! `--sagittal`),
 //! the ground and sensors (`--friction`, `--noise-seed`) or the pushes (`--levels`, `--direction`);
 //! `--help` lists them.
 use anyhow::Result;
@@ -89,6 +90,10 @@ struct Args {
     /// (`FilterParams::search_depth`; the notes' lab rule is 0.005).
     #[arg(long)]
     search_depth: Option<f64>,
+    /// The sagittal capture point for the swing legs, clamped to ±this [m]
+    /// (`PushRecoveryParams::sagittal_max_offset`; the lab's ±0.2 m in x).
+    #[arg(long)]
+    sagittal: Option<f64>,
 }
 
 impl Args {
@@ -124,6 +129,7 @@ impl Args {
             p.touchdown.bounce_time = t;
         }
         p.filter.search_depth = self.search_depth;
+        p.push_recovery.sagittal_max_offset = self.sagittal;
         p
     }
 
