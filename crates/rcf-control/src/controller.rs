@@ -15,8 +15,9 @@ use crate::coords::{config, dynamics, leg_joints, leg_values, trunk, NV};
 use crate::cpg::{derivative, Cpg, CpgError, CpgParams, CpgState, Gait};
 use crate::inverse_dynamics::contact_consistent_torques;
 use crate::kinematic_adjustment::{horizontal_to_base, Attitude};
-use crate::leg_ik::{hyq_legs, LegError, LegGeometry};
+use crate::leg_ik::LegGeometry;
 use crate::output_filter::{sigma_f2, FilterParams, LegFilter, StepDepthMode};
+use crate::robot::{LegNames, RobotBinding};
 use crate::push_recovery::{
     capture_offsets_with, capture_time, pendulum_acceleration, CaptureModel, PushRecoveryParams,
 };
@@ -26,7 +27,10 @@ use nalgebra::{DMatrix, Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
 use rcf_dynamics::{self as dy, DynamicsError, Model, ReferenceFrame};
 use thiserror::Error;
 
-/// Number of actuated joints (4 legs × HAA, HFE, KFE, paper leg order LF, RF, LH, RH).
+/// Number of actuated joints (4 legs × HAA, HFE, KFE). Joint arrays that cross the controller's
+/// interface ([`Measurement`], [`Output`]) are in the model's joint order; the controller's own
+/// (its state, [`TorqueParts`], [`JointTargets`]) in the paper's leg order LF, RF, LH, RH
+/// ([`crate::robot`]).
 pub use crate::coords::NJ;
 
 /// The IMU reading, as a robot gives it.
@@ -45,7 +49,7 @@ pub struct Imu {
 pub struct Measurement {
     /// Robot clock \[s\].
     pub time: f64,
-    /// Joint positions \[rad\], leg order LF, RF, LH, RH; HAA, HFE, KFE each.
+    /// Joint positions \[rad\], in the model's joint order (its velocity order after the base).
     pub joint_position: [f64; NJ],
     /// Joint velocities \[rad/s\].
     pub joint_velocity: [f64; NJ],
@@ -109,7 +113,7 @@ pub enum ControlError {
     Cpg(#[from] CpgError),
     /// The model's legs do not have the expected structure.
     #[error(transparent)]
-    Leg(#[from] LegError),
+    Leg(#[from] crate::leg_ik::LegError),
     /// A command outside the feasible range.
     #[error("command {field} = {value}: expected {expected}")]
     Command {
@@ -378,7 +382,7 @@ pub struct ControllerState {
     pub status_since: Option<f64>,
     /// Foot positions (base frame) when standing up began.
     pub stand_start: [Vector3<f64>; 4],
-    /// Last valid measurement.
+    /// Last valid measurement (its joint arrays in the controller's order, paper legs).
     pub last_measurement: Option<Measurement>,
     /// Stance flags used by the inverse dynamics, per leg.
     pub stance: [bool; 4],
@@ -431,11 +435,12 @@ pub struct TorqueParts {
 /// The output of one tick.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Output {
-    /// Joint torque commands \[N·m\] (saturated at the model's effort limits).
+    /// Joint torque commands \[N·m\] (saturated at the model's effort limits), in the model's
+    /// joint order like [`Measurement`]'s.
     pub tau: [f64; NJ],
-    /// Desired joint positions \[rad\].
+    /// Desired joint positions \[rad\], the model's joint order.
     pub q_des: [f64; NJ],
-    /// Desired joint velocities \[rad/s\].
+    /// Desired joint velocities \[rad/s\], the model's joint order.
     pub qd_des: [f64; NJ],
     /// Status after this tick.
     pub status: Status,
@@ -518,7 +523,8 @@ pub struct JointTargets {
     pub clamped: bool,
 }
 
-/// The rigid-body terms of one tick, in the order of [`crate::coords::dynamics`].
+/// The rigid-body terms of one tick, in the order of [`crate::coords::dynamics`] with the joints
+/// in the controller's (paper) order.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RigidBodyTerms {
     /// `M q̈_des + h` from RNEA.
@@ -534,6 +540,7 @@ pub struct Controller {
     data: dy::Data,
     legs: [LegGeometry; 4],
     foot_frames: [usize; 4],
+    binding: RobotBinding,
     params: ControllerParams,
     nominal: NominalStance,
     command: Command,
@@ -581,27 +588,35 @@ fn check_command(c: &Command) -> Result<(), ControlError> {
 }
 
 impl Controller {
-    /// A controller for a HyQ-like `model` (free-flyer root, legs `lf`, `rf`, `lh`, `rh`).
+    /// A controller for a model with HyQ's names (free-flyer root, legs `lf`, `rf`, `lh`, `rh`:
+    /// [`crate::robot::hyq_leg_names`]).
     pub fn new(model: Model, params: ControllerParams) -> Result<Self, ControlError> {
+        Self::with_legs(model, &crate::robot::hyq_leg_names(), params)
+    }
+
+    /// A controller for `model` (a free-flyer root and four 3-joint legs) whose legs, in the
+    /// paper's order LF, RF, LH, RH, have the joint and foot names `names`. The model may list
+    /// its legs and joints in any order ([`RobotBinding`]).
+    pub fn with_legs(model: Model, names: &[LegNames; 4], params: ControllerParams) -> Result<Self, ControlError> {
+        let binding = RobotBinding::new(&model, names)?;
+        Self::with_binding(model, binding, params)
+    }
+
+    /// A controller for `model` with its legs bound by `binding` (built for this model).
+    pub fn with_binding(model: Model, binding: RobotBinding, params: ControllerParams) -> Result<Self, ControlError> {
         if !(params.dt > 0.0 && params.dt <= 0.01) {
             return Err(ControlError::Param { field: "dt", value: params.dt, expected: "in (0, 0.01] s" });
         }
-        let legs = hyq_legs(&model)?;
         if model.nv != NV {
             return Err(ControlError::ModelSize { nv: model.nv, expected: NV });
         }
-        let mut foot_frames = [0; 4];
-        for (frame, leg) in foot_frames.iter_mut().zip(["lf", "rf", "lh", "rh"]) {
-            *frame = model
-                .frame_id(&format!("{leg}_foot"))
-                .map_err(|e| LegError::Geometry { leg: leg.into(), message: e.to_string() })?;
-        }
+        let (legs, foot_frames) = (binding.legs, binding.foot_frames);
         let nominal = NominalStance::resolve(&model, &legs, &params);
         let command = Command::default();
         let cpg = Cpg::new(cpg_params(&command))?;
         let mut effort = [0.0; NJ];
         for (k, e) in effort.iter_mut().enumerate() {
-            *e = model.joints[model.v_joint[dynamics::JOINTS.start + k]].limits.effort;
+            *e = model.joints[model.v_joint[dynamics::JOINTS.start + binding.joint_slot[k]]].limits.effort;
         }
         let origins = nominal.origins;
         Ok(Self {
@@ -609,6 +624,7 @@ impl Controller {
             data: dy::Data::new(&model),
             legs,
             foot_frames,
+            binding,
             params,
             nominal,
             command,
@@ -642,6 +658,11 @@ impl Controller {
         })
     }
 
+    /// The legs bound to the model: their geometry, foot frames and joint order.
+    pub fn binding(&self) -> &RobotBinding {
+        &self.binding
+    }
+
     /// The parameters, as given to [`Controller::new`].
     pub fn params(&self) -> &ControllerParams {
         &self.params
@@ -669,6 +690,14 @@ impl Controller {
     /// One control tick: Fig. 2's blocks in order. Never returns non-finite torques; an error
     /// only if a rigid-body algorithm of the controller's own model fails.
     pub fn step(&mut self, m: &Measurement) -> Result<Output, ControlError> {
+        let m = self.to_controller_order(m);
+        let out = self.tick(&m)?;
+        Ok(self.to_model_order(out))
+    }
+
+    /// [`Self::step`] in the controller's joint order (the measurement `m` and the output's
+    /// joint arrays in the paper's leg order).
+    fn tick(&mut self, m: &Measurement) -> Result<Output, ControlError> {
         let Some((meas, fault)) = self.accept(m) else {
             return Ok(self.damp_only(Fault::NonFiniteMeasurement));
         };
@@ -703,6 +732,26 @@ impl Controller {
 
 /// The phases of [`Controller::step`], in their order.
 impl Controller {
+    /// `m` with its joint arrays reordered from the model's joint order into the controller's.
+    fn to_controller_order(&self, m: &Measurement) -> Measurement {
+        Measurement {
+            joint_position: self.binding.to_controller(&m.joint_position),
+            joint_velocity: self.binding.to_controller(&m.joint_velocity),
+            joint_torque: self.binding.to_controller(&m.joint_torque),
+            ..*m
+        }
+    }
+
+    /// `out` with its joint arrays reordered from the controller's order into the model's.
+    fn to_model_order(&self, out: Output) -> Output {
+        Output {
+            tau: self.binding.to_model(&out.tau),
+            q_des: self.binding.to_model(&out.q_des),
+            qd_des: self.binding.to_model(&out.qd_des),
+            ..out
+        }
+    }
+
     /// The measurement this tick acts on and its fault: `m` when every value is finite (it becomes
     /// the last valid measurement), else the last valid measurement with
     /// [`Fault::NonFiniteMeasurement`]; `None` when there is none yet.
@@ -1035,19 +1084,22 @@ impl Controller {
         let c = meas.imu.orientation.coords;
         self.q[config::BASE_POSITION].copy_from_slice(&[0.0; 3]);
         self.q[config::BASE_ORIENTATION].copy_from_slice(&[c[0], c[1], c[2], c[3]]);
-        self.q[config::JOINTS].copy_from_slice(&meas.joint_position);
+        let bind = &self.binding;
+        self.q[config::JOINTS].copy_from_slice(&bind.to_model(&meas.joint_position));
         self.v[dynamics::BASE_LINEAR].copy_from_slice(&[0.0; 3]);
         self.v[dynamics::BASE_ANGULAR].copy_from_slice(meas.imu.angular_velocity.as_slice());
-        self.v[dynamics::JOINTS].copy_from_slice(&meas.joint_velocity);
+        self.v[dynamics::JOINTS].copy_from_slice(&bind.to_model(&meas.joint_velocity));
         self.a[dynamics::BASE].copy_from_slice(base_acc);
-        self.a[dynamics::JOINTS].copy_from_slice(qdd_des);
+        self.a[dynamics::JOINTS].copy_from_slice(&bind.to_model(qdd_des));
         dy::rnea(&self.model, &mut self.data, &self.q, &self.v, &self.a)?;
         dy::compute_joint_jacobians(&self.model, &mut self.data, &self.q)?;
-        let b = SVector::<f64, NV>::from_column_slice(self.data.tau.as_slice());
+        // Back into the controller's order: the base coordinates, then the joints, paper legs.
+        let col = |k: usize| if k < dynamics::JOINTS.start { k } else { dynamics::JOINTS.start + bind.joint_slot[k - 6] };
+        let b = SVector::<f64, NV>::from_fn(|k, _| self.data.tau[col(k)]);
         let mut foot_jacobians = [SMatrix::<f64, 3, NV>::zeros(); 4];
         for (j, &frame) in foot_jacobians.iter_mut().zip(&self.foot_frames) {
             dy::frame_jacobian(&self.model, &self.data, frame, ReferenceFrame::LocalWorldAligned, &mut self.jac)?;
-            j.copy_from(&self.jac.fixed_view::<3, NV>(0, 0));
+            *j = SMatrix::<f64, 3, NV>::from_fn(|r, k| self.jac[(r, col(k))]);
         }
         Ok(RigidBodyTerms { b, foot_jacobians })
     }

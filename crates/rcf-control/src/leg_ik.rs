@@ -1,14 +1,19 @@
-//! Analytic inverse kinematics of HyQ-like 3-DoF legs (HAA, HFE, KFE), Sec. III (the `k⁻¹`
-//! block of Fig. 2).
+//! Analytic inverse kinematics of 3-DoF legs (HAA, HFE, KFE), Sec. III (the `k⁻¹` block of
+//! Fig. 2), with the geometry read from the model, not hard-coded. Two forms:
 //!
-//! Geometry (read from the model, not hard-coded): the HAA axis is the trunk's ±x axis through
-//! the hip; the HFE joint sits `hfe_offset` below the HAA axis along the leg; HFE and KFE rotate
-//! about the leg's lateral axis, the thigh is `thigh` long and the shank `shank` long to the foot
-//! centre. At zero angles the leg hangs straight down. Positive HFE/KFE swing the foot backward
-//! (−x); the knee bends with the sign of the KFE range (HyQ: front legs negative, hind positive).
+//! - *Sagittal* (HyQ): the HAA axis is the trunk's ±x axis through the hip; the HFE joint sits
+//!   `hfe_offset` below the HAA axis along the leg; HFE and KFE rotate about the leg's lateral
+//!   axis (+y at zero angles), the thigh is `thigh` long and the shank `shank` long to the foot
+//!   centre, and at zero angles the leg hangs straight down. Positive HFE/KFE swing the foot
+//!   backward (−x); the knee bends with the sign of the KFE range (HyQ: front legs negative,
+//!   hind positive). Used when the model's leg has this form to 1e-10 m.
+//! - *General* ([`crate::leg_chain`]): any offsets (ANYmal, A1, Solo), HFE and KFE axes parallel
+//!   and perpendicular to the HAA axis. Every other leg.
 
 use nalgebra::{Matrix3, Vector3};
-use rcf_dynamics::{JointType, Model};
+use crate::leg_chain::LegChain;
+use crate::robot::LegNames;
+use rcf_dynamics::{self as dy, JointType, Model};
 use thiserror::Error;
 
 /// Why a leg could not be described analytically.
@@ -45,6 +50,11 @@ pub struct LegGeometry {
     pub idx_q: usize,
     /// Joint position limits \[rad\], (lower, upper) for HAA, HFE, KFE.
     pub limits: [(f64, f64); 3],
+    /// The leg in the general form (always read; used when `sagittal` is false).
+    pub chain: LegChain,
+    /// The leg has the sagittal form (module documentation): `forward`, `inverse` and
+    /// `jacobian` use `hip`, `haa_sign`, `hfe_offset`, `thigh`, `shank`; else `chain`.
+    pub sagittal: bool,
 }
 
 /// Result of [`LegGeometry::inverse`].
@@ -69,22 +79,36 @@ impl LegGeometry {
     /// Reads the geometry of leg `prefix` (joints `{prefix}_haa_joint`, `_hfe_joint`,
     /// `_kfe_joint`, frame `{prefix}_foot`) from a model whose base is the root body.
     pub fn from_model(model: &Model, prefix: &str) -> Result<Self, LegError> {
-        let err = |m: String| LegError::Geometry { leg: prefix.to_string(), message: m };
-        let id = |n: &str| model.joint_id(&format!("{prefix}_{n}_joint")).map_err(|e| err(e.to_string()));
-        let (haa, hfe, kfe) = (id("haa")?, id("hfe")?, id("kfe")?);
-        let foot = model.frame_id(&format!("{prefix}_foot")).map_err(|e| err(e.to_string()))?;
+        Self::read(model, prefix, &LegNames::hyq_pattern(prefix))
+    }
+
+    /// Reads the geometry of the leg with the joints and foot frame `names` from a model whose
+    /// base is the root body (errors name the leg by its foot frame).
+    pub fn from_names(model: &Model, names: &LegNames) -> Result<Self, LegError> {
+        Self::read(model, &names.foot, names)
+    }
+
+    fn read(model: &Model, label: &str, names: &LegNames) -> Result<Self, LegError> {
+        let err = |m: String| LegError::Geometry { leg: label.to_string(), message: m };
+        let id = |n: &str| model.joint_id(n).map_err(|e| err(e.to_string()));
+        let (haa, hfe, kfe) = (id(&names.haa)?, id(&names.hfe)?, id(&names.kfe)?);
+        let foot = model.frame_id(&names.foot).map_err(|e| err(e.to_string()))?;
         if model.joints[hfe].parent != Some(haa)
             || model.joints[kfe].parent != Some(hfe)
             || model.frames[foot].parent != Some(kfe)
         {
             return Err(err("expected the chain HAA → HFE → KFE → foot".into()));
         }
-        let a = axis_in_parent(model, haa).ok_or_else(|| err("HAA is not revolute".into()))?;
-        if (a.x.abs() - 1.0).abs() > 1e-6 {
-            return Err(err(format!("HAA axis must be ±x of the base, found {a:?}")));
+        let (jv, jq) = (|j: usize| model.joints[j].idx_v, |j: usize| model.joints[j].idx_q);
+        if jv(hfe) != jv(haa) + 1 || jv(kfe) != jv(haa) + 2 || jq(hfe) != jq(haa) + 1 || jq(kfe) != jq(haa) + 2 {
+            return Err(err("expected HAA, HFE, KFE to be one-dof joints with consecutive coordinates".into()));
         }
+        let a = axis_in_parent(model, haa).ok_or_else(|| err("HAA is not revolute".into()))?;
+        let (points, axes) = zero_configuration(model, [haa, hfe, kfe], foot).map_err(err)?;
+        let chain = LegChain::from_points(&points, &axes).map_err(err)?;
+        let sagittal = is_sagittal(&points, &axes);
         let knee_range = model.joints[kfe].limits;
-        let knee_sign = if knee_range.upper <= 0.0 { -1.0 } else { 1.0 };
+        let knee_sign = if !sagittal || knee_range.upper > 0.0 { 1.0 } else { -1.0 };
         let lim = |j: usize| (model.joints[j].limits.lower, model.joints[j].limits.upper);
         Ok(Self {
             hip: model.joints[haa].placement.trans,
@@ -96,12 +120,27 @@ impl LegGeometry {
             idx_v: model.joints[haa].idx_v,
             idx_q: model.joints[haa].idx_q,
             limits: [lim(haa), lim(hfe), lim(kfe)],
+            chain,
+            sagittal,
         })
+    }
+
+    /// The leg with its knee bent as in the reference joint angles `q` (a standing pose). Only
+    /// general legs take it (a sagittal leg's knee sign comes from its KFE range).
+    pub fn with_knee_of(self, q: &[f64; 3]) -> Self {
+        if self.sagittal {
+            self
+        } else {
+            Self { knee_sign: self.chain.knee_sign_of(q), ..self }
+        }
     }
 
     /// Foot position in the base frame for joint angles `q` (forward kinematics of the same
     /// geometry, for checks and for the controller's own use).
     pub fn forward(&self, q: &[f64; 3]) -> Vector3<f64> {
+        if !self.sagittal {
+            return self.chain.forward(q);
+        }
         let phi = self.haa_sign * q[0];
         let (t1, t12) = (q[1], q[1] + q[2]);
         let a = -self.thigh * t1.sin() - self.shank * t12.sin();
@@ -114,6 +153,11 @@ impl LegGeometry {
     /// of reach is brought to the nearest reachable distance and flagged; angles outside the
     /// joint limits are clamped and flagged.
     pub fn inverse(&self, foot_b: &Vector3<f64>) -> IkSolution {
+        if !self.sagittal {
+            let sol = self.chain.inverse(foot_b, &self.limits, self.knee_sign);
+            let (q, clamped_limits) = clamp_to_limits(sol.q, &self.limits);
+            return IkSolution { q, clamped_reach: sol.clamped_reach, clamped_limits };
+        }
         let p = foot_b - self.hip;
         // HAA: the leg plane contains the x axis and the foot (the foot has no lateral offset
         // from the HAA axis in the leg frame): p = R_x(φ) (a, 0, b), b < 0.
@@ -156,20 +200,15 @@ impl LegGeometry {
         let kfe = self.knee_sign * c2.acos();
         let (k1, k2) = (l1 + l2 * kfe.cos(), l2 * kfe.sin());
         let hfe = (-x).atan2(-z) - k2.atan2(k1);
-        let mut q = [haa, hfe, kfe];
-        let mut clamped_limits = false;
-        for k in 0..3 {
-            let (lo, hi) = self.limits[k];
-            if q[k] < lo || q[k] > hi {
-                q[k] = q[k].clamp(lo, hi);
-                clamped_limits = true;
-            }
-        }
+        let (q, clamped_limits) = clamp_to_limits([haa, hfe, kfe], &self.limits);
         IkSolution { q, clamped_reach, clamped_limits }
     }
 
     /// The 3×3 Jacobian ∂(foot position in the base frame)/∂(HAA, HFE, KFE), analytic.
     pub fn jacobian(&self, q: &[f64; 3]) -> Matrix3<f64> {
+        if !self.sagittal {
+            return self.chain.jacobian(q);
+        }
         let phi = self.haa_sign * q[0];
         let (t1, t12) = (q[1], q[1] + q[2]);
         let (s1, c1, s12, c12) = (t1.sin(), t1.cos(), t12.sin(), t12.cos());
@@ -180,6 +219,51 @@ impl LegGeometry {
         let hs = self.haa_sign;
         Matrix3::new(0.0, da1, da2, -c * b * hs, -s * db1, -s * db2, -s * b * hs, c * db1, c * db2)
     }
+}
+
+/// `q` clamped to `limits`, and whether any angle was outside.
+fn clamp_to_limits(mut q: [f64; 3], limits: &[(f64, f64); 3]) -> ([f64; 3], bool) {
+    let mut clamped = false;
+    for k in 0..3 {
+        let (lo, hi) = limits[k];
+        if q[k] < lo || q[k] > hi {
+            q[k] = q[k].clamp(lo, hi);
+            clamped = true;
+        }
+    }
+    (q, clamped)
+}
+
+/// The base-frame positions of the joints `j` (HAA, HFE, KFE) and of the frame `foot`, and the
+/// joints' unit axes, at the zero configuration (the base at the origin).
+fn zero_configuration(model: &Model, j: [usize; 3], foot: usize) -> Result<([Vector3<f64>; 4], [Vector3<f64>; 3]), String> {
+    let mut data = dy::Data::new(model);
+    dy::forward_kinematics(model, &mut data, &dy::neutral(model)).map_err(|e| e.to_string())?;
+    let mut axes = [Vector3::zeros(); 3];
+    for (axis, &k) in axes.iter_mut().zip(&j) {
+        let JointType::Revolute { axis: local } = model.joints[k].jtype else {
+            return Err(format!("joint '{}' is not revolute", model.joints[k].name));
+        };
+        *axis = data.world_x_joint[k].rot * local;
+    }
+    let at = |k: usize| data.world_x_joint[k].trans;
+    Ok(([at(j[0]), at(j[1]), at(j[2]), dy::frame_position(model, &data, foot)], axes))
+}
+
+/// Whether the leg at the zero configuration (`points`: HAA, HFE, KFE, foot; `axes`: their unit
+/// axes) has the sagittal form of the module documentation to 1e-10: HAA about ±x, HFE and KFE
+/// about +y, each link straight down.
+fn is_sagittal(points: &[Vector3<f64>; 4], axes: &[Vector3<f64>; 3]) -> bool {
+    const TOL: f64 = 1e-10;
+    let haa_x = (axes[0].x.abs() - 1.0).abs() < TOL;
+    let lateral = |a: &Vector3<f64>| (a - Vector3::y()).amax() < TOL;
+    let down = |v: Vector3<f64>| v.x.abs() < TOL && v.y.abs() < TOL && v.z < 0.0;
+    haa_x
+        && lateral(&axes[1])
+        && lateral(&axes[2])
+        && down(points[1] - points[0])
+        && down(points[2] - points[1])
+        && down(points[3] - points[2])
 }
 
 /// The four legs of a HyQ-like model in the paper's order (1 = LF, 2 = RF, 3 = LH, 4 = RH).

@@ -44,13 +44,35 @@ pub struct ClosedLoop {
     pub controller: Controller,
     /// The last controller output.
     pub last: Option<Output>,
+    /// The trunk origin's height under which [`Self::run_and_measure`] counts a fall \[m\]
+    /// ([`FALL_HEIGHT`] for HyQ; robot-relative for others, [`crate::robot::Robot::on`]).
+    pub fall_height: f64,
 }
 
 impl ClosedLoop {
     /// Pairs a world and a controller whose period equals the world's time step.
     pub fn new(world: World, params: ControllerParams) -> Result<Self, rcf_control::controller::ControlError> {
-        let controller = Controller::new(world.model().clone(), ControllerParams { dt: world.dt(), ..params })?;
-        Ok(Self { world, controller, last: None })
+        Self::with_legs(world, &rcf_control::robot::hyq_leg_names(), params)
+    }
+
+    /// [`Self::new`] for a robot whose legs (paper order) have the joint and foot names `legs`;
+    /// the knees of general legs bend as in the world's configuration (the robot placed standing).
+    pub fn with_legs(
+        world: World,
+        legs: &[rcf_control::robot::LegNames; 4],
+        params: ControllerParams,
+    ) -> Result<Self, rcf_control::controller::ControlError> {
+        let binding = rcf_control::robot::RobotBinding::new(world.model(), legs)?.with_knees_of(world.q());
+        let controller =
+            Controller::with_binding(world.model().clone(), binding, ControllerParams { dt: world.dt(), ..params })?;
+        Ok(Self { world, controller, last: None, fall_height: FALL_HEIGHT })
+    }
+
+    /// The foot contact points (paper order) of the controller's legs, where the world has them.
+    pub fn foot_contacts(&self) -> Vec<usize> {
+        let model = self.world.model();
+        let frames = self.controller.binding().foot_frames;
+        frames.iter().filter_map(|&f| self.world.contact_index(&model.frames[f].name)).collect()
     }
 
     /// One control tick and one simulation step.
@@ -151,16 +173,17 @@ pub const FALL_HEIGHT: f64 = 0.35;
 pub const FALL_TILT: f64 = 0.785;
 
 /// The one fall criterion: with ground truth `t` and its trunk origin `clearance` \[m\] above the
-/// ground, the trunk is lower than [`FALL_HEIGHT`] or tilted beyond [`FALL_TILT`] in roll or pitch.
-pub fn is_down(t: &rcf_sim::GroundTruth, clearance: f64) -> bool {
+/// ground, the trunk is lower than `fall_height` (HyQ: [`FALL_HEIGHT`]) or tilted beyond
+/// [`FALL_TILT`] in roll or pitch.
+pub fn is_down(t: &rcf_sim::GroundTruth, clearance: f64, fall_height: f64) -> bool {
     let (roll, pitch, _) = t.base_orientation.euler_angles();
-    clearance < FALL_HEIGHT || roll.abs() > FALL_TILT || pitch.abs() > FALL_TILT
+    clearance < fall_height || roll.abs() > FALL_TILT || pitch.abs() > FALL_TILT
 }
 
-/// The fall criterion of [`ClosedLoop::run_and_measure`] and the push trials: [`is_down`] with
-/// the height of the trunk origin above z = 0 (flat ground).
+/// HyQ's fall criterion of the push trials: [`is_down`] with the height of the trunk origin above
+/// z = 0 (flat ground) and [`FALL_HEIGHT`].
 pub fn has_fallen(t: &rcf_sim::GroundTruth) -> bool {
-    is_down(t, t.base_position.z)
+    is_down(t, t.base_position.z, FALL_HEIGHT)
 }
 
 fn yaw_of(q: &nalgebra::UnitQuaternion<f64>) -> f64 {
@@ -181,8 +204,7 @@ pub fn wrap_angle(d: f64) -> f64 {
 impl ClosedLoop {
     /// Runs until simulated time `t_end`, measuring from `t_measure` on.
     pub fn run_and_measure(&mut self, t_measure: f64, t_end: f64) -> Result<WalkMetrics, LoopError> {
-        let feet: Vec<usize> =
-            ["lf_foot", "rf_foot", "lh_foot", "rh_foot"].iter().filter_map(|f| self.world.contact_index(f)).collect();
+        let feet = self.foot_contacts();
         let mut touching = [true; 4];
         let mut air_time = [0.0f64; 4];
         let (mut touch_time, mut touchdowns) = ([0.0f64; 4], [0usize; 4]);
@@ -200,7 +222,7 @@ impl ClosedLoop {
             yaw_unwrapped += wrap_angle(yaw - last_yaw);
             last_yaw = yaw;
             let (roll, pitch, _) = t.base_orientation.euler_angles();
-            if has_fallen(t) {
+            if is_down(t, t.base_position.z, self.fall_height) {
                 fell = true;
             }
             if self.world.time() < t_measure {

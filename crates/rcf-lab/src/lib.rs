@@ -12,6 +12,7 @@ pub mod limits;
 pub mod model_report;
 pub mod plot;
 pub mod reproduce;
+pub mod robot;
 pub mod run_log;
 pub mod scenario;
 pub mod sweep;

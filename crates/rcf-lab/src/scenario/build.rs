@@ -8,6 +8,7 @@ use super::schema::{AxesName, CaptureModelName, InverseDynamicsLegs, NoiseLevel,
 use super::{Scenario, ScenarioError, ScenarioRun};
 use crate::closed_loop::{ClosedLoop, START_PENETRATION};
 use rcf_control::controller::{Command, ControlError, ControllerParams, StanceModel};
+use rcf_control::robot::LegNames;
 use rcf_control::cpg::CpgError;
 use rcf_control::output_filter::StepDepthMode;
 use rcf_control::push_recovery::CaptureModel;
@@ -24,8 +25,31 @@ struct Robot {
     model: Model,
     /// Its standing pose (`q`), base at the origin.
     standing: Vec<f64>,
-    /// The key it came from (`robot.model` or `robot.urdf`), for errors.
+    /// The key it came from (`robot.model`, `robot.urdf` or `robot.name`), for errors.
     key: &'static str,
+    /// Its legs' names, base link, scaled parameters and fall height (HyQ's for a bare URDF).
+    spec: RobotDefaults,
+}
+
+/// What a scenario's robot brings besides its model: HyQ's values unless a robot file says.
+struct RobotDefaults {
+    legs: [LegNames; 4],
+    base_link: String,
+    params: ControllerParams,
+    sim: SimConfig,
+    fall_height: f64,
+}
+
+impl RobotDefaults {
+    fn hyq() -> Self {
+        Self {
+            legs: rcf_control::robot::hyq_leg_names(),
+            base_link: "trunk".into(),
+            params: ControllerParams::default(),
+            sim: SimConfig::default(),
+            fall_height: crate::closed_loop::FALL_HEIGHT,
+        }
+    }
 }
 
 impl Scenario {
@@ -36,9 +60,12 @@ impl Scenario {
         let robot = self.robot()?;
         let terrain = self.terrain()?;
         let key = robot.key;
+        let (legs, base_link, fall_height) = (robot.spec.legs.clone(), robot.spec.base_link.clone(), robot.spec.fall_height);
+        let params = self.controller_params_from(robot.spec.params);
         let mut world = self.place_robot(robot, terrain)?;
-        let pushes = self.add_pushes(&mut world)?;
-        let mut cl = ClosedLoop::new(world, self.controller_params()).map_err(|e| self.robot_err(key, e))?;
+        let pushes = self.add_pushes(&mut world, &base_link)?;
+        let mut cl = ClosedLoop::with_legs(world, &legs, params).map_err(|e| self.robot_err(key, e))?;
+        cl.fall_height = fall_height;
         let schedule = self.commands(&mut cl)?;
         Ok(ScenarioRun::start(self, cl, schedule, pushes))
     }
@@ -52,6 +79,20 @@ impl Scenario {
     /// `[robot]`: the embedded HyQ or the URDF file (relative to the scenario's directory) and
     /// its SRDF-style standing pose.
     fn robot(&self) -> Result<Robot, ScenarioError> {
+        if let Some(name) = &self.robot.name {
+            let path = self.origin.dir.join(name);
+            let arg = if name.ends_with(".toml") { path.to_string_lossy().into_owned() } else { name.clone() };
+            let r = crate::robot::Robot::named_or_file(&arg)
+                .map_err(|e| self.err("robot.name", "a shipped robot or a robot file", e.to_string()))?;
+            let spec = RobotDefaults {
+                params: r.controller_params(),
+                sim: r.sim_config(),
+                fall_height: crate::closed_loop::FALL_HEIGHT * r.scale.height,
+                legs: r.legs,
+                base_link: r.base_link,
+            };
+            return Ok(Robot { model: r.model, standing: r.standing, key: "robot.name", spec });
+        }
         let (model, key) = match &self.robot.urdf {
             None => (rcf_dynamics::hyq::model(), "robot.model"),
             Some(p) => {
@@ -64,7 +105,7 @@ impl Scenario {
         };
         let standing = rcf_dynamics::hyq::pose(&model, "standing")
             .map_err(|e| self.robot_err(key, format!("no standing pose: {e}")))?;
-        Ok(Robot { model, standing, key })
+        Ok(Robot { model, standing, key, spec: RobotDefaults::hyq() })
     }
 
     /// `[terrain]` as the simulator's terrain.
@@ -85,21 +126,21 @@ impl Scenario {
     }
 
     /// The simulator's configuration: the defaults with the file's sensor noise and seed.
-    fn sim_config(&self) -> SimConfig {
+    fn sim_config(&self, robot: SimConfig) -> SimConfig {
         let sensors = match self.sensors.noise {
             NoiseLevel::None => SensorConfig::default(),
             NoiseLevel::Typical => SensorConfig::typical(),
         };
-        SimConfig { sensors, seed: self.sensors.seed.unwrap_or(self.seed), ..SimConfig::default() }
+        SimConfig { sensors, seed: self.sensors.seed.unwrap_or(self.seed), ..robot }
     }
 
     /// The world with the robot at the origin in the pose of `closed_loop::hyq_on` (feet
     /// [`START_PENETRATION`] into the plane z = 0), then lifted until its deepest foot is as deep in this terrain as it
     /// would be in that plane (no lift on flat ground at height 0: the same start).
     fn place_robot(&self, robot: Robot, terrain: Terrain) -> Result<World, ScenarioError> {
-        let Robot { model, standing: mut q, key } = robot;
-        let mut world = World::new(model, terrain, self.sim_config()).map_err(|e| self.robot_err(key, e))?;
-        let feet: Vec<usize> = rcf_dynamics::hyq::FOOT_FRAMES.iter().filter_map(|f| world.contact_index(f)).collect();
+        let Robot { model, standing: mut q, key, spec } = robot;
+        let mut world = World::new(model, terrain, self.sim_config(spec.sim)).map_err(|e| self.robot_err(key, e))?;
+        let feet: Vec<usize> = spec.legs.iter().filter_map(|l| world.contact_index(&l.foot)).collect();
         if feet.len() != 4 {
             return Err(self.robot_err(key, "no collision spheres on the feet"));
         }
@@ -121,7 +162,7 @@ impl Scenario {
 
     /// Adds every `[[disturbance]]` to `world` (timed ones start by themselves; swing-triggered
     /// ones wait for [`ScenarioRun::step`] to trigger them).
-    fn add_pushes(&self, world: &mut World) -> Result<Pushes, ScenarioError> {
+    fn add_pushes(&self, world: &mut World, base_link: &str) -> Result<Pushes, ScenarioError> {
         let mut pushes = Pushes::default();
         for (i, d) in self.disturbances.iter().enumerate() {
             let axes = match d.axes {
@@ -137,7 +178,7 @@ impl Scenario {
                 None => Start::OnTrigger,
             };
             let id = world
-                .add_disturbance(Disturbance { body: "trunk".into(), kind, axes, start, duration: d.duration })
+                .add_disturbance(Disturbance { body: base_link.into(), kind, axes, start, duration: d.duration })
                 .map_err(|e| self.err(&format!("disturbance[{i}]"), "a valid disturbance", e.to_string()))?;
             let how = match d.at {
                 Some(t) => PushStart::At(t),
@@ -155,7 +196,12 @@ impl Scenario {
     /// The controller's parameters the scenario asks for: [`ControllerParams::default`], changed
     /// only where `[controller]` says.
     pub fn controller_params(&self) -> ControllerParams {
-        let mut p = ControllerParams::default();
+        self.controller_params_from(ControllerParams::default())
+    }
+
+    /// The robot's parameters `p` (HyQ's defaults, or scaled from them by a robot file) changed
+    /// where `[controller]` says.
+    fn controller_params_from(&self, mut p: ControllerParams) -> ControllerParams {
         let c = &self.controller;
         set(&mut p.push_recovery.enabled, c.push_recovery);
         if let Some(m) = c.capture_model {

@@ -62,7 +62,7 @@ mod error;
 mod parse;
 mod run;
 pub mod schema;
-mod spans;
+pub(crate) mod spans;
 pub mod trace;
 mod validate;
 

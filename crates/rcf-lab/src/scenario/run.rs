@@ -123,7 +123,7 @@ struct Tracker {
     yaw0: f64,
     last_yaw: f64,
     yaw: f64,
-    /// Contact points sampling the trunk's box (a touch is a fall).
+    /// Contact points sampling the base's boxes (a touch is a fall).
     trunk_points: Vec<usize>,
 }
 
@@ -132,12 +132,16 @@ impl Tracker {
     fn new(cl: &ClosedLoop) -> Self {
         let truth = cl.world.truth();
         let yaw0 = truth.base_orientation.euler_angles().2;
+        // The base: the body of the free-flyer joint.
+        let model = cl.world.model();
+        let base_body = model.joints.iter().position(|j| j.jtype == rcf_dynamics::JointType::FreeFlyer);
+        let base_body = base_body.unwrap_or(1);
         let trunk_points = cl
             .world
             .contact_points()
             .iter()
             .enumerate()
-            .filter(|(_, p)| p.shape == rcf_sim::ContactShape::BoxSample && p.link == "trunk")
+            .filter(|(_, p)| p.shape == rcf_sim::ContactShape::BoxSample && p.body == base_body)
             .map(|(i, _)| i)
             .collect();
         Self {
@@ -165,7 +169,7 @@ impl Tracker {
         let p = truth.base_position;
         let clearance = p.z - cl.world.terrain().height_at(p.x, p.y);
         let trunk_touch = self.trunk_points.iter().any(|&i| truth.contacts[i].touching);
-        if self.fell_at.is_none() && (is_down(truth, clearance) || trunk_touch) {
+        if self.fell_at.is_none() && (is_down(truth, clearance, cl.fall_height) || trunk_touch) {
             self.fell_at = Some(t_now);
         }
     }

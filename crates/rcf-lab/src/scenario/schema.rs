@@ -71,6 +71,9 @@ pub struct RobotSpec {
     pub model: Option<RobotModel>,
     /// A URDF file.
     pub urdf: Option<PathBuf>,
+    /// A shipped robot (`hyq`, `anymal_c`, `a1`, `solo12`) or a robot file (`*.toml`, relative to
+    /// the scenario's directory; `robots/README.md`).
+    pub name: Option<String>,
 }
 
 /// The embedded robots.

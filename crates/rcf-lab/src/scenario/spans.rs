@@ -11,7 +11,7 @@ use toml::Spanned;
 
 /// The byte spans of every key and value of a TOML document, by dotted path.
 #[derive(Debug, Clone, Default)]
-pub(super) struct SourceMap {
+pub(crate) struct SourceMap {
     text: String,
     entries: Vec<MapEntry>,
 }
@@ -79,7 +79,7 @@ impl SourceMap {
     /// parse cannot follow — a table created implicitly by a dotted header (`[a.b]` without
     /// `[a]`: the `toml` crate gives its key no span; no scenario key is such a table) — gets a
     /// map without entries: its errors still have lines (from serde's spans), not keys.
-    pub(super) fn new(text: &str) -> Result<Self, toml::de::Error> {
+    pub(crate) fn new(text: &str) -> Result<Self, toml::de::Error> {
         let mut map = SourceMap { text: text.to_string(), entries: Vec::new() };
         match toml::from_str::<Node>(text) {
             Ok(root) => map.walk(&root, "", 0),
@@ -115,12 +115,12 @@ impl SourceMap {
     }
 
     /// 1-based line and column (characters) of byte `offset`.
-    pub(super) fn line_col(&self, offset: usize) -> (usize, usize) {
+    pub(crate) fn line_col(&self, offset: usize) -> (usize, usize) {
         line_col(&self.text, offset)
     }
 
     /// The dotted path of the deepest key or value containing byte `offset` (empty: top level).
-    pub(super) fn path_at(&self, offset: usize) -> String {
+    pub(crate) fn path_at(&self, offset: usize) -> String {
         let inside = |r: &Range<usize>| r.start <= offset && (offset < r.end || r.is_empty() && offset == r.start);
         self.entries
             .iter()
@@ -132,7 +132,7 @@ impl SourceMap {
 
     /// The line of `path` in the file: of its key (of its value for an array element), else of
     /// its longest prefix that is in the file (`None` if not even the section is).
-    pub(super) fn line_of(&self, path: &str) -> Option<usize> {
+    pub(crate) fn line_of(&self, path: &str) -> Option<usize> {
         let mut p = path;
         loop {
             if let Some(e) = self.entries.iter().find(|e| e.path == p) {
@@ -146,7 +146,7 @@ impl SourceMap {
 }
 
 /// 1-based line and column (characters) of byte `offset` of `text`.
-pub(super) fn line_col(text: &str, offset: usize) -> (usize, usize) {
+pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let mut offset = offset.min(text.len());
     while !text.is_char_boundary(offset) {
         offset -= 1;
@@ -158,7 +158,7 @@ pub(super) fn line_col(text: &str, offset: usize) -> (usize, usize) {
 }
 
 /// Rewrites serde's "X, expected Y" messages as (expected, found) in the file's terms.
-pub(super) fn split_message(msg: &str) -> (String, String) {
+pub(crate) fn split_message(msg: &str) -> (String, String) {
     let msg = msg.trim();
     let humane = |e: &str| -> String {
         match e {

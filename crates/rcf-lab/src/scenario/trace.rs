@@ -24,7 +24,7 @@ use super::{RunSummary, ScenarioError, ScenarioRun};
 use crate::run_log::{horizontal_velocity, status_name};
 use nalgebra::Vector3;
 use rcf_control::coords;
-use rcf_control::leg_ik::{hyq_legs, LegError, LegGeometry};
+use rcf_control::leg_ik::LegGeometry;
 use std::io::{self, Write};
 use thiserror::Error;
 
@@ -74,9 +74,6 @@ pub enum TraceError {
         /// What was found.
         found: String,
     },
-    /// The legs of the robot could not be described (for the `legs` and `torques` groups).
-    #[error("the robot's legs: {0}")]
-    Legs(#[from] LegError),
     /// Writing the trace failed.
     #[error("writing the trace: {0}")]
     Io(#[from] io::Error),
@@ -107,7 +104,7 @@ impl TraceOptions {
 /// trace to `out` (see the module documentation); returns the run's summary.
 pub fn trace<W: Write>(run: &mut ScenarioRun, options: &TraceOptions, out: &mut W) -> Result<RunSummary, TraceError> {
     let end = options.end_time(run.duration())?;
-    let legs = hyq_legs(run.closed_loop.world.model())?;
+    let legs = run.closed_loop.controller.binding().legs;
     let feet = foot_contacts(run);
     write_header(out, run, options, end)?;
     let mut started = vec![false; run.push_count()];
@@ -139,7 +136,8 @@ pub fn trace<W: Write>(run: &mut ScenarioRun, options: &TraceOptions, out: &mut 
 
 /// The contact points of the four feet (paper order), `None` for a foot without one.
 fn foot_contacts(run: &ScenarioRun) -> [Option<usize>; 4] {
-    rcf_dynamics::hyq::FOOT_FRAMES.map(|f| run.closed_loop.world.contact_index(f))
+    let (model, bind) = (run.closed_loop.world.model(), run.closed_loop.controller.binding());
+    bind.foot_frames.map(|f| run.closed_loop.world.contact_index(&model.frames[f].name))
 }
 
 /// The header: what is traced and the legend of the tick line.
@@ -228,9 +226,9 @@ fn vec3(v: &Vector3<f64>, decimals: usize) -> String {
 }
 
 /// Leg `i`'s three entries of a vector of the twelve joints.
-fn leg_of(v: &[f64], i: usize) -> [f64; 3] {
-    let j = coords::leg_joints(i);
-    [v[j.start], v[j.start + 1], v[j.start + 2]]
+/// Leg `i`'s (paper order) values from 12 joint values in the model's order.
+fn leg_of(run: &ScenarioRun, v: &[f64], i: usize) -> [f64; 3] {
+    run.closed_loop.controller.binding().leg_values(v, i)
 }
 
 /// The true joint positions and velocities (the twelve actuated joints).
@@ -253,8 +251,8 @@ fn write_legs<W: Write>(
     let truth = run.closed_loop.world.truth();
     let st = &run.closed_loop.controller.state;
     for (i, leg) in legs.iter().enumerate() {
-        let (qi, qdi) = (leg_of(q, i), leg_of(qd, i));
-        let (qt, qdt) = (leg_of(&o.q_des, i), leg_of(&o.qd_des, i));
+        let (qi, qdi) = (leg_of(run, q, i), leg_of(run, qd, i));
+        let (qt, qdt) = (leg_of(run, &o.q_des, i), leg_of(run, &o.qd_des, i));
         let vel = leg.jacobian(&qi) * Vector3::from(qdi);
         let vel_target = leg.jacobian(&qt) * Vector3::from(qdt);
         let f = &st.filters[i];
@@ -328,13 +326,13 @@ fn write_torque_sources<W: Write>(out: &mut W, run: &ScenarioRun, legs: &[LegGeo
         if !st.stance[i] {
             continue;
         }
-        let Some(inv) = leg.jacobian(&leg_of(q, i)).transpose().try_inverse() else {
+        let Some(inv) = leg.jacobian(&leg_of(run, q, i)).transpose().try_inverse() else {
             writeln!(out, "    {} singular leg Jacobian", LEG_NAMES[i])?;
             continue;
         };
         write!(out, "    {} force on the ground asked for by", LEG_NAMES[i])?;
         for (name, tau) in [("feed-forward", &parts.feed_forward), ("trunk", &parts.trunk), ("pd", &parts.pd)] {
-            write!(out, " {name} {}", vec3(&(inv * Vector3::from(leg_of(tau, i))), 0))?;
+            write!(out, " {name} {}", vec3(&(inv * Vector3::from(coords::leg_values(tau, i))), 0))?;
         }
         writeln!(out, " N")?;
     }

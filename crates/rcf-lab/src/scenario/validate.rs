@@ -33,8 +33,10 @@ impl Scenario {
     }
 
     fn validate_robot(&self) -> Result<(), ScenarioError> {
-        if self.robot.model.is_some() && self.robot.urdf.is_some() {
-            return Err(self.err("robot.urdf", "either `model` or `urdf`, not both", "both"));
+        let r = &self.robot;
+        if [r.model.is_some(), r.urdf.is_some(), r.name.is_some()].iter().filter(|&&x| x).count() > 1 {
+            let key = if r.name.is_some() { "robot.name" } else { "robot.urdf" };
+            return Err(self.err(key, "one of `model`, `urdf` or `name`", "more than one"));
         }
         Ok(())
     }
