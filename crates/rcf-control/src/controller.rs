@@ -17,10 +17,10 @@ use crate::inverse_dynamics::contact_consistent_torques;
 use crate::kinematic_adjustment::{horizontal_to_base, Attitude};
 use crate::leg_ik::LegGeometry;
 use crate::output_filter::{sigma_f2, FilterParams, LegFilter, StepDepthMode};
-use crate::robot::{LegNames, RobotBinding};
 use crate::push_recovery::{
     capture_offsets_with, capture_time, pendulum_acceleration, CaptureModel, PushRecoveryParams,
 };
+use crate::robot::{LegNames, RobotBinding};
 use crate::touchdown::{foot_force_from_torques, load_timer, TouchdownParams};
 use crate::trunk::{fuse_velocity, leg_odometry, stance_jacobian, trunk_torques, BaseRotation, TrunkParams};
 use nalgebra::{DMatrix, Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
@@ -1094,7 +1094,8 @@ impl Controller {
         dy::rnea(&self.model, &mut self.data, &self.q, &self.v, &self.a)?;
         dy::compute_joint_jacobians(&self.model, &mut self.data, &self.q)?;
         // Back into the controller's order: the base coordinates, then the joints, paper legs.
-        let col = |k: usize| if k < dynamics::JOINTS.start { k } else { dynamics::JOINTS.start + bind.joint_slot[k - 6] };
+        let col =
+            |k: usize| if k < dynamics::JOINTS.start { k } else { dynamics::JOINTS.start + bind.joint_slot[k - 6] };
         let b = SVector::<f64, NV>::from_fn(|k, _| self.data.tau[col(k)]);
         let mut foot_jacobians = [SMatrix::<f64, 3, NV>::zeros(); 4];
         for (j, &frame) in foot_jacobians.iter_mut().zip(&self.foot_frames) {

@@ -10,9 +10,9 @@
 //! - *General* ([`crate::leg_chain`]): any offsets (ANYmal, A1, Solo), HFE and KFE axes parallel
 //!   and perpendicular to the HAA axis. Every other leg.
 
-use nalgebra::{Matrix3, Vector3};
 use crate::leg_chain::LegChain;
 use crate::robot::LegNames;
+use nalgebra::{Matrix3, Vector3};
 use rcf_dynamics::{self as dy, JointType, Model};
 use thiserror::Error;
 
@@ -234,9 +234,13 @@ fn clamp_to_limits(mut q: [f64; 3], limits: &[(f64, f64); 3]) -> ([f64; 3], bool
     (q, clamped)
 }
 
+/// A leg at the zero configuration: the base-frame positions of the HAA, HFE, KFE joints and
+/// the foot, and the joints' unit axes.
+type ZeroConfiguration = ([Vector3<f64>; 4], [Vector3<f64>; 3]);
+
 /// The base-frame positions of the joints `j` (HAA, HFE, KFE) and of the frame `foot`, and the
 /// joints' unit axes, at the zero configuration (the base at the origin).
-fn zero_configuration(model: &Model, j: [usize; 3], foot: usize) -> Result<([Vector3<f64>; 4], [Vector3<f64>; 3]), String> {
+fn zero_configuration(model: &Model, j: [usize; 3], foot: usize) -> Result<ZeroConfiguration, String> {
     let mut data = dy::Data::new(model);
     dy::forward_kinematics(model, &mut data, &dy::neutral(model)).map_err(|e| e.to_string())?;
     let mut axes = [Vector3::zeros(); 3];

@@ -154,3 +154,41 @@ fn a_tick_allocates_nothing() {
     drop(v);
     assert_eq!(COUNT.with(|n| n.get()), 1);
 }
+
+/// A general leg (ANYmal C's offsets, its legs bound by name) ticks without allocating too.
+#[test]
+fn a_tick_with_general_legs_allocates_nothing() {
+    use rcf_control::robot::{LegNames, RobotBinding};
+    let model = rcf_dynamics::model_from_urdf_str(
+        include_str!("../../../models/anymal_c/anymal_c.urdf"),
+        rcf_dynamics::RootJoint::FreeFlyer,
+    )
+    .unwrap();
+    let names = ["LF", "RF", "LH", "RH"].map(|l| LegNames {
+        haa: format!("{l}_HAA"),
+        hfe: format!("{l}_HFE"),
+        kfe: format!("{l}_KFE"),
+        foot: format!("{l}_FOOT_centre"),
+    });
+    let mut q = rcf_dynamics::neutral(&model);
+    for (k, v) in [-0.1, 0.7, -1.0, 0.1, 0.7, -1.0, -0.1, -0.7, 1.0, 0.1, -0.7, 1.0].into_iter().enumerate() {
+        q[7 + k] = v;
+    }
+    let binding = RobotBinding::new(&model, &names).unwrap().with_knees_of(&q);
+    assert!(binding.legs.iter().all(|l| !l.sagittal));
+    let mut c = Controller::with_binding(model, binding, ControllerParams::default()).unwrap();
+    c.set_command(Command { walk: true, forward_velocity: 0.3, ..Command::default() }).unwrap();
+    let mut m = standing_measurement(0.0);
+    m.joint_position.copy_from_slice(&q[7..]);
+    for k in 0..1600 {
+        c.step(&Measurement { time: k as f64 * 1e-3, ..m }).unwrap();
+    }
+    COUNT.with(|n| n.set(0));
+    ARMED.with(|a| a.set(true));
+    for k in 1600..2100 {
+        std::hint::black_box(c.step(&Measurement { time: k as f64 * 1e-3, ..m }).unwrap());
+    }
+    ARMED.with(|a| a.set(false));
+    assert_eq!(c.state.status, Status::Walking);
+    assert_eq!(COUNT.with(|n| n.get()), 0, "the controller tick allocated");
+}

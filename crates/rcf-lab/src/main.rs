@@ -24,8 +24,11 @@ enum Command {
     /// Print a robot model: bodies, joints (axes, limits), total mass, CoM and feet in a pose.
     Model {
         /// A URDF file to load instead of the embedded HyQ.
-        #[arg(long)]
+        #[arg(long, conflicts_with = "robot")]
         urdf: Option<PathBuf>,
+        /// A shipped robot (hyq, anymal_c, a1, solo12) or a robot file (*.toml), in its standing pose.
+        #[arg(long)]
+        robot: Option<String>,
         /// Weld the URDF's root link to the world instead of adding a free-flyer base.
         #[arg(long)]
         fixed_base: bool,
@@ -46,30 +49,34 @@ enum Command {
         #[arg(long)]
         threads: Option<usize>,
     },
-    /// Closed loop on flat ground: HyQ stands up, then walks with the given command; prints the
-    /// measured speed, attitude, duty factor and step frequency (ground truth).
+    /// Closed loop on flat ground: HyQ (or `--robot`) stands up, then walks with the given
+    /// command; prints the measured speed, attitude, duty factor and step frequency (ground truth).
     Walk {
+        /// A shipped robot (hyq, anymal_c, a1, solo12) or a robot file (*.toml). Its defaults of
+        /// `--vx`, `--frequency` and `--step-height` are HyQ's scaled by Froude number.
+        #[arg(long)]
+        robot: Option<String>,
         /// Gait: trot, walk, pace or bound.
         #[arg(long, default_value = "trot")]
         gait: String,
-        /// Forward velocity (m/s).
-        #[arg(long, default_value_t = 0.35)]
-        vx: f64,
+        /// Forward velocity (m/s) [default: 0.35, HyQ's; scaled for `--robot`].
+        #[arg(long)]
+        vx: Option<f64>,
         /// Lateral velocity (m/s).
         #[arg(long, default_value_t = 0.0)]
         vy: f64,
         /// Yaw rate (rad/s).
         #[arg(long, default_value_t = 0.0)]
         yaw_rate: f64,
-        /// Step frequency (Hz).
-        #[arg(long, default_value_t = 0.35 * 0.55 / 0.12)]
-        frequency: f64,
+        /// Step frequency (Hz) [default: 1.604, HyQ's; scaled for `--robot`].
+        #[arg(long)]
+        frequency: Option<f64>,
         /// Duty factor.
         #[arg(long, default_value_t = 0.55)]
         duty_factor: f64,
-        /// Step height (m).
-        #[arg(long, default_value_t = 0.08)]
-        step_height: f64,
+        /// Step height (m) [default: 0.08, HyQ's; scaled for `--robot`].
+        #[arg(long)]
+        step_height: Option<f64>,
         /// Seconds of walking.
         #[arg(long, default_value_t = 20.0)]
         duration: f64,
@@ -221,15 +228,19 @@ fn main() {
 fn run() -> Result<()> {
     let cli = Cli::parse();
     match cli.command {
-        Command::Model { urdf, fixed_base } => {
+        Command::Model { urdf, robot, fixed_base } => {
             let root = if fixed_base { RootJoint::Fixed } else { RootJoint::FreeFlyer };
-            let (model, q, pose_name): (Model, Vec<f64>, &str) = match &urdf {
-                None => {
+            let (model, q, pose_name): (Model, Vec<f64>, &str) = match (&urdf, robot) {
+                (_, Some(name)) => {
+                    let r = rcf_lab::robot::Robot::named_or_file(&name)?;
+                    (r.model, r.standing, "standing (its robot file)")
+                }
+                (None, None) => {
                     let m = dy::hyq::model();
                     let q = dy::hyq::standing(&m);
                     (m, q, "standing (hyq.srdf)")
                 }
-                Some(p) => {
+                (Some(p), None) => {
                     let m = dy::model_from_urdf_file(p, root).with_context(|| format!("loading {}", p.display()))?;
                     let q = dy::neutral(&m);
                     (m, q, "neutral")
@@ -253,20 +264,26 @@ fn run() -> Result<()> {
                 r.seconds
             );
         }
-        Command::Walk { gait, vx, vy, yaw_rate, frequency, duty_factor, step_height, duration } => {
+        Command::Walk { robot, gait, vx, vy, yaw_rate, frequency, duty_factor, step_height, duration } => {
             use rcf_control::controller::{Command as Cmd, ControllerParams};
             let gait = rcf_control::cpg::Gait::from_name(&gait)?;
+            let robot = robot.map(|r| rcf_lab::robot::Robot::named_or_file(&r)).transpose()?;
+            let defaults = robot.as_ref().map_or(Cmd::default(), |r| r.command());
+            let frequency = frequency.unwrap_or(defaults.step_frequency_hz);
             let cmd = Cmd {
                 walk: true,
                 gait,
-                step_height,
+                step_height: step_height.unwrap_or(defaults.step_height),
                 duty_factor,
                 step_frequency_hz: frequency,
-                forward_velocity: vx,
+                forward_velocity: vx.unwrap_or_else(|| robot.as_ref().map_or(0.35, |r| r.froude_speed(0.35))),
                 lateral_velocity: vy,
                 yaw_rate,
             };
-            let mut cl = rcf_lab::closed_loop::hyq_on_flat_ground(ControllerParams::default())?;
+            let mut cl = match &robot {
+                Some(r) => r.on_flat_ground()?,
+                None => rcf_lab::closed_loop::hyq_on_flat_ground(ControllerParams::default())?,
+            };
             let stand = cl.run_and_measure(0.5, 2.0)?;
             println!("standing up 2 s: height {:.4} m, fell {}", stand.mean_height, stand.fell);
             cl.controller.set_command(cmd)?;

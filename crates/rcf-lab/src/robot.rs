@@ -198,8 +198,12 @@ impl Robot {
         let err = |message: String| RobotError::Model { robot: f.name.clone(), message };
         let model = dy::model_from_urdf_str(urdf, RootJoint::FreeFlyer).map_err(|e| err(e.to_string()))?;
         let l = &f.legs;
-        let legs = [&l.lf, &l.rf, &l.lh, &l.rh]
-            .map(|s| LegNames { haa: s.haa.clone(), hfe: s.hfe.clone(), kfe: s.kfe.clone(), foot: s.foot.clone() });
+        let legs = [&l.lf, &l.rf, &l.lh, &l.rh].map(|s| LegNames {
+            haa: s.haa.clone(),
+            hfe: s.hfe.clone(),
+            kfe: s.kfe.clone(),
+            foot: s.foot.clone(),
+        });
         let binding = rcf_control::robot::RobotBinding::new(&model, &legs).map_err(|e| err(e.to_string()))?;
         let mut q = dy::neutral(&model);
         let st = &f.standing;
@@ -220,10 +224,20 @@ impl Robot {
                 let hyq = Robot::shipped("hyq")?;
                 let b = rcf_control::robot::RobotBinding::hyq(&hyq.model).map_err(|e| err(e.to_string()))?;
                 let [h0, w0, l0] = stance_measures(&hyq.model, &hyq.standing, &b.foot_frames).map_err(err)?;
-                Scale { mass: model.total_mass() / hyq.model.total_mass(), height: h / h0, width: w / w0, length: len / l0 }
+                Scale {
+                    mass: model.total_mass() / hyq.model.total_mass(),
+                    height: h / h0,
+                    width: w / w0,
+                    length: len / l0,
+                }
             }
         };
         Ok(Self { name: f.name, model, legs, base_link: f.base_link, foot_radius: f.foot_radius, standing: q, scale })
+    }
+
+    /// A shipped robot's file text (empty for an unknown name).
+    pub fn shipped_text(name: &str) -> &'static str {
+        SHIPPED.iter().find(|s| s.0 == name).map_or("", |s| s.1)
     }
 
     /// The standing height above the ground: the base over the foot centres \[m\].
@@ -290,7 +304,7 @@ impl Robot {
     /// The robot standing at the origin of `terrain` (flat under its feet) with a controller.
     pub fn on(&self, terrain: Terrain, params: ControllerParams, config: SimConfig) -> Result<ClosedLoop, LoopError> {
         let mut q = self.standing.clone();
-        q[2] += self.foot_radius - START_PENETRATION;
+        q[2] += self.foot_radius - START_PENETRATION * self.scale.height;
         let v = vec![0.0; self.model.nv];
         let mut world = World::new(self.model.clone(), terrain, config)?;
         world.set_state(&q, &v)?;
@@ -354,12 +368,5 @@ mod tests {
         assert!(e.contains("legs.lf.knee") || e.contains("knee"), "{e}");
         let e = Robot::shipped("go2").unwrap_err().to_string();
         assert!(e.contains("shipped: hyq, anymal_c, a1, solo12"), "{e}");
-    }
-}
-
-impl Robot {
-    /// A shipped robot's file text (for tests and `rcf model`).
-    pub fn shipped_text(name: &str) -> &'static str {
-        SHIPPED.iter().find(|s| s.0 == name).map_or("", |s| s.1)
     }
 }

@@ -85,3 +85,36 @@ macro_rules! robot_tests {
 }
 
 robot_tests!(hyq, anymal_c, a1, solo12);
+
+/// A scenario names its robot (`[robot] name`): the robot's scaled defaults, its feet, its base
+/// link for the push and its fall height.
+#[test]
+fn a_scenario_runs_a_shipped_robot_by_name() {
+    let text = r#"
+duration = 8.0
+[robot]
+name = "a1"
+[gait]
+kind = "trot"
+step_frequency_hz = 2.46
+step_height = 0.036
+schedule = [{ at = 2.0, walk = true }]
+[[disturbance]]
+force = [0.0, 15.0, 0.0]
+axes = "world"
+at_swing_start = "LF_RH"
+after = 5.0
+duration = 0.8
+[controller]
+push_recovery = true
+"#;
+    let s = rcf_lab::scenario::Scenario::parse(text, "a1.toml").unwrap();
+    let mut run = s.build().unwrap();
+    let summary = run.run().unwrap();
+    eprintln!("{summary}");
+    assert_eq!(run.fell_at(), None, "{summary}");
+    assert!(run.push_time(0).is_some_and(|t| t > 5.0), "{summary}");
+    let e = rcf_lab::scenario::Scenario::parse(&text.replace("\"a1\"", "\"go2\""), "go2.toml").unwrap().build();
+    let e = e.err().map(|e| e.to_string()).unwrap_or_default();
+    assert!(e.contains("robot.name") && e.contains("shipped: hyq, anymal_c, a1, solo12"), "{e}");
+}

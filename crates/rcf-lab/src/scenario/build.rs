@@ -8,10 +8,10 @@ use super::schema::{AxesName, CaptureModelName, InverseDynamicsLegs, NoiseLevel,
 use super::{Scenario, ScenarioError, ScenarioRun};
 use crate::closed_loop::{ClosedLoop, START_PENETRATION};
 use rcf_control::controller::{Command, ControlError, ControllerParams, StanceModel};
-use rcf_control::robot::LegNames;
 use rcf_control::cpg::CpgError;
 use rcf_control::output_filter::StepDepthMode;
 use rcf_control::push_recovery::CaptureModel;
+use rcf_control::robot::LegNames;
 use rcf_dynamics::Model;
 use rcf_sim::terrain::Aabb;
 use rcf_sim::{Disturbance, DisturbanceKind, SensorConfig, SimConfig, Start, Terrain, World};
@@ -60,7 +60,8 @@ impl Scenario {
         let robot = self.robot()?;
         let terrain = self.terrain()?;
         let key = robot.key;
-        let (legs, base_link, fall_height) = (robot.spec.legs.clone(), robot.spec.base_link.clone(), robot.spec.fall_height);
+        let (legs, base_link, fall_height) =
+            (robot.spec.legs.clone(), robot.spec.base_link.clone(), robot.spec.fall_height);
         let params = self.controller_params_from(robot.spec.params);
         let mut world = self.place_robot(robot, terrain)?;
         let pushes = self.add_pushes(&mut world, &base_link)?;
