@@ -159,6 +159,13 @@ fn stance_measures(model: &Model, q: &[f64], feet: &[usize; 4]) -> Result<[f64; 
     Ok(m)
 }
 
+/// HyQ's stance measures ([`stance_measures`]) in its SRDF standing pose: the reference of [`Scale`].
+fn hyq_measures() -> Result<[f64; 3], String> {
+    let model = dy::hyq::model();
+    let b = rcf_control::robot::RobotBinding::hyq(&model).map_err(|e| e.to_string())?;
+    stance_measures(&model, &dy::hyq::standing(&model), &b.foot_frames)
+}
+
 impl Robot {
     /// A shipped robot by name.
     pub fn shipped(name: &str) -> Result<Self, RobotError> {
@@ -218,20 +225,10 @@ impl Robot {
         if !(f.foot_radius > 0.0 && f.foot_radius < h) {
             return Err(err(format!("foot_radius = {}: expected in (0, the standing height {h:.3}) m", f.foot_radius)));
         }
-        let scale = match f.name.as_str() {
-            "hyq" => Scale { mass: 1.0, height: 1.0, width: 1.0, length: 1.0 },
-            _ => {
-                let hyq = Robot::shipped("hyq")?;
-                let b = rcf_control::robot::RobotBinding::hyq(&hyq.model).map_err(|e| err(e.to_string()))?;
-                let [h0, w0, l0] = stance_measures(&hyq.model, &hyq.standing, &b.foot_frames).map_err(err)?;
-                Scale {
-                    mass: model.total_mass() / hyq.model.total_mass(),
-                    height: h / h0,
-                    width: w / w0,
-                    length: len / l0,
-                }
-            }
-        };
+        let [h0, w0, l0] = hyq_measures().map_err(err)?;
+        let mass = model.total_mass() / dy::hyq::model().total_mass();
+        // HyQ's own file gives exactly 1 for every ratio (the same numbers divided by themselves).
+        let scale = Scale { mass, height: h / h0, width: w / w0, length: len / l0 };
         Ok(Self { name: f.name, model, legs, base_link: f.base_link, foot_radius: f.foot_radius, standing: q, scale })
     }
 

@@ -16,7 +16,9 @@
 //! seed = 0                 # default seed of the sensor noise and of a rough terrain
 //!
 //! [robot]
-//! model = "hyq"            # the embedded HyQ; or urdf = "path/to/robot.urdf" (relative to this file)
+//! model = "hyq"            # the embedded HyQ; or urdf = "path/to/robot.urdf" (relative to this file,
+//!                          # HyQ's names and gains); or name = "a1" (a shipped robot: hyq, anymal_c,
+//!                          # a1, solo12) or name = "my_robot.toml" (a robot file, robots/README.md)
 //!
 //! [terrain]
 //! kind = "flat"            # flat | incline | boxes | rough
