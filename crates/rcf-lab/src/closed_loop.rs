@@ -23,6 +23,18 @@ pub fn measurement(s: &SensorReadings) -> Measurement {
     m
 }
 
+/// The contact point of the foot frame `frame`: the collision sphere of the link of that name, or
+/// else the sphere centred at the frame on its body (a frame added at a sphere's centre).
+pub fn foot_contact(world: &World, frame: usize) -> Option<usize> {
+    let f = &world.model().frames[frame];
+    world.contact_index(&f.name).or_else(|| {
+        let body = f.parent?;
+        world.contact_points().iter().position(|p| {
+            p.shape == rcf_sim::ContactShape::Sphere && p.body == body && (p.position - f.placement.trans).norm() < 1e-9
+        })
+    })
+}
+
 /// Why a closed-loop step failed: the controller's tick or the simulator's step.
 #[derive(Debug, thiserror::Error)]
 pub enum LoopError {
@@ -68,11 +80,11 @@ impl ClosedLoop {
         Ok(Self { world, controller, last: None, fall_height: FALL_HEIGHT })
     }
 
-    /// The foot contact points (paper order) of the controller's legs, where the world has them.
+    /// The foot contact points (paper order) of the controller's legs, where the world has them
+    /// ([`foot_contact`]).
     pub fn foot_contacts(&self) -> Vec<usize> {
-        let model = self.world.model();
         let frames = self.controller.binding().foot_frames;
-        frames.iter().filter_map(|&f| self.world.contact_index(&model.frames[f].name)).collect()
+        frames.iter().filter_map(|&f| foot_contact(&self.world, f)).collect()
     }
 
     /// One control tick and one simulation step.

@@ -159,6 +159,27 @@ fn stance_measures(model: &Model, q: &[f64], feet: &[usize; 4]) -> Result<[f64; 
     Ok(m)
 }
 
+/// The foot frame for the foot named `foot`: `foot` itself when its origin is the centre of its
+/// link's collision sphere (or it has none), else a frame `{foot}_sphere_centre` added there (a
+/// URDF whose foot frame is the sole, e.g. ANYmal's `*_FOOT`).
+fn centre_foot(model: &mut Model, foot: &str) -> Result<String, dy::DynamicsError> {
+    let id = model.frame_id(foot)?;
+    let frame = &model.frames[id];
+    let sphere = model
+        .collisions
+        .iter()
+        .find(|c| c.link == foot && c.parent == frame.parent && matches!(c.shape, dy::Shape::Sphere { .. }));
+    match sphere {
+        Some(c) if (c.placement.trans - frame.placement.trans).norm() > 1e-9 => {
+            let (parent, centre) = (frame.parent, dy::Se3::from_translation(c.placement.trans));
+            let name = format!("{foot}_sphere_centre");
+            model.add_frame(&name, parent, centre)?;
+            Ok(name)
+        }
+        _ => Ok(foot.to_string()),
+    }
+}
+
 /// HyQ's stance measures ([`stance_measures`]) in its SRDF standing pose: the reference of [`Scale`].
 fn hyq_measures() -> Result<[f64; 3], String> {
     let model = dy::hyq::model();
@@ -203,14 +224,17 @@ impl Robot {
 
     fn build(f: RobotFile, urdf: &str) -> Result<Self, RobotError> {
         let err = |message: String| RobotError::Model { robot: f.name.clone(), message };
-        let model = dy::model_from_urdf_str(urdf, RootJoint::FreeFlyer).map_err(|e| err(e.to_string()))?;
+        let mut model = dy::model_from_urdf_str(urdf, RootJoint::FreeFlyer).map_err(|e| err(e.to_string()))?;
         let l = &f.legs;
-        let legs = [&l.lf, &l.rf, &l.lh, &l.rh].map(|s| LegNames {
+        let mut legs = [&l.lf, &l.rf, &l.lh, &l.rh].map(|s| LegNames {
             haa: s.haa.clone(),
             hfe: s.hfe.clone(),
             kfe: s.kfe.clone(),
             foot: s.foot.clone(),
         });
+        for leg in &mut legs {
+            leg.foot = centre_foot(&mut model, &leg.foot).map_err(|e| err(e.to_string()))?;
+        }
         let binding = rcf_control::robot::RobotBinding::new(&model, &legs).map_err(|e| err(e.to_string()))?;
         let mut q = dy::neutral(&model);
         let st = &f.standing;
@@ -353,6 +377,23 @@ mod tests {
         assert_eq!(hyq.sim_config(), SimConfig::default());
         assert_eq!(hyq.command(), Command::default());
         assert_eq!(hyq.standing, dy::hyq::standing(&hyq.model));
+    }
+
+    #[test]
+    fn a_foot_frame_off_its_sphere_gets_a_frame_at_the_centre() {
+        let urdf = SHIPPED[2].2;
+        let at = urdf.find("<link name=\"FL_foot\">").unwrap();
+        let (head, tail) = urdf.split_at(at);
+        let moved =
+            tail.replacen("<origin xyz=\"0 0 0\" rpy=\"0 0 0\" />", "<origin xyz=\"0 0 0.01\" rpy=\"0 0 0\" />", 1);
+        let r = Robot::build(parse(Robot::shipped_text("a1"), "a1.toml").unwrap(), &format!("{head}{moved}")).unwrap();
+        assert_eq!((r.legs[0].foot.as_str(), r.legs[1].foot.as_str()), ("FL_foot_sphere_centre", "FR_foot"));
+        let f = &r.model.frames[r.model.frame_id("FL_foot_sphere_centre").unwrap()];
+        let sole = r.model.frames[r.model.frame_id("FL_foot").unwrap()].placement.trans;
+        assert!((f.placement.trans - sole - nalgebra::Vector3::new(0.0, 0.0, 0.01)).norm() < 1e-15);
+        let mut cl = r.on_flat_ground().unwrap();
+        assert_eq!(cl.foot_contacts().len(), 4);
+        assert!(!cl.run_and_measure(2.0, 3.0).unwrap().fell);
     }
 
     #[test]

@@ -141,7 +141,9 @@ impl Scenario {
     fn place_robot(&self, robot: Robot, terrain: Terrain) -> Result<World, ScenarioError> {
         let Robot { model, standing: mut q, key, spec } = robot;
         let mut world = World::new(model, terrain, self.sim_config(spec.sim)).map_err(|e| self.robot_err(key, e))?;
-        let feet: Vec<usize> = spec.legs.iter().filter_map(|l| world.contact_index(&l.foot)).collect();
+        let model = world.model();
+        let frames = spec.legs.iter().filter_map(|l| model.frame_id(&l.foot).ok()).collect::<Vec<_>>();
+        let feet: Vec<usize> = frames.iter().filter_map(|&f| crate::closed_loop::foot_contact(&world, f)).collect();
         if feet.len() != 4 {
             return Err(self.robot_err(key, "no collision spheres on the feet"));
         }

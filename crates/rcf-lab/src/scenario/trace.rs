@@ -136,8 +136,8 @@ pub fn trace<W: Write>(run: &mut ScenarioRun, options: &TraceOptions, out: &mut 
 
 /// The contact points of the four feet (paper order), `None` for a foot without one.
 fn foot_contacts(run: &ScenarioRun) -> [Option<usize>; 4] {
-    let (model, bind) = (run.closed_loop.world.model(), run.closed_loop.controller.binding());
-    bind.foot_frames.map(|f| run.closed_loop.world.contact_index(&model.frames[f].name))
+    let bind = run.closed_loop.controller.binding();
+    bind.foot_frames.map(|f| crate::closed_loop::foot_contact(&run.closed_loop.world, f))
 }
 
 /// The header: what is traced and the legend of the tick line.
