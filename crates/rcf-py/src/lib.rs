@@ -5,7 +5,7 @@
 //!   any simulator or robot;
 //! - [`sim`]: `Sim` — rcf's simulator with its sensors, ground truth and pushes;
 //! - [`scenario`]: `run_scenario` — a scenario file's run log as NumPy arrays;
-//! - [`env`]: `TrotCore`, `VecTrot` — the closed loop as a reinforcement-learning environment
+//! - [`env`](mod@env): `TrotCore`, `VecTrot` — the closed loop as a reinforcement-learning environment
 //!   (the Gymnasium wrapper is `rcf.gym.TrotEnv`), stepped in parallel with the GIL released.
 //!
 //! Arrays go in as anything NumPy turns into float64 and come out as new NumPy arrays; shapes are
