@@ -81,7 +81,7 @@ def main() -> None:
     r, s = rate(tick, a.calls // 4, a.repeats)
     rows.append(("Controller.step (Measurement built from NumPy each call)", r, s, None, None))
     for n in (1, 8):
-        vec = rcf.VecTrot(n)
+        vec = rcf.VecTrot(n, max_steps=10**9)  # no truncation inside the timing
         vec.reset(np.tile([0.3, 0.0, 0.0], (n, 1)))
         zeros = np.zeros((n, rcf.ACTION_SIZE))
         r, s = rate(lambda: vec.step(zeros), 200, a.repeats)
