@@ -1,6 +1,7 @@
 //! `rcf.Controller` and its input and output: the RCF controller for any simulator or robot.
 //!
-//! Joint vectors have 12 entries in the paper's leg order LF, RF, LH, RH, each HAA, HFE, KFE.
+//! Joint vectors have 12 entries in the model's joint order (for HyQ the paper's leg order LF, RF,
+//! LH, RH, each HAA, HFE, KFE; the controller binds the legs by name).
 //! The IMU orientation is a unit quaternion `(w, x, y, z)` of the trunk in a gravity-aligned world
 //! frame (MuJoCo's order); angular velocity and specific force (acceleration minus gravity) are in
 //! the trunk frame.
@@ -213,25 +214,26 @@ pub fn gait(name: &str) -> PyResult<Gait> {
     }
 }
 
-/// The controller's parameters and model for `robot` with the scenario `[controller]` keys
-/// `switches` (see `rcf_lab::scenario::ControllerSwitches`).
-pub fn robot_and_params(
-    robot: &str,
-    switches: Option<&Bound<'_, PyDict>>,
-) -> PyResult<(rcf_dynamics::Model, ControllerParams)> {
+/// The controller a scenario with `robot` and the `[controller]` keys `switches` would run (see
+/// `rcf_lab::scenario::ControllerSwitches`): bound to the robot's legs by name, with the robot's
+/// parameters (HyQ's defaults scaled for another robot) and the switches, at the tick `dt`.
+pub fn controller_for(robot: &str, switches: Option<&Bound<'_, PyDict>>, dt: f64) -> PyResult<ctl::Controller> {
     let mut sections = toml::Table::new();
     sections.insert("robot".into(), toml::Value::Table(options::robot_table(robot)));
     if let Some(d) = switches {
         sections.insert("controller".into(), toml::Value::Table(options::table("controller", d)?));
     }
-    let s = options::scenario(sections)?;
-    let run = s.build().map_err(value_err)?;
-    Ok((run.closed_loop.world.model().clone(), s.controller_params()))
+    let run = options::scenario(sections)?.build().map_err(value_err)?;
+    let built = &run.closed_loop.controller;
+    let params = ControllerParams { dt, ..*built.params() };
+    ctl::Controller::with_binding(run.closed_loop.world.model().clone(), built.binding().clone(), params)
+        .map_err(value_err)
 }
 
 /// The RCF controller (the paper's Fig. 2) for a robot, at a fixed tick `dt`.
 ///
-/// `Controller(robot="hyq", dt=0.001, **params)`: `params` are the scenario files' `[controller]`
+/// `Controller(robot="hyq", dt=0.001, **params)`: `robot` a shipped robot (`"hyq"`, `"anymal_c"`,
+/// `"a1"`, `"solo12"`), a robot file (`*.toml`) or a HyQ-like URDF; `params` are the scenario files' `[controller]`
 /// keys (`push_recovery`, `kinematic_adjustment`, `trunk_controller`, `adaptive_step_depth`,
 /// `kp_stance`, …; see `rcf run --help` and the scenario documentation); everything not named keeps
 /// the one default parameter set.
@@ -245,9 +247,7 @@ impl Controller {
     #[new]
     #[pyo3(signature = (robot = "hyq", dt = 0.001, **params))]
     fn new(robot: &str, dt: f64, params: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        let (model, p) = robot_and_params(robot, params)?;
-        let inner = ctl::Controller::new(model, ControllerParams { dt, ..p }).map_err(value_err)?;
-        Ok(Self { inner })
+        Ok(Self { inner: controller_for(robot, params, dt)? })
     }
 
     /// Sets the command: walk (or stand with `walk=False`) with velocity `vx`, `vy` \[m/s\] and

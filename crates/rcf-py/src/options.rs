@@ -67,13 +67,11 @@ pub fn scenario(sections: toml::Table) -> PyResult<Scenario> {
     Scenario::parse(&text, ORIGIN).map_err(value_err)
 }
 
-/// The `[robot]` table for a robot name (`"hyq"`) or a URDF path.
+/// The `[robot]` table for a shipped robot's name (`"hyq"`, `"a1"`, …), a robot file (`*.toml`)
+/// or a URDF (`*.urdf`).
 pub fn robot_table(robot: &str) -> toml::Table {
+    let key = if robot.ends_with(".urdf") { "urdf" } else { "name" };
     let mut t = toml::Table::new();
-    if robot.ends_with(".urdf") {
-        t.insert("urdf".into(), toml::Value::String(robot.into()));
-    } else {
-        t.insert("model".into(), toml::Value::String(robot.into()));
-    }
+    t.insert(key.into(), toml::Value::String(robot.into()));
     t
 }

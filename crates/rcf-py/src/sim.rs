@@ -8,10 +8,11 @@ use numpy::PyArray1;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use rcf_lab::closed_loop::{has_fallen, measurement};
+use rcf_lab::closed_loop::{is_down, measurement};
 use rcf_sim::{Axes, Disturbance, DisturbanceKind, Start, World};
 
-/// The simulated robot: `Sim(robot="hyq", terrain=None, sensors=None, seed=0)`.
+/// The simulated robot: `Sim(robot="hyq", terrain=None, sensors=None, seed=0)`, `robot` as for
+/// `Controller` (a shipped robot's name, a robot file or a URDF).
 ///
 /// `terrain` and `sensors` are the scenario files' `[terrain]` and `[sensors]` tables as dicts
 /// (e.g. `terrain={"kind": "rough"}`, `sensors={"noise": "typical"}`); the robot starts standing
@@ -19,6 +20,8 @@ use rcf_sim::{Axes, Disturbance, DisturbanceKind, Start, World};
 #[pyclass(module = "rcf")]
 pub struct Sim {
     world: World,
+    /// The robot's fall height \[m\] (0.35 m for HyQ, scaled with the standing height).
+    fall_height: f64,
 }
 
 fn axes(name: &str) -> PyResult<Axes> {
@@ -49,7 +52,8 @@ impl Sim {
             sections.insert("sensors".into(), toml::Value::Table(options::table("sensors", s)?));
         }
         let run = options::scenario(sections)?.build().map_err(value_err)?;
-        Ok(Self { world: run.closed_loop.world })
+        let fall_height = run.closed_loop.fall_height;
+        Ok(Self { world: run.closed_loop.world, fall_height })
     }
 
     /// One step of `dt` with the joint torque commands `tau` (one per joint \[N·m\], saturated at
@@ -150,8 +154,10 @@ impl Sim {
     fn dt(&self) -> f64 {
         self.world.dt()
     }
-    /// The robot is down: trunk below 0.35 m above z = 0 or tilted beyond 45° (ground truth).
+    /// The robot is down: its base below the fall height above z = 0 (0.35 m for HyQ, scaled with
+    /// the standing height for other robots) or tilted beyond 45° (ground truth).
     fn is_down(&self) -> bool {
-        has_fallen(self.world.truth())
+        let t = self.world.truth();
+        is_down(t, t.base_position.z, self.fall_height)
     }
 }

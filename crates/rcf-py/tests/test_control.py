@@ -105,3 +105,15 @@ def test_scenario_files_run(repo):
     assert log["time"][-1] == pytest.approx(3.0)
     assert {"base_x", "base_z", "q_lf_haa", "fz_rh", "status"} <= set(log)
     assert len(log["status"]) == len(log["time"])
+
+
+@pytest.mark.parametrize("robot", ["anymal_c", "a1", "solo12"])
+def test_other_robots_stand_up(robot):
+    sim, ctl = rcf.Sim(robot=robot), rcf.Controller(robot=robot)
+    h0 = sim.truth()["base_position"][2]
+    for _ in range(2500):
+        sim.step(ctl.step(sim.sensors()).tau)
+    assert ctl.status == rcf.Status.Standing and not sim.is_down()
+    assert abs(sim.truth()["base_position"][2] - h0) < 0.1 * h0
+    with pytest.raises(ValueError, match="robot"):
+        rcf.Controller(robot="no_such_robot")
