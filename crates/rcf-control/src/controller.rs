@@ -282,6 +282,72 @@ impl Default for ControllerParams {
     }
 }
 
+impl ControllerParams {
+    /// Checks every number: finite, and in its range (gains, damping and distances ≥ 0; the
+    /// period, time constants, filter gains and stance geometry > 0). An error names the field
+    /// (dotted for a sub-structure: `trunk.kp_roll`). [`Controller::new`] calls it.
+    pub fn validate(&self) -> Result<(), ControlError> {
+        let check = |field: &'static str, value: f64, ok: bool, expected: &'static str| {
+            if value.is_finite() && ok {
+                Ok(())
+            } else {
+                Err(ControlError::Param { field, value, expected })
+            }
+        };
+        let non_negative = |field, v: f64| check(field, v, v >= 0.0, "a finite number ≥ 0");
+        let positive = |field, v: f64| check(field, v, v > 0.0, "a finite number > 0");
+        check("dt", self.dt, self.dt > 0.0 && self.dt <= 0.01, "in (0, 0.01] s")?;
+        positive("stance_height", self.stance_height)?;
+        positive("stance_width", self.stance_width)?;
+        check("stance_length", self.stance_length, true, "a finite number")?;
+        for v in self.stance_offset.into_iter().flatten() {
+            check("stance_offset", v, true, "finite numbers")?;
+        }
+        let f = &self.filter;
+        positive("filter.k_c", f.k_c)?;
+        positive("filter.b_f", f.b_f)?;
+        positive("filter.max_rate", f.max_rate)?;
+        if let Some(d) = f.search_depth {
+            non_negative("filter.search_depth", d)?;
+        }
+        non_negative("kinematic_adjustment_gain", self.kinematic_adjustment_gain)?;
+        non_negative("kp_swing", self.kp_swing)?;
+        non_negative("kd_swing", self.kd_swing)?;
+        non_negative("kp_stance", self.kp_stance)?;
+        non_negative("kd_stance", self.kd_stance)?;
+        positive("stand_up_time", self.stand_up_time)?;
+        let t = &self.touchdown;
+        non_negative("touchdown.force_threshold", t.force_threshold)?;
+        non_negative("touchdown.confirm_time", t.confirm_time)?;
+        non_negative("touchdown.bounce_time", t.bounce_time)?;
+        let tr = &self.trunk;
+        non_negative("trunk.kp_roll", tr.kp_roll)?;
+        non_negative("trunk.kd_roll", tr.kd_roll)?;
+        non_negative("trunk.kp_pitch", tr.kp_pitch)?;
+        non_negative("trunk.kd_pitch", tr.kd_pitch)?;
+        non_negative("trunk.kp_height", tr.kp_height)?;
+        non_negative("trunk.kd_height", tr.kd_height)?;
+        positive("trunk.base_weight_inv", tr.base_weight_inv)?;
+        non_negative("trunk.damping", tr.damping)?;
+        let pr = &self.push_recovery;
+        if let Some(l) = pr.yaw_lever {
+            non_negative("push_recovery.yaw_lever", l)?;
+        }
+        non_negative("push_recovery.max_offset", pr.max_offset)?;
+        non_negative("push_recovery.min_midline_distance", pr.min_midline_distance)?;
+        non_negative("push_recovery.gain", pr.gain)?;
+        if let Some(k) = pr.leg_lateral_stiffness {
+            positive("push_recovery.leg_lateral_stiffness", k)?;
+        }
+        if let Some(x) = pr.sagittal_max_offset {
+            positive("push_recovery.sagittal_max_offset", x)?;
+        }
+        positive("max_acceleration", self.max_acceleration)?;
+        non_negative("odometry_settle_time", self.odometry_settle_time)?;
+        positive("velocity_filter_tau", self.velocity_filter_tau)
+    }
+}
+
 /// What [`Controller::new`] derives from the model at the nominal stance: the values the
 /// parameters leave `None`, or the parameters' own values where they are set.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -548,17 +614,27 @@ pub struct Controller {
     mass: f64,
 }
 
+/// The duty factors a [`Command`] may ask for, inclusive: below, a stance is too short for the
+/// legs to carry the trunk (the robot does not leave `Standing`); above, a swing too short to lift.
+pub const DUTY_FACTOR_RANGE: [f64; 2] = [0.2, 0.95];
+
+/// The step frequencies a [`Command`] may ask for, inclusive \[Hz\] (below 0.1 Hz a step takes
+/// over 10 s and starting on a cycle over 20 s of oscillator steps).
+pub const STEP_FREQUENCY_RANGE_HZ: [f64; 2] = [0.1, 4.0];
+
 fn check_command(c: &Command) -> Result<(), ControlError> {
     let bad =
         |field, value: f64, expected: &str| Err(ControlError::Command { field, value, expected: expected.to_string() });
-    if !(c.duty_factor > 0.0 && c.duty_factor < 1.0) {
-        return bad("duty_factor", c.duty_factor, "in (0, 1)");
+    let [d0, d1] = DUTY_FACTOR_RANGE;
+    if !(c.duty_factor >= d0 && c.duty_factor <= d1) {
+        return bad("duty_factor", c.duty_factor, &format!("in [{d0}, {d1}]"));
     }
     if !(c.step_height > 0.0 && c.step_height <= 0.2) {
         return bad("step_height", c.step_height, "in (0, 0.2] m");
     }
-    if !(c.step_frequency_hz > 0.0 && c.step_frequency_hz <= 4.0) {
-        return bad("step_frequency_hz", c.step_frequency_hz, "in (0, 4] Hz");
+    let [f0, f1] = STEP_FREQUENCY_RANGE_HZ;
+    if !(c.step_frequency_hz >= f0 && c.step_frequency_hz <= f1) {
+        return bad("step_frequency_hz", c.step_frequency_hz, &format!("in [{f0}, {f1}] Hz"));
     }
     for (f, v) in
         [("forward_velocity", c.forward_velocity), ("lateral_velocity", c.lateral_velocity), ("yaw_rate", c.yaw_rate)]
@@ -581,11 +657,10 @@ fn check_command(c: &Command) -> Result<(), ControlError> {
 }
 
 impl Controller {
-    /// A controller for a HyQ-like `model` (free-flyer root, legs `lf`, `rf`, `lh`, `rh`).
+    /// A controller for a HyQ-like `model` (free-flyer root, legs `lf`, `rf`, `lh`, `rh`); an error
+    /// for parameters that [`ControllerParams::validate`] rejects.
     pub fn new(model: Model, params: ControllerParams) -> Result<Self, ControlError> {
-        if !(params.dt > 0.0 && params.dt <= 0.01) {
-            return Err(ControlError::Param { field: "dt", value: params.dt, expected: "in (0, 0.01] s" });
-        }
+        params.validate()?;
         let legs = hyq_legs(&model)?;
         if model.nv != NV {
             return Err(ControlError::ModelSize { nv: model.nv, expected: NV });

@@ -9,7 +9,7 @@ const FEET: [&str; 4] = ["lf_foot", "rf_foot", "lh_foot", "rh_foot"];
 fn model_feet(model: &dy::Model, q: &[f64]) -> Vec<Vector3<f64>> {
     let mut data = dy::Data::new(model);
     dy::forward_kinematics(model, &mut data, q).unwrap();
-    FEET.iter().map(|f| dy::frame_position(model, &data, model.frame_id(f).unwrap())).collect()
+    FEET.iter().map(|f| dy::frame_position(model, &data, model.frame_id(f).unwrap()).unwrap()).collect()
 }
 
 /// A seeded uniform [0, 1) generator (a 64-bit LCG; enough for sampling test configurations).

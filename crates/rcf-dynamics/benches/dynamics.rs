@@ -109,7 +109,7 @@ fn benches(c: &mut Criterion) {
         b.iter(|| {
             let i = k.next();
             rd::compute_joint_jacobians(&model, &mut data, &inp.q[i]).unwrap();
-            rd::update_frame_placements(&model, &mut data);
+            rd::update_frame_placements(&model, &mut data).unwrap();
             for (f, j) in feet.iter().zip(jf.iter_mut()) {
                 rd::frame_jacobian(&model, &data, *f, ReferenceFrame::LocalWorldAligned, j).unwrap();
             }
@@ -120,7 +120,7 @@ fn benches(c: &mut Criterion) {
         b.iter(|| {
             let i = k.next();
             rd::forward_kinematics(&model, &mut data, &inp.q[i]).unwrap();
-            rd::update_frame_placements(&model, &mut data);
+            rd::update_frame_placements(&model, &mut data).unwrap();
             black_box(data.world_x_frame[feet[0]].trans.z)
         })
     });

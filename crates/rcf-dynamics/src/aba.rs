@@ -26,6 +26,7 @@ pub fn aba<'d>(
     check_len("q", model.nq, q.len())?;
     check_len("v", model.nv, v.len())?;
     check_len("tau", model.nv, tau.len())?;
+    crate::kinematics::check_data(model, data)?;
     if let Some(f) = fext {
         check_len("fext (one force per joint)", model.njoints(), f.len())?;
     }

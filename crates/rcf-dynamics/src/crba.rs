@@ -15,6 +15,7 @@ use nalgebra::DMatrix;
 /// `data.ycrb` and `data.parent_x_joint`.
 pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMatrix<f64>> {
     check_len("q", model.nq, q.len())?;
+    crate::kinematics::check_data(model, data)?;
     let n = model.njoints();
     let nv = model.nv;
     for i in 0..n {

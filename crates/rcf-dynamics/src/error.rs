@@ -17,7 +17,7 @@ pub enum DynamicsError {
         location: Option<String>,
     },
     /// A joint `type` that URDF does not define.
-    #[error("joint '{joint}': unknown joint type '{found}' (expected revolute, continuous, prismatic, fixed, floating or planar){}", line.map(|l| format!(" at line {l}")).unwrap_or_default())]
+    #[error("joint '{joint}': unknown joint type '{found}' (expected revolute, continuous, prismatic, fixed, floating, planar or spherical){}", line.map(|l| format!(" at line {l}")).unwrap_or_default())]
     UnknownJointType {
         /// The joint's name.
         joint: String,
@@ -80,9 +80,9 @@ pub enum DynamicsError {
     #[error("the URDF defines no links")]
     Empty,
     /// Mass negative, or zero with a non-zero inertia.
-    #[error("link '{link}': mass must be positive (or zero together with a zero inertia), found {mass}")]
+    #[error("{link}: mass must be positive (or zero together with a zero inertia), found {mass}")]
     NonPositiveMass {
-        /// The link.
+        /// The element: `link 'name'`, or a joint's body or subtree.
         link: String,
         /// The mass found.
         mass: f64,
@@ -96,6 +96,49 @@ pub enum DynamicsError {
         what: &'static str,
         /// Eigenvalues of the inertia about the centre of mass \[kg·m²\].
         eigenvalues: [f64; 3],
+    },
+    /// Principal moments of inertia that no rigid body has: one larger than the sum of the other
+    /// two (the triangle inequality `I_a + I_b ≥ I_c`).
+    #[error("{element}: principal moments of inertia {moments:?} break the triangle inequality (expected each ≤ the sum of the other two)")]
+    InertiaTriangleInequality {
+        /// The link or body.
+        element: String,
+        /// Principal moments about the centre of mass, ascending \[kg·m²\].
+        moments: [f64; 3],
+    },
+    /// A size that must be finite and ≥ 0 is not.
+    #[error("{element}: {field} must be finite and ≥ 0, found {value}")]
+    NegativeSize {
+        /// The element (link collision).
+        element: String,
+        /// The field.
+        field: &'static str,
+        /// The value.
+        value: f64,
+    },
+    /// A frame index that is not a frame of the model.
+    #[error("frame index {frame} is not a frame of the model (it has {count} frames)")]
+    FrameOutOfRange {
+        /// The index given.
+        frame: usize,
+        /// Number of frames of the model.
+        count: usize,
+    },
+    /// A `Data` made for another model (its buffers do not have this model's sizes).
+    #[error("data: made for another model: expected buffers for {expected_joints} joints, {expected_frames} frames and nv = {expected_nv}, found {found_joints}, {found_frames} and {found_nv}")]
+    DataMismatch {
+        /// Joints of the model.
+        expected_joints: usize,
+        /// Frames of the model.
+        expected_frames: usize,
+        /// Velocity dimension of the model.
+        expected_nv: usize,
+        /// Joints the data was made for.
+        found_joints: usize,
+        /// Frames the data was made for.
+        found_frames: usize,
+        /// Velocity dimension the data was made for.
+        found_nv: usize,
     },
     /// A number that must be finite is not.
     #[error("{element}: {field} must be finite, found {value}")]

@@ -2,7 +2,7 @@
 
 use crate::data::Data;
 use crate::error::Result;
-use crate::kinematics::{check_len, forward_kinematics, frame_placement, ReferenceFrame};
+use crate::kinematics::{check_frame, check_len, forward_kinematics, frame_placement, ReferenceFrame};
 use crate::model::{FrameId, Model};
 use nalgebra::DMatrix;
 
@@ -28,7 +28,8 @@ pub(crate) fn fill_joint_jacobians(model: &Model, data: &mut Data) {
 }
 
 /// The 6 × nv Jacobian of a frame (rows `[lin; ang]`) in `rf`, written into `out`. Needs
-/// [`compute_joint_jacobians`]. Columns of joints that do not move the frame are zero.
+/// [`compute_joint_jacobians`]. Columns of joints that do not move the frame are zero. An error
+/// for a frame index out of range, a `data` of another model or an `out` not 6 × nv.
 /// `J v` is the frame's twist in `rf` (see [`crate::frame_velocity`]).
 pub fn frame_jacobian(
     model: &Model,
@@ -39,9 +40,10 @@ pub fn frame_jacobian(
 ) -> Result<()> {
     check_len("frame Jacobian rows", 6, out.nrows())?;
     check_len("frame Jacobian columns (nv)", model.nv, out.ncols())?;
+    check_frame(model, data, frame)?;
     out.as_mut_slice().fill(0.0);
     let Some(jf) = model.frames[frame].parent else { return Ok(()) };
-    let wf = frame_placement(model, data, frame);
+    let wf = frame_placement(model, data, frame)?;
     let p = wf.trans;
     // Column-major 6 × nv storage: column c is the slice [6c, 6c + 6).
     let src = data.jacobian.as_slice();

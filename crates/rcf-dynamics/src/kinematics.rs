@@ -25,6 +25,31 @@ pub(crate) fn check_len(what: &'static str, expected: usize, found: usize) -> Re
     Ok(())
 }
 
+/// Checks that `data` was made for `model` ([`Data::new`]): its buffers have the model's joint,
+/// frame and velocity counts.
+pub(crate) fn check_data(model: &Model, data: &Data) -> Result<()> {
+    let found = (data.parent_x_joint.len(), data.world_x_frame.len(), data.tau.len());
+    if found != (model.njoints(), model.frames.len(), model.nv) {
+        return Err(DynamicsError::DataMismatch {
+            expected_joints: model.njoints(),
+            expected_frames: model.frames.len(),
+            expected_nv: model.nv,
+            found_joints: found.0,
+            found_frames: found.1,
+            found_nv: found.2,
+        });
+    }
+    Ok(())
+}
+
+/// Checks that `frame` is a frame of `model` and `data` was made for it.
+pub(crate) fn check_frame(model: &Model, data: &Data, frame: FrameId) -> Result<()> {
+    if frame >= model.frames.len() {
+        return Err(DynamicsError::FrameOutOfRange { frame, count: model.frames.len() });
+    }
+    check_data(model, data)
+}
+
 /// Joint `i`'s frame in its parent: `placement_i * M_j(q_i)`.
 ///
 /// Revolute joints about a coordinate axis (every HyQ joint) take a fast path: the placement's
@@ -59,6 +84,7 @@ pub(crate) fn joint_transform(model: &Model, i: usize, q: &[f64]) -> Se3 {
 /// Placements of every joint: writes `parent_x_joint` and `world_x_joint`.
 pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
     check_len("q", model.nq, q.len())?;
+    check_data(model, data)?;
     for i in 0..model.njoints() {
         let x = joint_transform(model, i, q);
         data.parent_x_joint[i] = x;
@@ -105,18 +131,27 @@ pub fn forward_kinematics_acc(model: &Model, data: &mut Data, q: &[f64], v: &[f6
 }
 
 /// Writes `world_x_frame` for every frame (after [`forward_kinematics`]).
-pub fn update_frame_placements(model: &Model, data: &mut Data) {
+pub fn update_frame_placements(model: &Model, data: &mut Data) -> Result<()> {
+    check_data(model, data)?;
     for (k, f) in model.frames.iter().enumerate() {
         data.world_x_frame[k] = match f.parent {
             Some(j) => data.world_x_joint[j].compose(&f.placement),
             None => f.placement,
         };
     }
+    Ok(())
 }
 
 /// Placement of one frame in the world (after [`forward_kinematics`]), without touching `data`.
+/// An error for a frame index out of range or a `data` of another model.
 #[inline]
-pub fn frame_placement(model: &Model, data: &Data, frame: FrameId) -> Se3 {
+pub fn frame_placement(model: &Model, data: &Data, frame: FrameId) -> Result<Se3> {
+    check_frame(model, data, frame)?;
+    Ok(placement(model, data, frame))
+}
+
+/// [`frame_placement`] of a checked frame.
+fn placement(model: &Model, data: &Data, frame: FrameId) -> Se3 {
     let f = &model.frames[frame];
     match f.parent {
         Some(j) => data.world_x_joint[j].compose(&f.placement),
@@ -134,34 +169,40 @@ fn express(model: &Model, data: &Data, frame: FrameId, m_joint: &Motion, rf: Ref
             None => Motion::zero(),
         },
         ReferenceFrame::LocalWorldAligned => {
-            let r = frame_placement(model, data, frame).rot;
+            let r = placement(model, data, frame).rot;
             Motion { lin: r * local.lin, ang: r * local.ang }
         }
     }
 }
 
-/// Twist of a frame (after [`forward_kinematics_vel`]).
-pub fn frame_velocity(model: &Model, data: &Data, frame: FrameId, rf: ReferenceFrame) -> Motion {
-    match model.frames[frame].parent {
+/// Twist of a frame (after [`forward_kinematics_vel`]). An error for a frame index out of range
+/// or a `data` of another model.
+pub fn frame_velocity(model: &Model, data: &Data, frame: FrameId, rf: ReferenceFrame) -> Result<Motion> {
+    check_frame(model, data, frame)?;
+    Ok(match model.frames[frame].parent {
         Some(j) => express(model, data, frame, &data.v[j], rf),
         None => Motion::zero(),
-    }
+    })
 }
 
-/// Spatial acceleration of a frame (after [`forward_kinematics_acc`]).
-pub fn frame_acceleration(model: &Model, data: &Data, frame: FrameId, rf: ReferenceFrame) -> Motion {
-    match model.frames[frame].parent {
+/// Spatial acceleration of a frame (after [`forward_kinematics_acc`]). An error for a frame index
+/// out of range or a `data` of another model.
+pub fn frame_acceleration(model: &Model, data: &Data, frame: FrameId, rf: ReferenceFrame) -> Result<Motion> {
+    check_frame(model, data, frame)?;
+    Ok(match model.frames[frame].parent {
         Some(j) => express(model, data, frame, &data.a[j], rf),
         None => Motion::zero(),
-    }
+    })
 }
 
 /// Classical acceleration of a frame: `[p̈ of the frame origin; ω̇]`, in `Local` or world-aligned
 /// axes (`World` is treated as `LocalWorldAligned`: a classical acceleration has no reference
-/// point to move). Needs `a` from [`forward_kinematics_acc`].
-pub fn frame_classical_acceleration(model: &Model, data: &Data, frame: FrameId, rf: ReferenceFrame) -> Motion {
-    let Some(j) = model.frames[frame].parent else { return Motion::zero() };
-    classical(model, data, frame, &data.a[j], rf)
+/// point to move). Needs `a` from [`forward_kinematics_acc`]. An error for a frame index out of
+/// range or a `data` of another model.
+pub fn frame_classical_acceleration(model: &Model, data: &Data, frame: FrameId, rf: ReferenceFrame) -> Result<Motion> {
+    check_frame(model, data, frame)?;
+    let Some(j) = model.frames[frame].parent else { return Ok(Motion::zero()) };
+    Ok(classical(model, data, frame, &data.a[j], rf))
 }
 
 fn classical(model: &Model, data: &Data, frame: FrameId, a_joint: &Motion, rf: ReferenceFrame) -> Motion {
@@ -173,7 +214,7 @@ fn classical(model: &Model, data: &Data, frame: FrameId, a_joint: &Motion, rf: R
     match rf {
         ReferenceFrame::Local => local,
         _ => {
-            let r = frame_placement(model, data, frame).rot;
+            let r = placement(model, data, frame).rot;
             Motion { lin: r * local.lin, ang: r * local.ang }
         }
     }
@@ -181,20 +222,23 @@ fn classical(model: &Model, data: &Data, frame: FrameId, a_joint: &Motion, rf: R
 
 /// The drift term `J̇ q̇` of a frame's classical acceleration: `[p̈; ω̇]` with all joint
 /// accelerations zero. Needs [`forward_kinematics_vel`] only (walks the frame's support chain).
-pub fn frame_jacobian_drift(model: &Model, data: &Data, frame: FrameId, rf: ReferenceFrame) -> Motion {
-    let Some(jf) = model.frames[frame].parent else { return Motion::zero() };
+/// An error for a frame index out of range or a `data` of another model.
+pub fn frame_jacobian_drift(model: &Model, data: &Data, frame: FrameId, rf: ReferenceFrame) -> Result<Motion> {
+    check_frame(model, data, frame)?;
+    let Some(jf) = model.frames[frame].parent else { return Ok(Motion::zero()) };
     let mut a = Motion::zero();
     for &k in &model.supports[jf] {
         let bias = data.v[k].cross_motion(&data.joint_motion[k]);
         a = if model.joints[k].parent.is_some() { data.parent_x_joint[k].inv_act_motion(&a) + bias } else { bias };
     }
-    classical(model, data, frame, &a, rf)
+    Ok(classical(model, data, frame, &a, rf))
 }
 
-/// World position of a frame's origin (after [`forward_kinematics`]).
+/// World position of a frame's origin (after [`forward_kinematics`]). An error for a frame index
+/// out of range or a `data` of another model.
 #[inline]
-pub fn frame_position(model: &Model, data: &Data, frame: FrameId) -> Vector3<f64> {
-    frame_placement(model, data, frame).trans
+pub fn frame_position(model: &Model, data: &Data, frame: FrameId) -> Result<Vector3<f64>> {
+    Ok(frame_placement(model, data, frame)?.trans)
 }
 
 #[cfg(test)]

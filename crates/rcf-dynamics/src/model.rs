@@ -467,8 +467,15 @@ fn check_se3(element: &str, x: &Se3) -> Result<()> {
     Ok(())
 }
 
+/// Below this mass \[kg\] a link is a placeholder (URDFs give virtual links such as HyQ's
+/// `base_link` 1e-6 kg and an arbitrary tiny tensor) and its inertia is not held to the triangle
+/// inequality.
+pub(crate) const PLACEHOLDER_MASS: f64 = 1e-3;
+
 /// Checks a link's or body's inertia: finite, mass ≥ 0 (zero only with a zero tensor), and a
-/// symmetric positive semi-definite rotational inertia about the CoM.
+/// symmetric positive semi-definite rotational inertia about the CoM whose principal moments obey
+/// the triangle inequality (each at most the sum of the other two, as for every rigid body) unless
+/// the mass is below [`PLACEHOLDER_MASS`].
 pub(crate) fn check_inertia(element: &str, i: &Inertia) -> Result<()> {
     let fields = [("mass", i.mass)]
         .into_iter()
@@ -491,6 +498,11 @@ pub(crate) fn check_inertia(element: &str, i: &Inertia) -> Result<()> {
             what: "semi-definite",
             eigenvalues: [eig[0], eig[1], eig[2]],
         });
+    }
+    let mut m = [eig[0], eig[1], eig[2]];
+    m.sort_by(f64::total_cmp);
+    if i.mass >= PLACEHOLDER_MASS && m[2] > m[0] + m[1] + tol {
+        return Err(DynamicsError::InertiaTriangleInequality { element: element.to_string(), moments: m });
     }
     Ok(())
 }

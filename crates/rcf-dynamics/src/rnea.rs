@@ -2,7 +2,7 @@
 
 use crate::data::Data;
 use crate::error::Result;
-use crate::kinematics::{check_len, joint_transform};
+use crate::kinematics::{check_data, check_len, joint_transform};
 use crate::model::Model;
 use crate::spatial::{Force, Motion};
 use nalgebra::Vector3;
@@ -20,6 +20,7 @@ pub fn rnea<'d>(
     check_len("q", model.nq, q.len())?;
     check_len("v", model.nv, v.len())?;
     check_len("a", model.nv, a.len())?;
+    check_data(model, data)?;
     rnea_impl(model, data, q, Some(v), Some(a), true);
     Ok(&data.tau)
 }
@@ -33,6 +34,7 @@ pub fn nonlinear_effects<'d>(
 ) -> Result<&'d nalgebra::DVector<f64>> {
     check_len("q", model.nq, q.len())?;
     check_len("v", model.nv, v.len())?;
+    check_data(model, data)?;
     rnea_impl(model, data, q, Some(v), None, true);
     data.nle.copy_from(&data.tau);
     Ok(&data.nle)
@@ -41,6 +43,7 @@ pub fn nonlinear_effects<'d>(
 /// Generalised gravity `g(q)` (= RNEA with `v = a = 0`). Writes `data.g`.
 pub fn generalized_gravity<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d nalgebra::DVector<f64>> {
     check_len("q", model.nq, q.len())?;
+    check_data(model, data)?;
     rnea_impl(model, data, q, None, None, true);
     data.g.copy_from(&data.tau);
     Ok(&data.g)

@@ -24,17 +24,101 @@ pub enum RootJoint {
     Fixed,
 }
 
+/// The largest URDF file [`model_from_urdf_file`] reads \[bytes\] (64 MiB; a 10,000-link chain
+/// is about 6 MB).
+pub const MAX_URDF_BYTES: u64 = 64 << 20;
+
+/// The deepest element nesting a URDF may have (a URDF is about five levels deep; the parser
+/// recurses per level, so an unbounded depth would overflow the stack).
+pub const MAX_URDF_DEPTH: usize = 64;
+
 /// Builds a model from URDF text.
 pub fn model_from_urdf_str(text: &str, root: RootJoint) -> Result<Model> {
+    check_depth(text)?;
     let robot = match urdf_rs::read_from_string(text) {
         Ok(r) => r,
         Err(e) => return Err(diagnose(text, &e.to_string())),
     };
-    // urdf-rs reads any root element as a robot: check that it is <robot>.
-    if let Some(e) = roxmltree::Document::parse(text).ok().and_then(|doc| not_a_robot(&doc)) {
-        return Err(e);
+    if let Ok(doc) = roxmltree::Document::parse(text) {
+        // urdf-rs reads any root element as a robot: check that it is <robot>.
+        if let Some(e) = not_a_robot(&doc) {
+            return Err(e);
+        }
+        missing_limits(&doc)?;
     }
     build(&robot, root)
+}
+
+/// Checks that elements nest at most [`MAX_URDF_DEPTH`] deep, scanning the text without parsing
+/// it (comments, processing instructions, CDATA and declarations are skipped; quoted attribute
+/// values may contain `>`).
+fn check_depth(text: &str) -> Result<()> {
+    let b = text.as_bytes();
+    let (mut i, mut depth) = (0usize, 0usize);
+    let skip_to = |from: usize, end: &str| text[from..].find(end).map_or(b.len(), |k| from + k + end.len());
+    while let Some(k) = text[i..].find('<') {
+        let s = i + k;
+        let rest = &text[s..];
+        i = if rest.starts_with("<!--") {
+            skip_to(s, "-->")
+        } else if rest.starts_with("<![CDATA[") {
+            skip_to(s, "]]>")
+        } else if rest.starts_with("<?") {
+            skip_to(s, "?>")
+        } else if rest.starts_with("<!") {
+            skip_to(s, ">")
+        } else if rest.starts_with("</") {
+            depth = depth.saturating_sub(1);
+            skip_to(s, ">")
+        } else {
+            let mut j = s + 1;
+            let mut quote = None;
+            while j < b.len() {
+                match (quote, b[j]) {
+                    (None, b'"' | b'\'') => quote = Some(b[j]),
+                    (Some(q), c) if c == q => quote = None,
+                    (None, b'>') => break,
+                    _ => {}
+                }
+                j += 1;
+            }
+            if j >= b.len() || b[j - 1] != b'/' {
+                depth += 1;
+            }
+            if depth > MAX_URDF_DEPTH {
+                let line = text[..s].bytes().filter(|&c| c == b'\n').count() + 1;
+                return Err(DynamicsError::UrdfParse {
+                    message: format!("elements nest deeper than {MAX_URDF_DEPTH} levels (a URDF needs about 5)"),
+                    location: Some(format!("line {line}")),
+                });
+            }
+            j + 1
+        };
+        if i >= b.len() {
+            break;
+        }
+    }
+    Ok(())
+}
+
+/// The URDF specification requires a `<limit>` on revolute and prismatic joints (urdf-rs would
+/// otherwise read zero effort and velocity limits).
+fn missing_limits(doc: &roxmltree::Document) -> Result<()> {
+    let joints = doc.root_element().children().filter(|n| n.has_tag_name("joint"));
+    for node in joints {
+        let needs = matches!(node.attribute("type"), Some("revolute" | "prismatic"));
+        if needs && !node.children().any(|c| c.has_tag_name("limit")) {
+            let line = doc.text_pos_at(node.range().start).row;
+            return Err(DynamicsError::InvalidLimits {
+                joint: node.attribute("name").unwrap_or("<unnamed>").to_string(),
+                message: format!(
+                    "a {} joint needs a <limit> element (lower, upper, effort, velocity) at line {line}",
+                    node.attribute("type").unwrap_or_default()
+                ),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// The error for a document whose root element is not `<robot>`, if it is not.
@@ -46,12 +130,19 @@ fn not_a_robot(doc: &roxmltree::Document) -> Option<DynamicsError> {
     })
 }
 
-/// Builds a model from a URDF file.
+/// Builds a model from a URDF file of at most [`MAX_URDF_BYTES`].
 pub fn model_from_urdf_file(path: &std::path::Path, root: RootJoint) -> Result<Model> {
-    let text = std::fs::read_to_string(path).map_err(|e| DynamicsError::UrdfParse {
+    use std::io::Read;
+    let cannot = |e: String| DynamicsError::UrdfParse {
         message: format!("cannot read '{}': {e}", path.display()),
         location: None,
-    })?;
+    };
+    let file = std::fs::File::open(path).map_err(|e| cannot(e.to_string()))?;
+    let mut text = String::new();
+    file.take(MAX_URDF_BYTES + 1).read_to_string(&mut text).map_err(|e| cannot(e.to_string()))?;
+    if text.len() as u64 > MAX_URDF_BYTES {
+        return Err(cannot(format!("expected a file of at most {MAX_URDF_BYTES} bytes, found more")));
+    }
     model_from_urdf_str(&text, root)
 }
 
@@ -123,7 +214,7 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<Inertia> {
 fn shape(link: &str, g: &urdf_rs::Geometry) -> Result<Shape> {
     let pos = |field: &'static str, v: f64| -> Result<f64> {
         if !v.is_finite() || v < 0.0 {
-            return Err(DynamicsError::NonFinite { element: format!("link '{link}' collision"), field, value: v });
+            return Err(DynamicsError::NegativeSize { element: format!("link '{link}' collision"), field, value: v });
         }
         Ok(v)
     };

@@ -90,7 +90,7 @@ fn dynamics_algorithms_do_not_allocate_on_hyq() {
     forward_kinematics(&model, &mut data, &q).unwrap();
     for (k, &f) in feet.iter().enumerate() {
         let j = model.frames[f].parent.unwrap();
-        let p = frame_position(&model, &data, f);
+        let p = frame_position(&model, &data, f).unwrap();
         fext[j] = world_force_to_local(&data, j, &Vector3::new(1.0, -2.0, 200.0 + k as f64), &p);
     }
 
@@ -99,13 +99,13 @@ fn dynamics_algorithms_do_not_allocate_on_hyq() {
     assert_no_alloc("forward_kinematics", || forward_kinematics(m, d, &q).unwrap());
     assert_no_alloc("forward_kinematics_vel", || forward_kinematics_vel(m, d, &q, &v).unwrap());
     assert_no_alloc("forward_kinematics_acc", || forward_kinematics_acc(m, d, &q, &v, &a).unwrap());
-    assert_no_alloc("update_frame_placements", || update_frame_placements(m, d));
+    assert_no_alloc("update_frame_placements", || update_frame_placements(m, d).unwrap());
     assert_no_alloc("frame velocity / accelerations", || {
         for &f in &feet {
             for rf in [ReferenceFrame::Local, ReferenceFrame::World, ReferenceFrame::LocalWorldAligned] {
-                std::hint::black_box(frame_velocity(m, d, f, rf));
-                std::hint::black_box(frame_acceleration(m, d, f, rf));
-                std::hint::black_box(frame_classical_acceleration(m, d, f, rf));
+                std::hint::black_box(frame_velocity(m, d, f, rf).unwrap());
+                std::hint::black_box(frame_acceleration(m, d, f, rf).unwrap());
+                std::hint::black_box(frame_classical_acceleration(m, d, f, rf).unwrap());
             }
         }
     });
@@ -120,7 +120,7 @@ fn dynamics_algorithms_do_not_allocate_on_hyq() {
     forward_kinematics_vel(m, d, &q, &v).unwrap();
     assert_no_alloc("frame_jacobian_drift × 4 feet", || {
         for &f in &feet {
-            std::hint::black_box(frame_jacobian_drift(m, d, f, ReferenceFrame::LocalWorldAligned));
+            std::hint::black_box(frame_jacobian_drift(m, d, f, ReferenceFrame::LocalWorldAligned).unwrap());
         }
     });
     assert_no_alloc("rnea", || {

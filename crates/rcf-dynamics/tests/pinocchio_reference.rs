@@ -93,7 +93,7 @@ fn hyq_matches_pinocchio_on_every_case() {
         }
         // Kinematics: feet, joints, CoM, mass.
         compute_joint_jacobians(&model, &mut data, &q).unwrap();
-        update_frame_placements(&model, &mut data);
+        update_frame_placements(&model, &mut data).unwrap();
         let mut jf = DMatrix::zeros(6, model.nv);
         for (foot, pos) in out["foot_position_world"].as_object().unwrap() {
             let f = model.frame_id(foot).unwrap();

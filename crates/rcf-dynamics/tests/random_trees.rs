@@ -113,7 +113,7 @@ fn aba_with_external_forces_equals_mass_matrix_solve() {
         let v = random_vec(&mut r, m.nv, 1.0);
         let tau = random_vec(&mut r, m.nv, 10.0);
         forward_kinematics(m, &mut d, &q).unwrap();
-        update_frame_placements(m, &mut d);
+        update_frame_placements(m, &mut d).unwrap();
         // Forces of up to 20 N at random world points near one to three random bodies.
         let mut fext = vec![Force::zero(); m.njoints()];
         let mut gen_force = DVector::from_column_slice(&tau);
@@ -186,7 +186,7 @@ fn frame_jacobians_equal_frame_velocities_and_finite_differences() {
             .iter()
             .map(|&f| {
                 [ReferenceFrame::Local, ReferenceFrame::World, ReferenceFrame::LocalWorldAligned]
-                    .map(|rf| frame_velocity(m, &d, f, rf))
+                    .map(|rf| frame_velocity(m, &d, f, rf).unwrap())
             })
             .collect();
         let vv = DVector::from_column_slice(&v);
@@ -206,7 +206,7 @@ fn frame_jacobians_equal_frame_velocities_and_finite_differences() {
             let jl = frame_jacobian_at(m, &mut d, &q, f, ReferenceFrame::LocalWorldAligned);
             let placement_at = |d: &mut Data, qq: &[f64]| {
                 forward_kinematics(m, d, qq).unwrap();
-                frame_placement(m, d, f)
+                frame_placement(m, d, f).unwrap()
             };
             // Column by column: the origin's world velocity and the world angular velocity of
             // the frame produced by a unit rate of coordinate c.
@@ -236,7 +236,7 @@ fn frame_jacobians_equal_frame_velocities_and_finite_differences() {
 #[test]
 fn jacobian_drift_equals_derivative_of_jacobian_times_velocity() {
     let mut worst_fd = Worst::new("frame_jacobian_drift (LWA) vs d/dt (J v) (scaled)");
-    let mut worst_spatial = Worst::new("frame_acceleration(a = 0) World/Local vs d/dt (J v) (scaled)");
+    let mut worst_spatial = Worst::new("frame_acceleration(a = 0).unwrap() World/Local vs d/dt (J v) (scaled)");
     let mut worst_cl = Worst::new("classical acceleration(a = 0) vs drift (scaled)");
     // As for the Jacobians: h = 1e-5 central differences, truncation and rounding ≲ 1e-10 on
     // quantities whose derivatives are O(10); 1e-8 is the margin.
@@ -262,12 +262,12 @@ fn jacobian_drift_equals_derivative_of_jacobian_times_velocity() {
             let fd_world = rate(&mut d, ReferenceFrame::World);
             let fd_local = rate(&mut d, ReferenceFrame::Local);
             forward_kinematics_vel(m, &mut d, &q, &v).unwrap();
-            let drift = frame_jacobian_drift(m, &d, f, ReferenceFrame::LocalWorldAligned).to_vector6();
+            let drift = frame_jacobian_drift(m, &d, f, ReferenceFrame::LocalWorldAligned).unwrap().to_vector6();
             let err = (0..6).map(|i| (drift[i] - fd_lwa[i]).abs()).fold(0.0, f64::max);
             worst_fd.check(scaled(err, drift.amax()), 1e-8, &ctx);
             // The Local drift is the same classical acceleration in the frame's axes.
-            let rot = frame_placement(m, &d, f).rot;
-            let dl = frame_jacobian_drift(m, &d, f, ReferenceFrame::Local);
+            let rot = frame_placement(m, &d, f).unwrap().rot;
+            let dl = frame_jacobian_drift(m, &d, f, ReferenceFrame::Local).unwrap();
             let err = (rot * dl.lin - Vector3::new(drift[0], drift[1], drift[2]))
                 .amax()
                 .max((rot * dl.ang - Vector3::new(drift[3], drift[4], drift[5])).amax());
@@ -275,12 +275,12 @@ fn jacobian_drift_equals_derivative_of_jacobian_times_velocity() {
             // With q̈ = 0 the classical acceleration from forward_kinematics_acc is the drift
             // (two recursions for the same sum: rounding only).
             forward_kinematics_acc(m, &mut d, &q, &v, &zero).unwrap();
-            let cl = frame_classical_acceleration(m, &d, f, ReferenceFrame::LocalWorldAligned).to_vector6();
+            let cl = frame_classical_acceleration(m, &d, f, ReferenceFrame::LocalWorldAligned).unwrap().to_vector6();
             worst_cl.check(scaled((cl - drift).amax(), drift.amax()), 1e-13, &ctx);
             // The spatial acceleration is the rate of the twist in World (Plücker) and in Local
             // coordinates (for a body frame, the derivative of its body twist).
             for (rf, fd) in [(ReferenceFrame::World, &fd_world), (ReferenceFrame::Local, &fd_local)] {
-                let a = frame_acceleration(m, &d, f, rf).to_vector6();
+                let a = frame_acceleration(m, &d, f, rf).unwrap().to_vector6();
                 let err = (0..6).map(|i| (a[i] - fd[i]).abs()).fold(0.0, f64::max);
                 worst_spatial.check(scaled(err, a.amax()), 1e-8, &format!("{ctx}: {rf:?}"));
             }

@@ -535,7 +535,7 @@ fn fixed_base_two_link_arm() {
     // The tool is 0.4 m beyond the elbow, which is 0.5 m from the shoulder, which is 0.2 m up.
     let mut d = Data::new(&m);
     forward_kinematics(&m, &mut d, &[0.0, 0.0]).unwrap();
-    let tool = frame_position(&m, &d, m.frame_id("tool").unwrap());
+    let tool = frame_position(&m, &d, m.frame_id("tool").unwrap()).unwrap();
     assert!((tool - Vector3::new(0.9, 0.0, 0.2)).amax() < 1e-12, "{tool}");
 }
 

@@ -21,7 +21,7 @@ fn bench(c: &mut Criterion) {
     let start = cl.controller.clone();
     let mut recorded = Vec::with_capacity(2000);
     for _ in 0..2000 {
-        recorded.push(measurement(cl.world.sensors()));
+        recorded.push(measurement(cl.world.sensors()).unwrap());
         cl.step().unwrap();
     }
     let mut g = c.benchmark_group("controller");

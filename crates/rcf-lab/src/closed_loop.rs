@@ -4,8 +4,14 @@
 use rcf_control::controller::{Controller, ControllerParams, Imu, Measurement, Output, NJ};
 use rcf_sim::{SensorReadings, World};
 
-/// Converts the simulator's sensor readings into the controller's measurement.
-pub fn measurement(s: &SensorReadings) -> Measurement {
+/// Converts the simulator's sensor readings into the controller's measurement: an error unless
+/// the readings have the controller's [`NJ`] joints.
+pub fn measurement(s: &SensorReadings) -> Result<Measurement, LoopError> {
+    for found in [s.joint_position.len(), s.joint_velocity.len(), s.joint_torque.len()] {
+        if found != NJ {
+            return Err(LoopError::JointCount { expected: NJ, found });
+        }
+    }
     let mut m = Measurement {
         time: s.time,
         joint_position: [0.0; NJ],
@@ -20,7 +26,7 @@ pub fn measurement(s: &SensorReadings) -> Measurement {
     m.joint_position.copy_from_slice(&s.joint_position[..NJ]);
     m.joint_velocity.copy_from_slice(&s.joint_velocity[..NJ]);
     m.joint_torque.copy_from_slice(&s.joint_torque[..NJ]);
-    m
+    Ok(m)
 }
 
 /// Why a closed-loop step failed: the controller's tick or the simulator's step.
@@ -32,6 +38,14 @@ pub enum LoopError {
     /// The simulator's step failed.
     #[error(transparent)]
     Sim(#[from] rcf_sim::SimError),
+    /// The world's robot does not have the controller's number of joints.
+    #[error("sensor readings: expected {expected} joints (a HyQ-like quadruped), found {found}")]
+    JointCount {
+        /// The controller's joints.
+        expected: usize,
+        /// The readings' joints.
+        found: usize,
+    },
 }
 
 /// A controller and a world stepped together at the world's rate. Cloning it forks the run: the
@@ -55,7 +69,7 @@ impl ClosedLoop {
 
     /// One control tick and one simulation step.
     pub fn step(&mut self) -> Result<Output, LoopError> {
-        let m = measurement(self.world.sensors());
+        let m = measurement(self.world.sensors())?;
         let out = self.controller.step(&m)?;
         self.world.step(&out.tau)?;
         self.last = Some(out);

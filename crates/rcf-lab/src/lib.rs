@@ -10,6 +10,7 @@ pub mod closed_loop;
 pub mod experiments;
 pub mod limits;
 pub mod model_report;
+pub mod output;
 pub mod plot;
 pub mod reproduce;
 pub mod run_log;

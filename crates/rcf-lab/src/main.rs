@@ -3,7 +3,18 @@
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use rcf_dynamics::{self as dy, Model, RootJoint};
+use std::io::Write;
 use std::path::PathBuf;
+
+/// `outln!` to standard output that returns an error (e.g. a closed pipe) instead of panicking.
+macro_rules! outln {
+    ($($arg:tt)*) => { writeln!(std::io::stdout(), $($arg)*)? };
+}
+
+/// `print!` to standard output that returns an error instead of panicking.
+macro_rules! out {
+    ($($arg:tt)*) => { write!(std::io::stdout(), $($arg)*)? };
+}
 
 use rcf_lab::model_report;
 use rcf_lab::sweep::{self, Shard, SweepGrid};
@@ -26,8 +37,9 @@ enum Command {
         /// A URDF file to load instead of the embedded HyQ.
         #[arg(long)]
         urdf: Option<PathBuf>,
-        /// Weld the URDF's root link to the world instead of adding a free-flyer base.
-        #[arg(long)]
+        /// Weld the URDF's root link to the world instead of adding a free-flyer base (needs
+        /// --urdf).
+        #[arg(long, requires = "urdf")]
         fixed_base: bool,
     },
     /// Run the paper's simulated experiments (Table I, Figs. 4, 6, 7, 8, the narrow stance) and write
@@ -70,7 +82,8 @@ enum Command {
         /// Step height (m).
         #[arg(long, default_value_t = 0.08)]
         step_height: f64,
-        /// Seconds of walking.
+        /// Seconds of walking, in (2, 3600] (the metrics are measured from t = 4 s, 2 s into the
+        /// walk).
         #[arg(long, default_value_t = 20.0)]
         duration: f64,
     },
@@ -187,7 +200,7 @@ struct SweepRun {
     /// Bisection stops when the held and fallen forces are at most this far apart (N).
     #[arg(long, value_name = "F", default_value_t = 25.0)]
     tolerance: f64,
-    /// Duration of each push (s).
+    /// Duration of each push (s), in (0, 60].
     #[arg(long, value_name = "S", default_value_t = 1.0)]
     push_duration: f64,
     /// Check pushes at forces evenly below the largest push held after each bisection (the
@@ -201,8 +214,11 @@ struct SweepRun {
     #[arg(long, value_enum, value_name = "lip|stiff-stance", default_value = "lip")]
     capture_model: ModelArg,
     /// Run only the cells whose index % N == i (0 <= i < N), writing DIR/robustness.shard-i-of-N.csv.
-    #[arg(long, value_name = "i/N")]
-    shard: Option<Shard>,
+    /// `auto`: i and N from the scheduler's environment (Slurm job arrays:
+    /// SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN and SLURM_ARRAY_TASK_COUNT; Kubernetes Indexed
+    /// Jobs: JOB_COMPLETION_INDEX and RCF_SHARD_COUNT); see docs/cluster.md.
+    #[arg(long, value_name = "i/N|auto")]
+    shard: Option<ShardArg>,
     /// Worker threads (default: rayon's, i.e. RAYON_NUM_THREADS or one per core).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1024))]
     threads: Option<u32>,
@@ -211,11 +227,38 @@ struct SweepRun {
     quiet: bool,
 }
 
+/// A `--shard` value: explicit, or from the scheduler's environment.
+#[derive(Clone, Copy)]
+enum ShardArg {
+    Explicit(Shard),
+    Auto,
+}
+
+impl std::str::FromStr for ShardArg {
+    type Err = anyhow::Error;
+    fn from_str(s: &str) -> Result<Self> {
+        if s == "auto" {
+            Ok(Self::Auto)
+        } else {
+            s.parse().map(Self::Explicit)
+        }
+    }
+}
+
 fn main() {
     if let Err(e) = run() {
+        // A reader that went away (`rcf run ... | head`): stop quietly, as the Unix tools do.
+        if is_broken_pipe(&e) {
+            std::process::exit(0);
+        }
         eprintln!("error: {e:#}");
         std::process::exit(1);
     }
+}
+
+/// True when the error comes from writing to a closed pipe.
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| c.downcast_ref::<std::io::Error>().is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe))
 }
 
 fn run() -> Result<()> {
@@ -235,7 +278,7 @@ fn run() -> Result<()> {
                     (m, q, "neutral")
                 }
             };
-            print!("{}", model_report::report(&model, &q, pose_name)?);
+            out!("{}", model_report::report(&model, &q, pose_name)?);
         }
         Command::Reproduce { out, quick, quiet, threads } => {
             if let Some(n) = threads {
@@ -244,9 +287,9 @@ fn run() -> Result<()> {
             }
             let opts = rcf_lab::reproduce::Options { quick, out, progress: !quiet };
             let r = rcf_lab::reproduce::reproduce(&opts)?;
-            print!("{}", rcf_lab::reproduce::summary_table(&r.rows));
+            out!("{}", rcf_lab::reproduce::summary_table(&r.rows));
             let n = r.rows.iter().filter(|r| r.matches).count();
-            println!(
+            outln!(
                 "\n{n} of {} results match the paper; report: {} ({:.1} s)",
                 r.rows.len(),
                 r.report_path.display(),
@@ -255,6 +298,10 @@ fn run() -> Result<()> {
         }
         Command::Walk { gait, vx, vy, yaw_rate, frequency, duty_factor, step_height, duration } => {
             use rcf_control::controller::{Command as Cmd, ControllerParams};
+            anyhow::ensure!(
+                duration.is_finite() && duration > 2.0 && duration <= 3600.0,
+                "--duration: expected a walking time in (2, 3600] s (the metrics are measured from t = 4 s, 2 s into the walk), found {duration}"
+            );
             let gait = rcf_control::cpg::Gait::from_name(&gait)?;
             let cmd = Cmd {
                 walk: true,
@@ -268,22 +315,24 @@ fn run() -> Result<()> {
             };
             let mut cl = rcf_lab::closed_loop::hyq_on_flat_ground(ControllerParams::default())?;
             let stand = cl.run_and_measure(0.5, 2.0)?;
-            println!("standing up 2 s: height {:.4} m, fell {}", stand.mean_height, stand.fell);
+            outln!("standing up 2 s: height {:.4} m, fell {}", stand.mean_height, stand.fell);
             cl.controller.set_command(cmd)?;
             let t0 = std::time::Instant::now();
             let m = cl.run_and_measure(4.0, 2.0 + duration)?;
             let wall = t0.elapsed().as_secs_f64();
-            println!("walking {duration} s ({gait:?}), measured from t = 4 s:");
-            println!("  fell:             {}", m.fell);
-            println!(
+            outln!("walking {duration} s ({gait:?}), measured from t = 4 s:");
+            outln!("  fell:             {}", m.fell);
+            outln!(
                 "  speed:            forward {:.3} m/s, lateral {:.3} m/s, yaw {:.3} rad/s",
-                m.mean_forward_speed, m.mean_lateral_speed, m.mean_yaw_rate
+                m.mean_forward_speed,
+                m.mean_lateral_speed,
+                m.mean_yaw_rate
             );
-            println!("  max |roll|/|pitch|: {:.2} / {:.2} deg", m.max_roll.to_degrees(), m.max_pitch.to_degrees());
-            println!("  duty factor:      {:.3} (commanded {duty_factor})", m.duty_factor);
-            println!("  step frequency:   {:.3} Hz (commanded {frequency:.3})", m.step_frequency_hz);
-            println!("  base height:      {:.4} ± {:.4} m", m.mean_height, m.height_std);
-            println!("  wall time:        {wall:.2} s ({:.0}x real time)", duration / wall);
+            outln!("  max |roll|/|pitch|: {:.2} / {:.2} deg", m.max_roll.to_degrees(), m.max_pitch.to_degrees());
+            outln!("  duty factor:      {:.3} (commanded {duty_factor})", m.duty_factor);
+            outln!("  step frequency:   {:.3} Hz (commanded {frequency:.3})", m.step_frequency_hz);
+            outln!("  base height:      {:.4} ± {:.4} m", m.mean_height, m.height_std);
+            outln!("  wall time:        {wall:.2} s ({:.0}x real time)", duration / wall);
         }
         Command::Run { scenario, out, duration, quiet } => run_scenario(&scenario, out, duration, quiet)?,
         Command::Trace(a) => trace_scenario(a)?,
@@ -292,10 +341,10 @@ fn run() -> Result<()> {
             let (grid, rows) = sweep::merge(&files)?;
             let written = write_map(&out, &grid, &rows)?;
             if !quiet {
-                println!("merged {} files: {} cells", files.len(), rows.len());
-                summary(&rows, &grid);
+                outln!("merged {} files: {} cells", files.len(), rows.len());
+                summary(&rows, &grid)?;
                 for p in written {
-                    println!("wrote {}", p.display());
+                    outln!("wrote {}", p.display());
                 }
             }
         }
@@ -318,7 +367,11 @@ fn run_sweep(a: SweepRun) -> Result<()> {
         checks: a.check_below,
     };
     grid.validate()?;
-    let shard = a.shard.unwrap_or(Shard::ALL);
+    let shard = match a.shard {
+        None => Shard::ALL,
+        Some(ShardArg::Explicit(s)) => s,
+        Some(ShardArg::Auto) => Shard::from_env(&|k| std::env::var(k).ok())?,
+    };
     let progress = if a.quiet {
         indicatif::ProgressBar::hidden()
     } else {
@@ -348,16 +401,16 @@ fn run_sweep(a: SweepRun) -> Result<()> {
     };
     if !a.quiet {
         let trials: usize = rows.iter().map(|r| r.trials).sum();
-        println!(
+        outln!(
             "{} cells ({} trials) of {} in {wall:.1} s wall time ({} threads)",
             rows.len(),
             trials,
             grid.cell_count(),
             a.threads.map_or_else(rayon::current_num_threads, |n| n as usize)
         );
-        summary(&rows, &grid);
+        summary(&rows, &grid)?;
         for p in written {
-            println!("wrote {}", p.display());
+            outln!("wrote {}", p.display());
         }
     }
     Ok(())
@@ -373,24 +426,24 @@ fn write_map(out: &std::path::Path, grid: &SweepGrid, rows: &[sweep::CellResult]
 }
 
 /// Prints the map as a table: one row per phase, one column per direction.
-fn summary(rows: &[sweep::CellResult], grid: &SweepGrid) {
+fn summary(rows: &[sweep::CellResult], grid: &SweepGrid) -> Result<()> {
     let mut dirs: Vec<f64> = rows.iter().map(|r| r.direction_deg).collect();
     dirs.sort_by(f64::total_cmp);
     dirs.dedup();
     let mut phases: Vec<f64> = rows.iter().map(|r| r.phase).collect();
     phases.sort_by(f64::total_cmp);
     phases.dedup();
-    println!(
+    outln!(
         "largest push held (N), push recovery {} (*: a smaller check push fell, bisected again below it):",
         if grid.push_recovery { "on" } else { "off" }
     );
-    print!("  phase \\ dir");
+    out!("  phase \\ dir");
     for d in &dirs {
-        print!(" {:>6}", format!("{d}°"));
+        out!(" {:>6}", format!("{d}°"));
     }
-    println!();
+    outln!();
     for p in &phases {
-        print!("  {p:>11.3}");
+        out!("  {p:>11.3}");
         for d in &dirs {
             let cell = rows.iter().find(|r| r.direction_deg == *d && r.phase == *p);
             let s = match cell {
@@ -401,10 +454,11 @@ fn summary(rows: &[sweep::CellResult], grid: &SweepGrid) {
                     (_, None) => format!("<{}", grid.bisection.lo),
                 },
             };
-            print!(" {s:>6}");
+            out!(" {s:>6}");
         }
-        println!();
+        outln!();
     }
+    Ok(())
 }
 
 fn run_scenario(path: &std::path::Path, out: Option<PathBuf>, duration: Option<f64>, quiet: bool) -> Result<()> {
@@ -424,11 +478,14 @@ fn run_scenario(path: &std::path::Path, out: Option<PathBuf>, duration: Option<f
     run.log().save_csv(&csv).with_context(|| format!("writing {}", csv.display()))?;
     let plots = run.log().write_plots(&dir, &name).with_context(|| format!("writing plots into {}", dir.display()))?;
     if !quiet {
-        println!("{summary}");
-        println!("({wall:.2} s wall time.) Log: {} ({} rows); plots:", csv.display(), run.log().rows());
+        outln!("{summary}");
+        outln!("({wall:.2} s wall time.) Log: {} ({} rows); plots:", csv.display(), run.log().rows());
         for p in plots {
-            println!("  {}", p.display());
+            outln!("  {}", p.display());
         }
+    }
+    if let Some(unmet) = scenario.expect.unmet(&summary) {
+        anyhow::bail!("{}: {unmet}", scenario.file());
     }
     Ok(())
 }

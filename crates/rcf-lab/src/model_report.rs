@@ -24,7 +24,7 @@ fn leaf_links(model: &Model) -> Vec<usize> {
 pub fn report(model: &Model, q: &[f64], pose_name: &str) -> Result<String> {
     let mut data = dy::Data::new(model);
     dy::forward_kinematics(model, &mut data, q)?;
-    dy::update_frame_placements(model, &mut data);
+    dy::update_frame_placements(model, &mut data)?;
     let com = dy::center_of_mass(model, &mut data, q)?;
     let mut s = String::new();
     writeln!(

@@ -60,6 +60,7 @@ pub fn plot(
         (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
     }
     let (dx, dy) = (((x1 - x0) * 0.05).max(1e-9), ((y1 - y0) * 0.08).max(1e-9));
+    crate::output::refuse_symlink(path)?;
     let root = SVGBackend::new(path, (800, 500)).into_drawing_area();
     root.fill(&WHITE)?;
     let mut chart = ChartBuilder::on(&root)

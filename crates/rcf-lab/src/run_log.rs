@@ -191,9 +191,9 @@ impl RunLog {
         w.flush()
     }
 
-    /// Writes the CSV to `path`.
-    pub fn save_csv(&self, path: &Path) -> io::Result<()> {
-        self.write_csv(std::fs::File::create(path)?)
+    /// Writes the CSV to `path` (an error for a symbolic link: [`crate::output`]).
+    pub fn save_csv(&self, path: &Path) -> anyhow::Result<()> {
+        Ok(self.write_csv(crate::output::create(path)?)?)
     }
 
     /// Writes the standard plots into `dir` as `<name>_position.svg` (base x, y, z against time),

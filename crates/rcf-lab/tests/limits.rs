@@ -119,7 +119,7 @@ fn the_reach_contains_every_randomly_sampled_foothold() {
         q[..7].copy_from_slice(&q0[..7]);
         rcf_dynamics::forward_kinematics(&model, &mut data, &q).unwrap();
         for (k, &f) in frames.iter().enumerate() {
-            let p = rcf_dynamics::frame_placement(&model, &data, f).trans;
+            let p = rcf_dynamics::frame_placement(&model, &data, f).unwrap().trans;
             if (p.z - g.feet[k].z).abs() < 5e-4 {
                 let (x, y) = g.horizontal(&p);
                 let s = &mut seen[k];

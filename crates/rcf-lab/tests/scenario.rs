@@ -229,10 +229,10 @@ fn negative_duration() {
 }
 
 #[test]
-fn duty_factor_outside_0_1() {
+fn duty_factor_outside_its_range() {
     let e = parse_err("[gait]\nkind = \"trot\"\n\nduty_factor = 1.5\n");
     assert_points_at(&e, "gait.duty_factor", 4, "1.5");
-    assert!(e.to_string().contains("(0, 1)"), "{e}");
+    assert!(e.to_string().contains("[0.2, 0.95]"), "{e}");
 }
 
 #[test]

@@ -31,7 +31,7 @@ fn stand(dt: f64) -> Result<f64, String> {
     rd::forward_kinematics(&model, &mut data, &q).unwrap();
     let mean_h = hyq::FOOT_FRAMES
         .iter()
-        .map(|f| rd::frame_position(&model, &data, model.frame_id(f).unwrap()).z - q[2])
+        .map(|f| rd::frame_position(&model, &data, model.frame_id(f).unwrap()).unwrap().z - q[2])
         .sum::<f64>()
         / 4.0;
     let z_exp = hyq::FOOT_RADIUS - model.total_mass() * 9.81 / (4.0 * k) - mean_h;

@@ -24,7 +24,7 @@ fn expected_base_height(k: f64) -> f64 {
     rd::forward_kinematics(&model, &mut data, &q).unwrap();
     let mean_h = hyq::FOOT_FRAMES
         .iter()
-        .map(|f| rd::frame_position(&model, &data, model.frame_id(f).unwrap()).z - q[2])
+        .map(|f| rd::frame_position(&model, &data, model.frame_id(f).unwrap()).unwrap().z - q[2])
         .sum::<f64>()
         / 4.0;
     hyq::FOOT_RADIUS - model.total_mass() * G / (4.0 * k) - mean_h

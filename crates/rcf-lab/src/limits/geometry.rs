@@ -61,7 +61,7 @@ impl StandingGeometry {
         let lateral = up.cross(&forward);
         let mut feet = [Vector3::zeros(); 4];
         for (f, name) in feet.iter_mut().zip(foot_frames) {
-            *f = rcf_dynamics::frame_placement(model, &data, model.frame_id(name)?).trans;
+            *f = rcf_dynamics::frame_placement(model, &data, model.frame_id(name)?)?.trans;
         }
         let ground = feet.iter().map(|f| up.dot(f)).fold(f64::INFINITY, f64::min) - foot_radius;
         let push_height = up.dot(&(base.act_point(push_point) - com));

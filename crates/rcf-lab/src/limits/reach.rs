@@ -96,7 +96,7 @@ pub fn foot_reach(
     let leg = leg_chain(model, q, foot_frame)?;
     let mut data = rcf_dynamics::Data::new(model);
     rcf_dynamics::forward_kinematics(model, &mut data, q)?;
-    let standing = rcf_dynamics::frame_placement(model, &data, model.frame_id(foot_frame)?).trans;
+    let standing = rcf_dynamics::frame_placement(model, &data, model.frame_id(foot_frame)?)?.trans;
     let height = geometry.up.dot(&standing);
     let n = leg.joints.len();
     let per_joint = if n == 1 { 1 } else { ((GRID_POINTS as f64).powf(1.0 / (n - 1) as f64).round() as usize).max(2) };

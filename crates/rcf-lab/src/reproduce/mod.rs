@@ -75,11 +75,10 @@ pub fn reproduce(opts: &Options) -> Result<Report> {
     let rows = summary_rows(&results, quick);
     let run = report::RunInfo { quick, seconds: start.elapsed().as_secs_f64(), threads: rayon::current_num_threads() };
     let report_path = opts.out.join("report.md");
-    std::fs::write(&report_path, report::markdown(&results, &rows, &run))
-        .with_context(|| format!("writing {}", report_path.display()))?;
+    crate::output::write(&report_path, report::markdown(&results, &rows, &run).as_bytes())?;
     let json_path = opts.out.join("summary.json");
     let json =
         serde_json::to_string_pretty(&summary_json::summary(&results, &rows)).context("encoding summary.json")?;
-    std::fs::write(&json_path, json + "\n").with_context(|| format!("writing {}", json_path.display()))?;
+    crate::output::write(&json_path, (json + "\n").as_bytes())?;
     Ok(Report { rows, results, report_path, seconds: start.elapsed().as_secs_f64() })
 }

@@ -37,6 +37,8 @@ pub struct Scenario {
     pub sensors: SensorSpec,
     /// Logging.
     pub log: LogSpec,
+    /// What the run must show for `rcf run` to succeed (exit code 1 otherwise).
+    pub expect: ExpectSpec,
     #[serde(skip)]
     pub(super) origin: Origin,
 }
@@ -55,6 +57,7 @@ impl Default for Scenario {
             controller: ControllerSwitches::default(),
             sensors: SensorSpec::default(),
             log: LogSpec::default(),
+            expect: ExpectSpec::default(),
             origin: Origin::default(),
         }
     }
@@ -151,8 +154,10 @@ pub struct TerrainSpec {
 #[serde(deny_unknown_fields)]
 pub struct BoxSpec {
     /// `[x_min, x_max]` \[m\].
+    #[serde(deserialize_with = "exact_pair")]
     pub x: [f64; 2],
     /// `[y_min, y_max]` \[m\].
+    #[serde(deserialize_with = "exact_pair")]
     pub y: [f64; 2],
     /// Height above the floor \[m\].
     pub height: f64,
@@ -281,13 +286,13 @@ impl Pair {
 #[serde(deny_unknown_fields)]
 pub struct DisturbanceSpec {
     /// Force \[N\] (exactly one of `force` and `torque`).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exact_array")]
     pub force: Option<[f64; 3]>,
     /// Point of application of the force in the trunk frame \[m\] (default the trunk origin).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exact_array")]
     pub point: Option<[f64; 3]>,
     /// Pure torque \[N·m\].
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exact_array")]
     pub torque: Option<[f64; 3]>,
     /// Axes of `force` / `torque`: `world` (default) or `body`.
     #[serde(default)]
@@ -447,4 +452,49 @@ impl Default for LogSpec {
     fn default() -> Self {
         Self { interval: 0.01 }
     }
+}
+
+/// `[expect]`: what a run must show; `rcf run` exits with an error when it does not.
+///
+/// ```toml
+/// [expect]
+/// upright = true   # the robot must not fall
+/// ```
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ExpectSpec {
+    /// `true`: the robot must not fall; `false`: it must fall (default: either).
+    pub upright: Option<bool>,
+}
+
+impl ExpectSpec {
+    /// Why `summary` does not meet the expectations, if it does not.
+    pub fn unmet(&self, summary: &super::RunSummary) -> Option<String> {
+        match (self.upright, summary.fell_at) {
+            (Some(true), Some(t)) => {
+                Some(format!("`expect.upright`: expected the robot upright to the end, found it fell at t = {t:.2} s"))
+            }
+            (Some(false), None) => {
+                Some("`expect.upright`: expected the robot to fall, found it upright to the end".into())
+            }
+            _ => None,
+        }
+    }
+}
+
+/// A list of exactly `N` numbers (serde's arrays would drop the extra items of a longer list).
+fn exact<'de, D: serde::Deserializer<'de>, const N: usize>(d: D) -> Result<[f64; N], D::Error> {
+    let v: Vec<f64> = Deserialize::deserialize(d)?;
+    let n = v.len();
+    v.try_into().map_err(|_| serde::de::Error::invalid_length(n, &format!("a list of {N} numbers").as_str()))
+}
+
+/// An optional list of exactly 3 numbers.
+fn exact_array<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<[f64; 3]>, D::Error> {
+    exact::<D, 3>(d).map(Some)
+}
+
+/// A list of exactly 2 numbers.
+fn exact_pair<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 2], D::Error> {
+    exact::<D, 2>(d)
 }

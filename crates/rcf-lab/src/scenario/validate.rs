@@ -4,8 +4,17 @@
 use super::error::fmt_num;
 use super::schema::{DisturbanceSpec, TerrainKind};
 use super::{Scenario, ScenarioError};
+use rcf_control::controller::{DUTY_FACTOR_RANGE, STEP_FREQUENCY_RANGE_HZ};
 use rcf_sim::terrain::{RoughConfig, TerrainError};
 use rcf_sim::SimConfig;
+
+/// Most entries of `gait.schedule` (one a second over the longest run is 3600).
+pub const MAX_SCHEDULE_ENTRIES: usize = 10_000;
+/// Largest |`terrain.height`| \[m\].
+pub const MAX_TERRAIN_HEIGHT_M: f64 = 100.0;
+/// Tallest box of a `boxes` terrain \[m\] (the robot starts on the highest ground under its feet;
+/// a box far taller than the robot is a wall, not terrain to walk on).
+pub const MAX_BOX_HEIGHT_M: f64 = 2.0;
 
 impl Scenario {
     /// Checks every value's range and the combinations of keys (done by [`Scenario::parse`] and
@@ -90,6 +99,10 @@ impl Scenario {
             None => Ok(()),
         };
         fin("height", t.height)?;
+        if let Some(h) = t.height {
+            let m = MAX_TERRAIN_HEIGHT_M;
+            self.check("terrain.height", h, h.abs() <= m, &format!("a height in [-{m}, {m}] m"))?;
+        }
         let half_pi = std::f64::consts::FRAC_PI_2;
         for (k, v) in [("roll", t.roll), ("pitch", t.pitch)] {
             if let Some(a) = v {
@@ -110,7 +123,8 @@ impl Scenario {
                 }
             }
             let key = format!("terrain.boxes[{i}].height");
-            self.check(&key, b.height, b.height > 0.0, "a height > 0 m")?;
+            let m = MAX_BOX_HEIGHT_M;
+            self.check(&key, b.height, b.height > 0.0 && b.height <= m, &format!("a height in (0, {m}] m"))?;
         }
         if kind == TerrainKind::Rough {
             self.rough_config().validate().map_err(|e| self.terrain_err(e))?;
@@ -143,6 +157,15 @@ impl Scenario {
         };
         let field = match field.as_str() {
             "base" => "height",
+            // Too many obstacles: blame the coverage only if the file sets it, else the region.
+            "coverage" if self.terrain.coverage.is_none() && expected.starts_with("at most") => {
+                let c = self.rough_config();
+                let region = format!(
+                    "the region x [{:e}, {:e}] m × y [{:e}, {:e}] m at the default coverage {}",
+                    c.x_min, c.x_max, c.y_min, c.y_max, c.coverage
+                );
+                return self.err("terrain", format!("a region of {expected}"), region);
+            }
             f => f,
         };
         self.err(&format!("terrain.{field}"), expected.clone(), found.clone())
@@ -151,9 +174,18 @@ impl Scenario {
     fn validate_gait(&self) -> Result<(), ScenarioError> {
         let g = &self.gait;
         let f = g.step_frequency_hz;
-        self.check("gait.step_frequency_hz", f, f > 0.0 && f <= 4.0, "a frequency in (0, 4] Hz")?;
+        let [f0, f1] = STEP_FREQUENCY_RANGE_HZ;
+        self.check("gait.step_frequency_hz", f, f >= f0 && f <= f1, &format!("a frequency in [{f0}, {f1}] Hz"))?;
         let df = g.duty_factor;
-        self.check("gait.duty_factor", df, df > 0.0 && df < 1.0, "a number in (0, 1)")?;
+        let [d0, d1] = DUTY_FACTOR_RANGE;
+        self.check("gait.duty_factor", df, df >= d0 && df <= d1, &format!("a number in [{d0}, {d1}]"))?;
+        if g.schedule.len() > MAX_SCHEDULE_ENTRIES {
+            return Err(self.err(
+                "gait.schedule",
+                format!("at most {MAX_SCHEDULE_ENTRIES} entries"),
+                format!("{} entries", g.schedule.len()),
+            ));
+        }
         let h = g.step_height;
         self.check("gait.step_height", h, h > 0.0 && h <= 0.2, "a height in (0, 0.2] m")?;
         let mut last = 0.0;

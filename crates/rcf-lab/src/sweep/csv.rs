@@ -5,6 +5,10 @@ use super::grid::{CellResult, Shard, SweepGrid};
 use anyhow::{anyhow, bail, ensure, Context, Result};
 use std::path::Path;
 
+/// The largest sweep CSV file [`read_csv`] reads \[bytes\] (a full 3600 × 1000 grid is about
+/// 600 MB: shards of it are smaller).
+pub const MAX_CSV_BYTES: u64 = 1 << 30;
+
 /// The column names of the CSV files.
 pub const CSV_COLUMNS: &str = "direction_deg,phase,largest_force_held_N,smallest_force_fell_N,status,trials,restarts,first_bisection_held_N,max_roll_deg,max_pitch_deg,lateral_displacement_m,displacement_along_push_m";
 
@@ -45,7 +49,7 @@ pub fn to_csv(grid: &SweepGrid, shard: Shard, rows: &[CellResult]) -> String {
 
 /// Writes [`to_csv`] to `path`.
 pub fn write_csv(path: &Path, grid: &SweepGrid, shard: Shard, rows: &[CellResult]) -> Result<()> {
-    std::fs::write(path, to_csv(grid, shard, rows)).with_context(|| format!("writing {}", path.display()))
+    crate::output::write(path, to_csv(grid, shard, rows).as_bytes())
 }
 
 /// A parsed CSV file of a sweep or of a shard of one.
@@ -136,8 +140,49 @@ fn parse_row(line: &str) -> Result<CellResult> {
 
 /// Reads and parses a sweep CSV file.
 pub fn read_csv(path: &Path) -> Result<SweepFile> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let text = crate::output::read_text(path, MAX_CSV_BYTES)?;
     parse_csv(&path.display().to_string(), &text)
+}
+
+/// Checks that a row's numbers can come from a cell of `grid`: forces within the bisection's
+/// range (the largest held below the smallest fell), at least one trial, finite metrics.
+fn check_row(grid: &SweepGrid, r: &CellResult) -> Result<()> {
+    let b = &grid.bisection;
+    for (name, v) in [("largest_force_held_N", r.largest_force_held), ("smallest_force_fell_N", r.smallest_force_fell)]
+    {
+        if let Some(f) = v {
+            ensure!(
+                f.is_finite() && f >= b.lo && f <= b.hi,
+                "{name}: expected a force in the grid's range [{}, {}] N, found {f}",
+                b.lo,
+                b.hi
+            );
+        }
+    }
+    if let (Some(h), Some(f)) = (r.largest_force_held, r.smallest_force_fell) {
+        ensure!(h < f, "expected largest_force_held_N below smallest_force_fell_N, found {h} and {f}");
+    }
+    if let Some(f) = r.first_largest_held {
+        ensure!(
+            f.is_finite() && f >= b.lo && f <= b.hi,
+            "first_bisection_held_N: expected a force in [{}, {}] N, found {f}",
+            b.lo,
+            b.hi
+        );
+    }
+    ensure!(r.trials >= 1, "trials: expected at least 1, found {}", r.trials);
+    ensure!(r.restarts <= r.trials, "restarts: expected at most the trials ({}), found {}", r.trials, r.restarts);
+    for (name, v) in [
+        ("max_roll_deg", r.max_roll_deg),
+        ("max_pitch_deg", r.max_pitch_deg),
+        ("lateral_displacement_m", r.lateral_displacement),
+        ("displacement_along_push_m", r.displacement_along_push),
+    ] {
+        if let Some(x) = v {
+            ensure!(x.is_finite(), "{name}: expected a finite number, found {x}");
+        }
+    }
+    Ok(())
 }
 
 /// Merges shard files into the rows of the whole grid (cell order), checking that they come from
@@ -146,7 +191,9 @@ pub fn read_csv(path: &Path) -> Result<SweepFile> {
 pub fn merge(files: &[SweepFile]) -> Result<(SweepGrid, Vec<CellResult>)> {
     let first = files.first().ok_or_else(|| anyhow!("expected at least one shard file to merge, found none"))?;
     let grid = first.grid;
-    let mut slots: Vec<Option<(usize, usize, CellResult)>> = vec![None; grid.cell_count()];
+    // Cells found, by index: a map (not a vector of every cell) so that a grid line with many
+    // cells and few rows costs only its rows.
+    let mut slots: std::collections::BTreeMap<usize, (usize, usize, CellResult)> = Default::default();
     for (fi, f) in files.iter().enumerate() {
         ensure!(
             f.grid == grid,
@@ -167,6 +214,7 @@ pub fn merge(files: &[SweepFile]) -> Result<(SweepGrid, Vec<CellResult>)> {
                     grid.phases
                 )
             })?;
+            check_row(&grid, &r).with_context(|| format!("{} line {line}", f.name))?;
             ensure!(
                 f.shard.contains(c.index),
                 "{} line {line}: cell {} (direction {}°, phase {}) does not belong to shard {} that the file declares",
@@ -176,7 +224,7 @@ pub fn merge(files: &[SweepFile]) -> Result<(SweepGrid, Vec<CellResult>)> {
                 c.phase,
                 f.shard
             );
-            if let Some((pf, pl, _)) = slots[c.index] {
+            if let Some(&(pf, pl, _)) = slots.get(&c.index) {
                 bail!(
                     "cell (direction {}°, phase {}) appears twice: in {} line {pl} and in {} line {line}",
                     c.direction_deg,
@@ -185,15 +233,15 @@ pub fn merge(files: &[SweepFile]) -> Result<(SweepGrid, Vec<CellResult>)> {
                     f.name
                 );
             }
-            slots[c.index] = Some((fi, line, r));
+            slots.insert(c.index, (fi, line, r));
         }
     }
-    let missing: Vec<usize> = (0..slots.len()).filter(|&i| slots[i].is_none()).collect();
-    if !missing.is_empty() {
-        let examples: Vec<String> = missing
-            .iter()
+    let missing = grid.cell_count() - slots.len();
+    if missing > 0 {
+        let examples: Vec<String> = (0..grid.cell_count())
+            .filter(|i| !slots.contains_key(i))
             .take(5)
-            .map(|&i| {
+            .map(|i| {
                 let c = grid.cell(i);
                 format!("(direction {}°, phase {})", c.direction_deg, c.phase)
             })
@@ -201,9 +249,9 @@ pub fn merge(files: &[SweepFile]) -> Result<(SweepGrid, Vec<CellResult>)> {
         let mut msg = format!(
             "expected all {} cells of the grid, found {} missing: {}{}",
             grid.cell_count(),
-            missing.len(),
+            missing,
             examples.join(", "),
-            if missing.len() > 5 { ", …" } else { "" }
+            if missing > 5 { ", …" } else { "" }
         );
         let n = first.shard.count;
         if files.iter().all(|f| f.shard.count == n) {
@@ -217,5 +265,5 @@ pub fn merge(files: &[SweepFile]) -> Result<(SweepGrid, Vec<CellResult>)> {
         }
         bail!(msg);
     }
-    Ok((grid, slots.into_iter().map(|s| s.expect("checked").2).collect()))
+    Ok((grid, slots.into_values().map(|s| s.2).collect()))
 }

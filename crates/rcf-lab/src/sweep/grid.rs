@@ -15,6 +15,17 @@ use std::str::FromStr;
 /// do not merge with old ones.
 pub const SCENARIO: &str = "trot-in-place-v1";
 
+/// Most push directions of a grid (0.1° apart).
+pub const MAX_DIRECTIONS: usize = 3600;
+/// Most push phases of a grid.
+pub const MAX_PHASES: usize = 1000;
+/// Most halvings of a cell's bisection (2^30: a tolerance of 1 µN over 1 kN).
+pub const MAX_BISECTION_STEPS: u32 = 30;
+/// Longest push of a sweep \[s\].
+pub const MAX_PUSH_DURATION_S: f64 = 60.0;
+/// Most check pushes below the largest push held per cell.
+pub const MAX_CHECKS: usize = 100;
+
 /// The grid of a sweep: `directions` push directions evenly over 0–360° (from 0°), `phases`
 /// push phases evenly over \[0, 1) (from 0), one bisection per cell.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -52,12 +63,37 @@ pub struct Cell {
 }
 
 impl SweepGrid {
-    /// Checks the numbers.
+    /// Checks the numbers: 1–[`MAX_DIRECTIONS`] directions, 1–[`MAX_PHASES`] phases, a valid
+    /// bisection of at most [`MAX_BISECTION_STEPS`] halvings, a push of at most
+    /// [`MAX_PUSH_DURATION_S`] and at most [`MAX_CHECKS`] check pushes.
     pub fn validate(&self) -> Result<()> {
-        ensure!(self.directions >= 1, "a sweep needs at least 1 direction, found {}", self.directions);
-        ensure!(self.phases >= 1, "a sweep needs at least 1 phase, found {}", self.phases);
+        ensure!(
+            (1..=MAX_DIRECTIONS).contains(&self.directions),
+            "a sweep needs 1 to {MAX_DIRECTIONS} directions, found {}",
+            self.directions
+        );
+        ensure!(
+            (1..=MAX_PHASES).contains(&self.phases),
+            "a sweep needs 1 to {MAX_PHASES} phases, found {}",
+            self.phases
+        );
         self.bisection.validate()?;
-        check_duration(self.duration)
+        let b = &self.bisection;
+        let steps = ((b.hi - b.lo) / b.tolerance).log2();
+        ensure!(
+            steps <= MAX_BISECTION_STEPS as f64,
+            "the force tolerance must be at least (max − min) / 2^{MAX_BISECTION_STEPS} = {} N, found {}",
+            (b.hi - b.lo) / (1u64 << MAX_BISECTION_STEPS) as f64,
+            b.tolerance
+        );
+        check_duration(self.duration)?;
+        ensure!(
+            self.duration <= MAX_PUSH_DURATION_S,
+            "push duration must be at most {MAX_PUSH_DURATION_S} s, found {}",
+            self.duration
+        );
+        ensure!(self.checks <= MAX_CHECKS, "at most {MAX_CHECKS} check pushes per cell, found {}", self.checks);
+        Ok(())
     }
 
     /// Number of cells.
@@ -182,6 +218,46 @@ impl Shard {
     pub fn validate(&self) -> Result<()> {
         ensure!(self.count >= 1 && self.index < self.count, "expected a shard i/N with i < N, found {self}");
         Ok(())
+    }
+
+    /// The shard of this process from a cluster scheduler's environment, read through `var`
+    /// (`std::env::var` in the CLI):
+    ///
+    /// - Slurm job arrays: `SLURM_ARRAY_TASK_ID` − `SLURM_ARRAY_TASK_MIN` (0 when unset) of
+    ///   `SLURM_ARRAY_TASK_COUNT` (an array of consecutive task ids, e.g. `--array=0-7` or `1-8`);
+    /// - Kubernetes Indexed Jobs: `JOB_COMPLETION_INDEX` of `RCF_SHARD_COUNT` (Kubernetes does not
+    ///   pass the completion count to the pod: set it to the Job's `completions`).
+    ///
+    /// An error naming the variable when neither is set or a value is not a valid shard.
+    pub fn from_env(var: &dyn Fn(&str) -> Option<String>) -> Result<Shard> {
+        let num = |k: &str| -> Result<Option<usize>> {
+            var(k)
+                .map(|v| {
+                    v.trim().parse::<usize>().map_err(|_| anyhow!("{k}: expected a whole number ≥ 0, found '{v}'"))
+                })
+                .transpose()
+        };
+        let (index, count) = if let Some(id) = num("SLURM_ARRAY_TASK_ID")? {
+            let count = num("SLURM_ARRAY_TASK_COUNT")?
+                .ok_or_else(|| anyhow!("SLURM_ARRAY_TASK_COUNT: expected the array's task count, found it unset"))?;
+            let min = num("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
+            let index = id.checked_sub(min).ok_or_else(|| {
+                anyhow!("SLURM_ARRAY_TASK_ID: expected a task id ≥ SLURM_ARRAY_TASK_MIN ({min}), found {id}")
+            })?;
+            (index, count)
+        } else if let Some(index) = num("JOB_COMPLETION_INDEX")? {
+            let count = num("RCF_SHARD_COUNT")?.ok_or_else(|| {
+                anyhow!("RCF_SHARD_COUNT: expected the Indexed Job's completions (a shard count), found it unset")
+            })?;
+            (index, count)
+        } else {
+            bail!(
+                "--shard auto: expected SLURM_ARRAY_TASK_ID (a Slurm job array) or JOB_COMPLETION_INDEX (a Kubernetes Indexed Job) in the environment, found neither"
+            );
+        };
+        let shard = Shard { index, count };
+        shard.validate().context("--shard auto")?;
+        Ok(shard)
     }
 
     /// True when cell `cell_index` belongs to this shard (of a valid shard: [`Shard::validate`]).

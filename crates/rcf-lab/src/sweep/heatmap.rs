@@ -69,6 +69,7 @@ pub fn write_heatmap(path: &Path, grid: &SweepGrid, rows: &[CellResult]) -> Resu
         RGBColor(r, g, b)
     };
     let (w, h) = (360.0 / grid.directions as f64, 1.0 / grid.phases as f64);
+    crate::output::refuse_symlink(path)?;
     let root = SVGBackend::new(path, (1000, 600)).into_drawing_area();
     root.fill(&WHITE)?;
     let (plot, notes) = root.split_vertically(560);

@@ -13,7 +13,7 @@ pub fn standing_q(model: &Model, lift: f64) -> Vec<f64> {
     // Lowest foot-sphere centre on z = r.
     let zmin = hyq::FOOT_FRAMES
         .iter()
-        .map(|f| rd::frame_position(model, &data, model.frame_id(f).unwrap()).z)
+        .map(|f| rd::frame_position(model, &data, model.frame_id(f).unwrap()).unwrap().z)
         .fold(f64::INFINITY, f64::min);
     q[2] += hyq::FOOT_RADIUS - zmin + lift;
     q

@@ -1,0 +1,117 @@
+//! Regression tests of issue #16 for the dynamics crate: calls documented as never panicking
+//! return errors for a frame out of range or a `Data` of another model, and the URDF loader
+//! rejects what it used to accept silently or crash on (deep nesting, unbounded files, revolute
+//! joints without limits, impossible inertias), with messages that read right.
+
+use nalgebra::DMatrix;
+use rcf_dynamics::*;
+
+fn two_link_urdf(joint_type: &str, limit: &str, inertia: &str) -> String {
+    format!(
+        r#"<robot name="t">
+  <link name="a"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+  <link name="b"><inertial><mass value="1"/>{inertia}</inertial></link>
+  <joint name="j" type="{joint_type}"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>{limit}</joint>
+</robot>"#
+    )
+}
+
+const LIMIT: &str = r#"<limit lower="-1" upper="1" effort="10" velocity="5"/>"#;
+const INERTIA: &str = r#"<inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/>"#;
+
+#[test]
+fn frame_functions_reject_a_frame_index_out_of_range() {
+    let m = hyq::model();
+    let mut d = Data::new(&m);
+    forward_kinematics(&m, &mut d, &hyq::standing(&m)).unwrap();
+    let bad = m.frames.len();
+    let want = DynamicsError::FrameOutOfRange { frame: bad, count: m.frames.len() };
+    assert_eq!(frame_placement(&m, &d, bad).unwrap_err(), want);
+    assert!(frame_position(&m, &d, usize::MAX).unwrap_err().to_string().contains("not a frame"));
+    let rf = ReferenceFrame::World;
+    assert_eq!(frame_velocity(&m, &d, bad, rf).unwrap_err(), want);
+    assert_eq!(frame_acceleration(&m, &d, bad, rf).unwrap_err(), want);
+    assert_eq!(frame_classical_acceleration(&m, &d, bad, rf).unwrap_err(), want);
+    assert_eq!(frame_jacobian_drift(&m, &d, bad, rf).unwrap_err(), want);
+    let mut j = DMatrix::zeros(6, m.nv);
+    assert_eq!(frame_jacobian(&m, &d, bad, rf, &mut j).unwrap_err(), want);
+}
+
+#[test]
+fn algorithms_reject_a_data_made_for_another_model() {
+    let m = hyq::model();
+    let small = model_from_urdf_str(&two_link_urdf("revolute", LIMIT, INERTIA), RootJoint::Fixed).unwrap();
+    let mut d = Data::new(&small);
+    let q = hyq::standing(&m);
+    let v = vec![0.0; m.nv];
+    let is_mismatch =
+        |e: DynamicsError| matches!(e, DynamicsError::DataMismatch { .. }) && e.to_string().contains("another model");
+    assert!(is_mismatch(forward_kinematics(&m, &mut d, &q).unwrap_err()));
+    assert!(is_mismatch(forward_kinematics_vel(&m, &mut d, &q, &v).unwrap_err()));
+    assert!(is_mismatch(rnea(&m, &mut d, &q, &v, &v).unwrap_err()));
+    assert!(is_mismatch(nonlinear_effects(&m, &mut d, &q, &v).unwrap_err()));
+    assert!(is_mismatch(generalized_gravity(&m, &mut d, &q).unwrap_err()));
+    assert!(is_mismatch(crba(&m, &mut d, &q).unwrap_err()));
+    assert!(is_mismatch(aba(&m, &mut d, &q, &v, &v, None).unwrap_err()));
+    assert!(is_mismatch(update_frame_placements(&m, &mut d).unwrap_err()));
+    assert!(is_mismatch(frame_placement(&m, &d, 0).unwrap_err()));
+}
+
+#[test]
+fn a_urdf_nested_100000_deep_is_an_error_not_a_stack_overflow() {
+    let n = 100_000;
+    let text = format!("<robot name=\"x\">{}{}</robot>", "<a>".repeat(n), "</a>".repeat(n));
+    let e = model_from_urdf_str(&text, RootJoint::FreeFlyer).unwrap_err();
+    assert!(e.to_string().contains("nest deeper than"), "{e}");
+    // Comments, declarations and self-closing tags do not count as nesting.
+    let ok = two_link_urdf("revolute", LIMIT, INERTIA).replace("<robot", "<?xml version=\"1.0\"?><!-- a > b --><robot");
+    assert!(model_from_urdf_str(&ok, RootJoint::FreeFlyer).is_ok());
+}
+
+#[test]
+fn an_endless_urdf_file_is_an_error_not_a_hang() {
+    let t0 = std::time::Instant::now();
+    let e = model_from_urdf_file(std::path::Path::new("/dev/zero"), RootJoint::FreeFlyer).unwrap_err();
+    assert!(e.to_string().contains("at most"), "{e}");
+    assert!(t0.elapsed().as_secs_f64() < 20.0);
+}
+
+#[test]
+fn a_revolute_or_prismatic_joint_without_limit_is_an_error() {
+    for t in ["revolute", "prismatic"] {
+        let e = model_from_urdf_str(&two_link_urdf(t, "", INERTIA), RootJoint::FreeFlyer).unwrap_err();
+        assert!(matches!(&e, DynamicsError::InvalidLimits { joint, .. } if joint == "j"), "{e}");
+        assert!(e.to_string().contains("<limit>"), "{e}");
+    }
+    // A continuous joint needs none.
+    assert!(model_from_urdf_str(&two_link_urdf("continuous", "", INERTIA), RootJoint::FreeFlyer).is_ok());
+}
+
+#[test]
+fn an_inertia_breaking_the_triangle_inequality_is_an_error() {
+    let bad = r#"<inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.1"/>"#;
+    let e = model_from_urdf_str(&two_link_urdf("revolute", LIMIT, bad), RootJoint::FreeFlyer).unwrap_err();
+    assert!(matches!(&e, DynamicsError::InertiaTriangleInequality { element, .. } if element == "link 'b'"), "{e}");
+    // A thin rod (0, I, I) is the limit case and loads.
+    let rod = r#"<inertia ixx="0" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/>"#;
+    assert!(model_from_urdf_str(&two_link_urdf("revolute", LIMIT, rod), RootJoint::FreeFlyer).is_ok());
+}
+
+#[test]
+fn urdf_messages_name_things_once_and_say_what_is_wrong() {
+    let neg = two_link_urdf("revolute", LIMIT, INERTIA).replacen(
+        r#"<link name="b"><inertial><mass value="1"/>"#,
+        r#"<link name="b"><inertial><mass value="-1"/>"#,
+        1,
+    );
+    let e = model_from_urdf_str(&neg, RootJoint::FreeFlyer).unwrap_err().to_string();
+    assert!(e.starts_with("link 'b': mass") && !e.contains("link 'link"), "{e}");
+    let sphere = two_link_urdf("revolute", LIMIT, INERTIA).replace(
+        "</inertial></link>\n  <joint",
+        "</inertial><collision><geometry><sphere radius=\"-0.1\"/></geometry></collision></link>\n  <joint",
+    );
+    let e = model_from_urdf_str(&sphere, RootJoint::FreeFlyer).unwrap_err().to_string();
+    assert!(e.contains("finite and ≥ 0") && e.contains("-0.1"), "{e}");
+    let e = model_from_urdf_str(&two_link_urdf("hinge", LIMIT, INERTIA), RootJoint::FreeFlyer).unwrap_err().to_string();
+    assert!(e.contains("spherical"), "{e}");
+}
