@@ -17,6 +17,7 @@ use crate::inverse_dynamics::contact_consistent_torques;
 use crate::kinematic_adjustment::{horizontal_to_base, Attitude};
 use crate::leg_ik::{hyq_legs, LegError, LegGeometry};
 use crate::output_filter::{sigma_f2, FilterParams, LegFilter, StepDepthMode};
+use crate::plausibility::{PlausibilityParams, SensorCheck};
 use crate::push_recovery::{
     capture_offsets_with, capture_time, pendulum_acceleration, CaptureModel, PushRecoveryParams,
 };
@@ -162,12 +163,37 @@ pub enum Status {
 }
 
 /// Faults reported in the status.
+///
+/// The reaction to a measurement fault (non-finite or implausible, [`crate::plausibility`]): the
+/// tick uses the last valid measurement and reports the fault in [`Output::status`], while the
+/// status machine and the gait carry on (a short fault is ridden through); once the fault has
+/// lasted [`PlausibilityParams::hold_time`] the controller only damps the joints (`−kd_stance q̇`,
+/// from the current velocities where they are plausible), so that the robot sits down slowly
+/// instead of acting on garbage. When the data is sane again after damping, the robot stands up
+/// again from where its feet are (over `stand_up_time`) and walks again if the command says so.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Fault {
     /// A sensor value was not finite; the tick used the last valid measurement.
     NonFiniteMeasurement,
     /// The dynamics produced a non-finite torque; damping only.
     NonFiniteTorque,
+    /// An encoder read beyond its joint's limits by more than the margin.
+    EncoderOutOfRange {
+        /// The joint (leg order LF, RF, LH, RH; HAA, HFE, KFE each).
+        joint: usize,
+    },
+    /// An encoder's step between ticks is not explained by its measured velocity.
+    EncoderJump {
+        /// The joint.
+        joint: usize,
+    },
+    /// An encoder stayed bit-identical while its joint's torque changed.
+    EncoderFrozen {
+        /// The joint.
+        joint: usize,
+    },
+    /// An IMU rate or specific force beyond physical bounds.
+    ImuImplausible,
 }
 
 /// Controller parameters (SI units). Defaults in [`ControllerParams::default`].
@@ -235,6 +261,8 @@ pub struct ControllerParams {
     /// The trunk acceleration the inverse dynamics asks for while stepping (default
     /// [`StanceModel::Pendulum`], the paper's Fig. 5 model; docs/paper-map.md).
     pub stance_model: StanceModel,
+    /// Sensor plausibility checks and the fault hold time ([`crate::plausibility`]).
+    pub plausibility: PlausibilityParams,
 }
 
 /// What the stance legs do to the trunk in the inverse dynamics (Sec. III-C) while stepping.
@@ -278,6 +306,7 @@ impl Default for ControllerParams {
             max_acceleration: 0.5,
             id_loaded_legs_only: false,
             stance_model: StanceModel::Pendulum,
+            plausibility: PlausibilityParams::default(),
         }
     }
 }
@@ -344,7 +373,17 @@ impl ControllerParams {
         }
         positive("max_acceleration", self.max_acceleration)?;
         non_negative("odometry_settle_time", self.odometry_settle_time)?;
-        positive("velocity_filter_tau", self.velocity_filter_tau)
+        positive("velocity_filter_tau", self.velocity_filter_tau)?;
+        let s = &self.plausibility;
+        non_negative("plausibility.limit_margin", s.limit_margin)?;
+        positive("plausibility.jump_margin", s.jump_margin)?;
+        positive("plausibility.anchor_time", s.anchor_time)?;
+        non_negative("plausibility.resync_time", s.resync_time)?;
+        positive("plausibility.frozen_time", s.frozen_time)?;
+        non_negative("plausibility.frozen_torque_change", s.frozen_torque_change)?;
+        positive("plausibility.max_angular_velocity", s.max_angular_velocity)?;
+        positive("plausibility.max_specific_force", s.max_specific_force)?;
+        non_negative("plausibility.hold_time", s.hold_time)
     }
 }
 
@@ -481,6 +520,16 @@ pub struct ControllerState {
     /// The last tick's joint torques by source, before saturation \[N·m\]: inverse-dynamics
     /// feed-forward, trunk controller (Eq. 16), joint PD. For diagnosis.
     pub torque_parts: TorqueParts,
+    /// The sensor plausibility checks' memory and since when the measurement has been faulty.
+    pub sensor_check: SensorCheck,
+}
+
+impl ControllerState {
+    /// The status a tick reports ([`Output::status`]): this tick's measurement fault if the
+    /// measurement was faulty (held over or damped), else the status machine's.
+    pub fn reported_status(&self) -> Status {
+        self.sensor_check.last_fault.map_or(self.status, Status::Fault)
+    }
 }
 
 /// Joint torques by source \[N·m\] (see [`ControllerState::torque_parts`]).
@@ -593,6 +642,10 @@ pub struct RigidBodyTerms {
     pub foot_jacobians: [SMatrix<f64, 3, NV>; 4],
 }
 
+/// The largest joint velocity reading damping acts on \[rad/s\] (above: not plausible for HyQ's
+/// 12 rad/s joints; the last valid reading is used).
+pub const MAX_DAMPED_VELOCITY: f64 = 20.0;
+
 /// The Reactive Controller Framework's motion generation with joint-space control.
 #[derive(Debug, Clone)]
 pub struct Controller {
@@ -610,6 +663,8 @@ pub struct Controller {
     a: Vec<f64>,
     jac: DMatrix<f64>,
     effort: [f64; NJ],
+    /// Joint position limits \[rad\]: lower, upper.
+    position_limits: [[f64; NJ]; 2],
     /// Total mass \[kg\].
     mass: f64,
 }
@@ -675,8 +730,12 @@ impl Controller {
         let command = Command::default();
         let cpg = Cpg::new(cpg_params(&command))?;
         let mut effort = [0.0; NJ];
+        let mut position_limits = [[0.0; NJ]; 2];
         for (k, e) in effort.iter_mut().enumerate() {
-            *e = model.joints[model.v_joint[dynamics::JOINTS.start + k]].limits.effort;
+            let limits = model.joints[model.v_joint[dynamics::JOINTS.start + k]].limits;
+            *e = limits.effort;
+            position_limits[0][k] = limits.lower;
+            position_limits[1][k] = limits.upper;
         }
         let origins = nominal.origins;
         Ok(Self {
@@ -707,12 +766,14 @@ impl Controller {
                 stance_time: [0.0; 4],
                 trunk_active: false,
                 torque_parts: TorqueParts::default(),
+                sensor_check: SensorCheck::default(),
             },
             q: vec![0.0; model.nq],
             v: vec![0.0; model.nv],
             a: vec![0.0; model.nv],
             jac: DMatrix::zeros(6, model.nv),
             effort,
+            position_limits,
             model,
         })
     }
@@ -744,8 +805,9 @@ impl Controller {
     /// One control tick: Fig. 2's blocks in order. Never returns non-finite torques; an error
     /// only if a rigid-body algorithm of the controller's own model fails.
     pub fn step(&mut self, m: &Measurement) -> Result<Output, ControlError> {
-        let Some((meas, fault)) = self.accept(m) else {
-            return Ok(self.damp_only(Fault::NonFiniteMeasurement));
+        let (meas, fault) = match self.accept(m) {
+            Ok(accepted) => accepted,
+            Err(f) => return Ok(self.damp_only(f, Some(m))),
         };
         self.start_clock(&meas);
         let att = TrunkAttitude::from_imu(&meas.imu); // roll, pitch, rates, R_b^h: once per tick
@@ -781,12 +843,39 @@ impl Controller {
     /// The measurement this tick acts on and its fault: `m` when every value is finite (it becomes
     /// the last valid measurement), else the last valid measurement with
     /// [`Fault::NonFiniteMeasurement`]; `None` when there is none yet.
-    fn accept(&mut self, m: &Measurement) -> Option<(Measurement, Option<Fault>)> {
-        if m.is_finite() {
-            self.state.last_measurement = Some(*m);
-            Some((*m, None))
+    fn accept(&mut self, m: &Measurement) -> Result<(Measurement, Option<Fault>), Fault> {
+        let fault = if m.is_finite() {
+            let [lower, upper] = &self.position_limits;
+            self.state.sensor_check.check(m, lower, upper, self.params.dt, &self.params.plausibility)
         } else {
-            self.state.last_measurement.map(|last| (last, Some(Fault::NonFiniteMeasurement)))
+            Some(Fault::NonFiniteMeasurement)
+        };
+        self.state.sensor_check.last_fault = fault;
+        let Some(f) = fault else {
+            self.recover();
+            self.state.last_measurement = Some(*m);
+            return Ok((*m, None));
+        };
+        let check = &mut self.state.sensor_check;
+        let since = *check.fault_since.get_or_insert(m.time);
+        let held_out = m.time.is_finite() && m.time - since >= self.params.plausibility.hold_time;
+        match self.state.last_measurement {
+            Some(last) if !held_out => Ok((last, Some(f))),
+            _ => {
+                check.damped = true;
+                Err(f)
+            }
+        }
+    }
+
+    /// Sane data after a fault: after damping only, the robot stands up again from where its feet
+    /// are (the stand-up restarts at this tick, [`Controller::start_clock`]).
+    fn recover(&mut self) {
+        let check = &mut self.state.sensor_check;
+        check.fault_since = None;
+        if std::mem::take(&mut check.damped) {
+            self.state.status = Status::StandingUp;
+            self.state.status_since = None;
         }
     }
 
@@ -1201,12 +1290,12 @@ impl Controller {
     /// any, in the status.
     fn finish(&mut self, tau: [f64; NJ], joints: &JointTargets, fault: Option<Fault>) -> Output {
         if tau.iter().any(|t| !t.is_finite()) {
-            return self.damp_only(Fault::NonFiniteTorque);
+            return self.damp_only(Fault::NonFiniteTorque, None);
         }
-        if let Some(f) = fault {
-            self.state.status = Status::Fault(f);
-        }
-        Output { tau, q_des: joints.q, qd_des: joints.qd, status: self.state.status, ik_clamped: joints.clamped }
+        // A measurement fault held over: reported, while the status machine carries on (the gait
+        // goes on through a short fault on the last valid measurement).
+        let status = fault.map_or(self.state.status, Status::Fault);
+        Output { tau, q_des: joints.q, qd_des: joints.qd, status, ik_clamped: joints.clamped }
     }
 
     fn set_status(&mut self, s: Status, t: f64) {
@@ -1214,8 +1303,10 @@ impl Controller {
         self.state.status_since = Some(t);
     }
 
-    /// Damping only (a safe reaction to a fault with no valid measurement to hold).
-    fn damp_only(&mut self, f: Fault) -> Output {
+    /// Damping only (a safe reaction to a fault with no valid measurement to hold, or held too
+    /// long): `−kd_stance q̇` with the velocities of `current` where they are finite and below
+    /// [`MAX_DAMPED_VELOCITY`], else of the last valid measurement.
+    fn damp_only(&mut self, f: Fault, current: Option<&Measurement>) -> Output {
         self.state.status = Status::Fault(f);
         let mut out = Output {
             tau: [0.0; NJ],
@@ -1226,8 +1317,12 @@ impl Controller {
         };
         if let Some(m) = self.state.last_measurement {
             for k in 0..NJ {
+                let v = current
+                    .map(|c| c.joint_velocity[k])
+                    .filter(|v| v.abs() <= MAX_DAMPED_VELOCITY)
+                    .unwrap_or(m.joint_velocity[k]);
                 out.q_des[k] = m.joint_position[k];
-                out.tau[k] = (-self.params.kd_stance * m.joint_velocity[k]).clamp(-self.effort[k], self.effort[k]);
+                out.tau[k] = (-self.params.kd_stance * v).clamp(-self.effort[k], self.effort[k]);
             }
         }
         out

@@ -11,6 +11,7 @@ pub mod inverse_dynamics;
 pub mod kinematic_adjustment;
 pub mod leg_ik;
 pub mod output_filter;
+pub mod plausibility;
 pub mod push_recovery;
 pub mod touchdown;
 pub mod trunk;

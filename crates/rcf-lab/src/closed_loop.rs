@@ -58,18 +58,21 @@ pub struct ClosedLoop {
     pub controller: Controller,
     /// The last controller output.
     pub last: Option<Output>,
+    /// Sensor faults injected into the controller's measurements (none by default).
+    pub faults: crate::sensor_faults::SensorFaults,
 }
 
 impl ClosedLoop {
     /// Pairs a world and a controller whose period equals the world's time step.
     pub fn new(world: World, params: ControllerParams) -> Result<Self, rcf_control::controller::ControlError> {
         let controller = Controller::new(world.model().clone(), ControllerParams { dt: world.dt(), ..params })?;
-        Ok(Self { world, controller, last: None })
+        Ok(Self { world, controller, last: None, faults: Default::default() })
     }
 
     /// One control tick and one simulation step.
     pub fn step(&mut self) -> Result<Output, LoopError> {
-        let m = measurement(self.world.sensors())?;
+        let mut m = measurement(self.world.sensors())?;
+        self.faults.apply(&mut m);
         let out = self.controller.step(&m)?;
         self.world.step(&out.tau)?;
         self.last = Some(out);

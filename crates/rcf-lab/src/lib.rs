@@ -15,4 +15,5 @@ pub mod plot;
 pub mod reproduce;
 pub mod run_log;
 pub mod scenario;
+pub mod sensor_faults;
 pub mod sweep;

@@ -158,7 +158,7 @@ impl RunLog {
         row[C_TRUNK] = if st.trunk_active { 1.0 } else { 0.0 };
         row[C_DYC..C_DYC + 4].copy_from_slice(&st.capture_offsets);
         self.values.extend_from_slice(&row);
-        self.status.push(st.status);
+        self.status.push(st.reported_status());
     }
 
     /// The values of the numeric column `name` (`None` for an unknown name or `status`).
@@ -252,6 +252,10 @@ pub fn status_name(s: Status) -> &'static str {
         Status::Stopping => "stopping",
         Status::Fault(Fault::NonFiniteMeasurement) => "fault_non_finite_measurement",
         Status::Fault(Fault::NonFiniteTorque) => "fault_non_finite_torque",
+        Status::Fault(Fault::EncoderOutOfRange { .. }) => "fault_encoder_out_of_range",
+        Status::Fault(Fault::EncoderJump { .. }) => "fault_encoder_jump",
+        Status::Fault(Fault::EncoderFrozen { .. }) => "fault_encoder_frozen",
+        Status::Fault(Fault::ImuImplausible) => "fault_imu_implausible",
     }
 }
 

@@ -4,9 +4,12 @@
 
 use super::error::fmt_num;
 use super::run::{PendingPush, PushStart, Pushes, Scheduled};
-use super::schema::{AxesName, CaptureModelName, InverseDynamicsLegs, NoiseLevel, Pair, StanceModelName, TerrainKind};
+use super::schema::{
+    AxesName, CaptureModelName, InverseDynamicsLegs, NoiseLevel, Pair, SensorFaultKind, StanceModelName, TerrainKind,
+};
 use super::{Scenario, ScenarioError, ScenarioRun};
 use crate::closed_loop::{ClosedLoop, START_PENETRATION};
+use crate::sensor_faults::{FaultKind, FaultWindow, SensorFaults};
 use rcf_control::controller::{Command, ControlError, ControllerParams, StanceModel};
 use rcf_control::cpg::CpgError;
 use rcf_control::output_filter::StepDepthMode;
@@ -39,6 +42,7 @@ impl Scenario {
         let mut world = self.place_robot(robot, terrain)?;
         let pushes = self.add_pushes(&mut world)?;
         let mut cl = ClosedLoop::new(world, self.controller_params()).map_err(|e| self.robot_err(key, e))?;
+        cl.faults = self.sensor_faults();
         let schedule = self.commands(&mut cl)?;
         Ok(ScenarioRun::start(self, cl, schedule, pushes))
     }
@@ -84,13 +88,46 @@ impl Scenario {
         .map_err(|e| self.terrain_err(e))
     }
 
-    /// The simulator's configuration: the defaults with the file's sensor noise and seed.
+    /// The simulator's configuration: the defaults with the file's sensor noise (scaled), encoder
+    /// bias, delays and seed.
     fn sim_config(&self) -> SimConfig {
-        let sensors = match self.sensors.noise {
+        let spec = &self.sensors;
+        let mut sensors = match spec.noise {
             NoiseLevel::None => SensorConfig::default(),
             NoiseLevel::Typical => SensorConfig::typical(),
         };
-        SimConfig { sensors, seed: self.sensors.seed.unwrap_or(self.seed), ..SimConfig::default() }
+        if let Some(k) = spec.noise_scale {
+            for n in [&mut sensors.joint_position, &mut sensors.joint_velocity, &mut sensors.joint_torque] {
+                n.std *= k;
+            }
+            for n in
+                [&mut sensors.imu_orientation, &mut sensors.imu_angular_velocity, &mut sensors.imu_linear_acceleration]
+            {
+                n.std *= k;
+            }
+        }
+        if let Some(b) = spec.encoder_bias {
+            sensors.joint_position.bias = b;
+        }
+        sensors.encoder_delay = spec.encoder_delay.unwrap_or(sensors.encoder_delay);
+        sensors.imu_delay = spec.imu_delay.unwrap_or(sensors.imu_delay);
+        SimConfig { sensors, seed: spec.seed.unwrap_or(self.seed), ..SimConfig::default() }
+    }
+
+    /// The injected sensor faults of `sensors.fault`.
+    fn sensor_faults(&self) -> SensorFaults {
+        let windows = self.sensors.fault.iter().map(|f| {
+            let v = f.value.unwrap_or(0.0);
+            let kind = match f.kind {
+                SensorFaultKind::Dropout => FaultKind::Dropout,
+                SensorFaultKind::Stuck => FaultKind::Stuck,
+                SensorFaultKind::Offset => FaultKind::Offset(v),
+                SensorFaultKind::Noise => FaultKind::Noise(v),
+                SensorFaultKind::ImuRate => FaultKind::ImuRate(v),
+            };
+            FaultWindow { kind, at: f.at, duration: f.duration }
+        });
+        SensorFaults::new(windows.collect())
     }
 
     /// The world with the robot at the origin in the pose of `closed_loop::hyq_on` (feet

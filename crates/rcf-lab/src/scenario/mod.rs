@@ -71,8 +71,8 @@ pub use parse::MAX_SCENARIO_BYTES;
 pub use run::{RunSummary, ScenarioRun};
 pub use schema::{
     AxesName, BoxSpec, CaptureModelName, CommandEntry, ControllerSwitches, DisturbanceSpec, ExpectSpec, GaitName,
-    GaitSpec, InverseDynamicsLegs, LogSpec, NoiseLevel, Pair, RobotModel, RobotSpec, Scenario, SensorSpec,
-    StanceModelName, TerrainKind, TerrainSpec,
+    GaitSpec, InverseDynamicsLegs, LogSpec, NoiseLevel, Pair, RobotModel, RobotSpec, Scenario, SensorFaultKind,
+    SensorFaultSpec, SensorSpec, StanceModelName, TerrainKind, TerrainSpec,
 };
 pub use trace::{trace, TraceError, TraceOptions};
 pub use validate::{MAX_BOX_HEIGHT_M, MAX_SCHEDULE_ENTRIES, MAX_TERRAIN_HEIGHT_M};

@@ -430,14 +430,73 @@ pub enum NoiseLevel {
     Typical,
 }
 
-/// `[sensors]`.
-#[derive(Debug, Clone, Copy, Default, Deserialize)]
+/// `[sensors]`: noise, bias and delays of the simulated sensors, and faults injected between the
+/// sensors and the controller (which the controller's plausibility checks should catch).
+///
+/// ```toml
+/// [sensors]
+/// noise = "typical"
+/// noise_scale = 2.0        # twice the typical standard deviations
+/// encoder_bias = 0.01      # [rad] on every joint position
+/// encoder_delay = 2        # [simulation steps]
+/// imu_delay = 1
+/// fault = [
+///   { kind = "dropout", at = 4.0, duration = 0.1 },           # encoders read zero
+///   { kind = "stuck", at = 6.0, duration = 0.1 },             # encoders repeat one reading
+///   { kind = "offset", at = 8.0, duration = 0.1, value = 0.5 },  # [rad]
+///   { kind = "noise", at = 9.0, duration = 0.1, value = 1e3 },   # uniform, amplitude [rad]
+///   { kind = "imu_rate", at = 9.5, duration = 0.1, value = 1e3 }, # [rad/s] on every axis
+/// ]
+/// ```
+#[derive(Debug, Clone, Default, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SensorSpec {
     /// `none` (default) or `typical`.
     pub noise: NoiseLevel,
     /// Seed of the noise (default: the scenario's `seed`).
     pub seed: Option<u64>,
+    /// Scale of every standard deviation of `noise`, in [0, 1000] (default 1).
+    pub noise_scale: Option<f64>,
+    /// Constant offset of every joint position reading \[rad\], |bias| ≤ 1 (default 0).
+    pub encoder_bias: Option<f64>,
+    /// Delay of the encoder readings \[simulation steps\], ≤ 100 (default 0).
+    pub encoder_delay: Option<usize>,
+    /// Delay of the IMU readings \[simulation steps\], ≤ 100 (default 0).
+    pub imu_delay: Option<usize>,
+    /// Faults injected into the controller's measurements.
+    pub fault: Vec<SensorFaultSpec>,
+}
+
+/// One entry of `sensors.fault`.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorFaultSpec {
+    /// `dropout`, `stuck`, `offset`, `noise` or `imu_rate` ([`crate::sensor_faults::FaultKind`]).
+    pub kind: SensorFaultKind,
+    /// Start \[s\], ≥ 0.
+    pub at: f64,
+    /// Length \[s\], > 0.
+    pub duration: f64,
+    /// `offset` \[rad\], `noise` amplitude \[rad\] or `imu_rate` \[rad/s\]: finite (required by
+    /// those kinds, refused by the others).
+    #[serde(default)]
+    pub value: Option<f64>,
+}
+
+/// `sensors.fault[].kind`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SensorFaultKind {
+    /// Every encoder reads zero.
+    Dropout,
+    /// Every encoder repeats one reading.
+    Stuck,
+    /// Every joint position off by `value`.
+    Offset,
+    /// Uniform noise of amplitude `value` on every joint position.
+    Noise,
+    /// The IMU rate reads `value` on every axis.
+    ImuRate,
 }
 
 /// `[log]`.

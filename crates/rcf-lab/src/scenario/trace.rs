@@ -204,7 +204,7 @@ fn write_tick<W: Write>(out: &mut W, run: &ScenarioRun, feet: &[Option<usize>; 4
         v_h[1],
         est.x,
         est.y,
-        status_name(st.status),
+        status_name(st.reported_status()),
         flag(st.trunk_active),
         flag(clamped),
     )?;

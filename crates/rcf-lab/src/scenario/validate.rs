@@ -2,7 +2,7 @@
 //! and types); each error names the dotted key and its line.
 
 use super::error::fmt_num;
-use super::schema::{DisturbanceSpec, TerrainKind};
+use super::schema::{DisturbanceSpec, SensorFaultKind, TerrainKind};
 use super::{Scenario, ScenarioError};
 use rcf_control::controller::{DUTY_FACTOR_RANGE, STEP_FREQUENCY_RANGE_HZ};
 use rcf_sim::terrain::{RoughConfig, TerrainError};
@@ -35,6 +35,7 @@ impl Scenario {
             self.validate_disturbance(i, dist)?;
         }
         self.validate_controller()?;
+        self.validate_sensors()?;
         let iv = self.log.interval;
         let dt = SimConfig::default().dt;
         self.check("log.interval", iv, iv >= dt - 1e-12, &format!("an interval ≥ the time step ({dt} s)"))?;
@@ -240,6 +241,40 @@ impl Scenario {
             }
         }
         self.check(&k("duration"), d.duration, d.duration > 0.0, "a duration > 0 s")
+    }
+
+    fn validate_sensors(&self) -> Result<(), ScenarioError> {
+        let s = &self.sensors;
+        if let Some(k) = s.noise_scale {
+            self.check("sensors.noise_scale", k, (0.0..=1000.0).contains(&k), "a scale in [0, 1000]")?;
+        }
+        if let Some(b) = s.encoder_bias {
+            self.check("sensors.encoder_bias", b, b.abs() <= 1.0, "a bias in [-1, 1] rad")?;
+        }
+        for (key, d) in [("sensors.encoder_delay", s.encoder_delay), ("sensors.imu_delay", s.imu_delay)] {
+            if let Some(n) = d.filter(|&n| n > 100) {
+                return Err(self.err(key, "a delay of at most 100 steps", n.to_string()));
+            }
+        }
+        if s.fault.len() > 1000 {
+            return Err(self.err("sensors.fault", "at most 1000 faults", format!("{} faults", s.fault.len())));
+        }
+        for (i, f) in s.fault.iter().enumerate() {
+            let k = |n: &str| format!("sensors.fault[{i}].{n}");
+            self.check(&k("at"), f.at, f.at >= 0.0, "a time ≥ 0 s")?;
+            self.check(&k("duration"), f.duration, f.duration > 0.0, "a duration > 0 s")?;
+            let needs_value =
+                matches!(f.kind, SensorFaultKind::Offset | SensorFaultKind::Noise | SensorFaultKind::ImuRate);
+            match (needs_value, f.value) {
+                (true, None) => {
+                    return Err(self.err(&format!("sensors.fault[{i}]"), "a `value` for this kind", "none"))
+                }
+                (false, Some(_)) => return Err(self.err(&k("value"), "no `value` for this kind", "a value")),
+                (true, Some(v)) => self.check(&k("value"), v, true, "a finite number")?,
+                (false, None) => {}
+            }
+        }
+        Ok(())
     }
 
     fn validate_controller(&self) -> Result<(), ScenarioError> {
