@@ -153,7 +153,7 @@ fn diagnose(text: &str, parser_message: &str) -> DynamicsError {
         Err(e) => {
             let p = e.pos();
             return DynamicsError::UrdfParse {
-                message: e.to_string(),
+                message: one_line(&e.to_string()),
                 location: Some(format!("line {}, column {}", p.row, p.col)),
             };
         }
@@ -188,7 +188,13 @@ fn diagnose(text: &str, parser_message: &str) -> DynamicsError {
     if let Some(e) = not_a_robot(&doc) {
         return e;
     }
-    DynamicsError::UrdfParse { message: parser_message.to_string(), location: None }
+    DynamicsError::UrdfParse { message: one_line(parser_message), location: None }
+}
+
+/// `s` on one line: line breaks and other control characters escaped (a parser may quote the
+/// offending character).
+fn one_line(s: &str) -> String {
+    s.chars().flat_map(|c| if c.is_control() { c.escape_default().collect::<Vec<_>>() } else { vec![c] }).collect()
 }
 
 fn pose(element: &str, p: &urdf_rs::Pose) -> Result<Se3> {
