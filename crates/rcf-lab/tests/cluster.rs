@@ -6,13 +6,28 @@
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command};
 
-const SCHEDULER_VARS: [&str; 5] =
-    ["SLURM_ARRAY_TASK_ID", "SLURM_ARRAY_TASK_MIN", "SLURM_ARRAY_TASK_COUNT", "JOB_COMPLETION_INDEX", "RCF_SHARD_COUNT"];
+const SCHEDULER_VARS: [&str; 5] = [
+    "SLURM_ARRAY_TASK_ID",
+    "SLURM_ARRAY_TASK_MIN",
+    "SLURM_ARRAY_TASK_COUNT",
+    "JOB_COMPLETION_INDEX",
+    "RCF_SHARD_COUNT",
+];
 
 /// A small, coarse grid: 3 directions, 1 phase, a 2-step bisection, no checks.
 const GRID: [&str; 12] = [
-    "--directions", "3", "--phases", "1", "--min-force", "0", "--max-force", "400", "--tolerance", "150",
-    "--check-below", "0",
+    "--directions",
+    "3",
+    "--phases",
+    "1",
+    "--min-force",
+    "0",
+    "--max-force",
+    "400",
+    "--tolerance",
+    "150",
+    "--check-below",
+    "0",
 ];
 
 fn rcf() -> Command {
@@ -42,7 +57,8 @@ fn wait(children: Vec<Child>) {
 /// Merges the shard files of `dir` into `dir/merged` and returns the merged CSV.
 fn merged(dir: &Path, count: usize) -> String {
     let shards: Vec<PathBuf> = (0..count).map(|i| dir.join(format!("robustness.shard-{i}-of-{count}.csv"))).collect();
-    let out = rcf().args(["sweep", "merge", "--quiet"]).args(&shards).arg("--out").arg(dir.join("merged")).output().unwrap();
+    let out =
+        rcf().args(["sweep", "merge", "--quiet"]).args(&shards).arg("--out").arg(dir.join("merged")).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     std::fs::read_to_string(dir.join("merged/robustness.csv")).unwrap()
 }

@@ -45,17 +45,56 @@ fn value() -> impl Strategy<Value = String> {
 
 fn key() -> impl Strategy<Value = &'static str> {
     prop::sample::select(vec![
-        "duration", "seed", "name", "kind", "height", "boxes", "x", "y", "x_min", "x_max", "coverage", "urdf", "model",
-        "step_frequency_hz", "duty_factor", "step_height", "schedule", "at", "vx", "walk", "force", "point", "torque",
-        "at_swing_start", "after", "push_recovery", "kp_stance", "noise", "noise_scale", "encoder_delay", "fault",
-        "value", "interval", "upright",
+        "duration",
+        "seed",
+        "name",
+        "kind",
+        "height",
+        "boxes",
+        "x",
+        "y",
+        "x_min",
+        "x_max",
+        "coverage",
+        "urdf",
+        "model",
+        "step_frequency_hz",
+        "duty_factor",
+        "step_height",
+        "schedule",
+        "at",
+        "vx",
+        "walk",
+        "force",
+        "point",
+        "torque",
+        "at_swing_start",
+        "after",
+        "push_recovery",
+        "kp_stance",
+        "noise",
+        "noise_scale",
+        "encoder_delay",
+        "fault",
+        "value",
+        "interval",
+        "upright",
     ])
 }
 
 fn section() -> impl Strategy<Value = String> {
     prop::sample::select(vec![
-        "", "[robot]", "[terrain]", "[gait]", "[[disturbance]]", "[controller]", "[sensors]", "[log]", "[expect]",
-        "[[gait]]", "[sensors.fault]",
+        "",
+        "[robot]",
+        "[terrain]",
+        "[gait]",
+        "[[disturbance]]",
+        "[controller]",
+        "[sensors]",
+        "[log]",
+        "[expect]",
+        "[[gait]]",
+        "[sensors.fault]",
     ])
     .prop_map(str::to_string)
 }
@@ -168,7 +207,7 @@ fn cli_args() -> impl Strategy<Value = Vec<String>> {
     ]);
     (cmd, v).prop_map(|(c, v)| {
         let mut a: Vec<String> = c.iter().map(|s| s.to_string()).collect();
-        a.push(format!("{v}"));
+        a.push(v);
         a
     })
 }

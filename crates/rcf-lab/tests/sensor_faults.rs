@@ -107,10 +107,13 @@ upright = true
         ("[sensors]\nnoise_scale = -1.0\n", "sensors.noise_scale"),
         ("[sensors]\nencoder_delay = 1000\n", "sensors.encoder_delay"),
         ("[sensors]\nfault = [{ kind = \"offset\", at = 1.0, duration = 0.1 }]\n", "sensors.fault[0]"),
-        ("[sensors]\nfault = [{ kind = \"stuck\", at = 1.0, duration = 0.1, value = 2.0 }]\n", "sensors.fault[0].value"),
+        (
+            "[sensors]\nfault = [{ kind = \"stuck\", at = 1.0, duration = 0.1, value = 2.0 }]\n",
+            "sensors.fault[0].value",
+        ),
         ("[sensors]\nfault = [{ kind = \"dropout\", at = 1.0, duration = -0.1 }]\n", "sensors.fault[0].duration"),
     ] {
-        let e = rcf_lab::scenario::Scenario::parse(bad, "bad.toml").err().expect("an error");
+        let e = rcf_lab::scenario::Scenario::parse(bad, "bad.toml").expect_err("an error");
         assert_eq!(e.key(), Some(key), "{e}");
     }
 }
