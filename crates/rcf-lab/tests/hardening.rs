@@ -166,13 +166,17 @@ fn misleading_messages_now_name_the_right_thing() {
 }
 
 #[test]
-fn oversized_scenario_or_robot_files_are_errors_not_hangs() {
+fn oversized_scenario_robot_or_shard_files_are_errors_not_hangs() {
     let t0 = std::time::Instant::now();
     let e = Scenario::from_file(Path::new("/dev/zero")).unwrap_err();
     assert!(matches!(e, ScenarioError::Io { .. }) && e.to_string().contains("at most"), "{e}");
     let s = Scenario::parse("[robot]\nurdf = \"/dev/zero\"\n", "bad.toml").unwrap();
     let e = s.build().err().expect("an error").to_string();
     assert!(e.contains("robot.urdf") && e.contains("at most"), "{e}");
+    let out = tmp("zero-merge");
+    let merged = rcf(&["sweep", "merge", "/dev/zero", "--out", out.to_str().unwrap()]);
+    assert_clear_error(&merged, &["/dev/zero", "at most"]);
+    std::fs::remove_dir_all(&out).ok();
     assert!(t0.elapsed().as_secs_f64() < 20.0);
 }
 

@@ -5,9 +5,9 @@ use super::grid::{CellResult, Shard, SweepGrid};
 use anyhow::{anyhow, bail, ensure, Context, Result};
 use std::path::Path;
 
-/// The largest sweep CSV file [`read_csv`] reads \[bytes\] (a full 3600 × 1000 grid is about
-/// 600 MB: shards of it are smaller).
-pub const MAX_CSV_BYTES: u64 = 1 << 30;
+/// The largest sweep CSV file [`read_csv`] reads \[bytes\] (256 MiB: about 1.7 million rows of
+/// ~150 bytes; a larger grid is merged from shards).
+pub const MAX_CSV_BYTES: u64 = 256 << 20;
 
 /// The column names of the CSV files.
 pub const CSV_COLUMNS: &str = "direction_deg,phase,largest_force_held_N,smallest_force_fell_N,status,trials,restarts,first_bisection_held_N,max_roll_deg,max_pitch_deg,lateral_displacement_m,displacement_along_push_m";
