@@ -44,7 +44,9 @@
 //!
 //! All sections, their keys, units and defaults are documented on the types of [`schema`]
 //! ([`Scenario`], [`RobotSpec`], [`TerrainSpec`], [`GaitSpec`], [`CommandEntry`],
-//! [`DisturbanceSpec`], [`ControllerSwitches`], [`SensorSpec`], [`LogSpec`]).
+//! [`DisturbanceSpec`], [`ControllerSwitches`], [`SensorSpec`] with [`SensorFaultSpec`],
+//! [`LogSpec`], [`ExpectSpec`]: `[expect] upright = true` makes `rcf run` exit with an error when
+//! the robot falls).
 //!
 //! Errors ([`ScenarioError`]) name the key as a dotted path (`gait.duty_factor`,
 //! `disturbance[1].after`, `gait.schedule[0].vx`), the line in the file, what was expected and
