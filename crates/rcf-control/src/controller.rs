@@ -17,6 +17,7 @@ use crate::inverse_dynamics::contact_consistent_torques;
 use crate::kinematic_adjustment::{horizontal_to_base, Attitude};
 use crate::leg_ik::LegGeometry;
 use crate::output_filter::{sigma_f2, FilterParams, LegFilter, StepDepthMode};
+use crate::plausibility::{PlausibilityParams, SensorCheck};
 use crate::push_recovery::{
     capture_offsets_with, capture_time, pendulum_acceleration, CaptureModel, PushRecoveryParams,
 };
@@ -166,12 +167,37 @@ pub enum Status {
 }
 
 /// Faults reported in the status.
+///
+/// The reaction to a measurement fault (non-finite or implausible, [`crate::plausibility`]): the
+/// tick uses the last valid measurement and reports the fault in [`Output::status`], while the
+/// status machine and the gait carry on (a short fault is ridden through); once the fault has
+/// lasted [`PlausibilityParams::hold_time`] the controller only damps the joints (`−kd_stance q̇`,
+/// from the current velocities where they are plausible), so that the robot sits down slowly
+/// instead of acting on garbage. When the data is sane again after damping, the robot stands up
+/// again from where its feet are (over `stand_up_time`) and walks again if the command says so.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Fault {
     /// A sensor value was not finite; the tick used the last valid measurement.
     NonFiniteMeasurement,
     /// The dynamics produced a non-finite torque; damping only.
     NonFiniteTorque,
+    /// An encoder read beyond its joint's limits by more than the margin.
+    EncoderOutOfRange {
+        /// The joint (leg order LF, RF, LH, RH; HAA, HFE, KFE each).
+        joint: usize,
+    },
+    /// An encoder's step between ticks is not explained by its measured velocity.
+    EncoderJump {
+        /// The joint.
+        joint: usize,
+    },
+    /// An encoder stayed bit-identical while its joint's torque changed.
+    EncoderFrozen {
+        /// The joint.
+        joint: usize,
+    },
+    /// An IMU rate or specific force beyond physical bounds.
+    ImuImplausible,
 }
 
 /// Controller parameters (SI units). Defaults in [`ControllerParams::default`].
@@ -239,6 +265,8 @@ pub struct ControllerParams {
     /// The trunk acceleration the inverse dynamics asks for while stepping (default
     /// [`StanceModel::Pendulum`], the paper's Fig. 5 model; docs/paper-map.md).
     pub stance_model: StanceModel,
+    /// Sensor plausibility checks and the fault hold time ([`crate::plausibility`]).
+    pub plausibility: PlausibilityParams,
 }
 
 /// What the stance legs do to the trunk in the inverse dynamics (Sec. III-C) while stepping.
@@ -282,7 +310,84 @@ impl Default for ControllerParams {
             max_acceleration: 0.5,
             id_loaded_legs_only: false,
             stance_model: StanceModel::Pendulum,
+            plausibility: PlausibilityParams::default(),
         }
+    }
+}
+
+impl ControllerParams {
+    /// Checks every number: finite, and in its range (gains, damping and distances ≥ 0; the
+    /// period, time constants, filter gains and stance geometry > 0). An error names the field
+    /// (dotted for a sub-structure: `trunk.kp_roll`). [`Controller::new`] calls it.
+    pub fn validate(&self) -> Result<(), ControlError> {
+        let check = |field: &'static str, value: f64, ok: bool, expected: &'static str| {
+            if value.is_finite() && ok {
+                Ok(())
+            } else {
+                Err(ControlError::Param { field, value, expected })
+            }
+        };
+        let non_negative = |field, v: f64| check(field, v, v >= 0.0, "a finite number ≥ 0");
+        let positive = |field, v: f64| check(field, v, v > 0.0, "a finite number > 0");
+        check("dt", self.dt, self.dt > 0.0 && self.dt <= 0.01, "in (0, 0.01] s")?;
+        positive("stance_height", self.stance_height)?;
+        positive("stance_width", self.stance_width)?;
+        check("stance_length", self.stance_length, true, "a finite number")?;
+        for v in self.stance_offset.into_iter().flatten() {
+            check("stance_offset", v, true, "finite numbers")?;
+        }
+        let f = &self.filter;
+        positive("filter.k_c", f.k_c)?;
+        positive("filter.b_f", f.b_f)?;
+        positive("filter.max_rate", f.max_rate)?;
+        if let Some(d) = f.search_depth {
+            non_negative("filter.search_depth", d)?;
+        }
+        non_negative("kinematic_adjustment_gain", self.kinematic_adjustment_gain)?;
+        non_negative("kp_swing", self.kp_swing)?;
+        non_negative("kd_swing", self.kd_swing)?;
+        non_negative("kp_stance", self.kp_stance)?;
+        non_negative("kd_stance", self.kd_stance)?;
+        positive("stand_up_time", self.stand_up_time)?;
+        let t = &self.touchdown;
+        non_negative("touchdown.force_threshold", t.force_threshold)?;
+        non_negative("touchdown.confirm_time", t.confirm_time)?;
+        non_negative("touchdown.bounce_time", t.bounce_time)?;
+        let tr = &self.trunk;
+        non_negative("trunk.kp_roll", tr.kp_roll)?;
+        non_negative("trunk.kd_roll", tr.kd_roll)?;
+        non_negative("trunk.kp_pitch", tr.kp_pitch)?;
+        non_negative("trunk.kd_pitch", tr.kd_pitch)?;
+        non_negative("trunk.kp_height", tr.kp_height)?;
+        non_negative("trunk.kd_height", tr.kd_height)?;
+        positive("trunk.base_weight_inv", tr.base_weight_inv)?;
+        non_negative("trunk.damping", tr.damping)?;
+        let pr = &self.push_recovery;
+        if let Some(l) = pr.yaw_lever {
+            non_negative("push_recovery.yaw_lever", l)?;
+        }
+        non_negative("push_recovery.max_offset", pr.max_offset)?;
+        non_negative("push_recovery.min_midline_distance", pr.min_midline_distance)?;
+        non_negative("push_recovery.gain", pr.gain)?;
+        if let Some(k) = pr.leg_lateral_stiffness {
+            positive("push_recovery.leg_lateral_stiffness", k)?;
+        }
+        if let Some(x) = pr.sagittal_max_offset {
+            positive("push_recovery.sagittal_max_offset", x)?;
+        }
+        positive("max_acceleration", self.max_acceleration)?;
+        non_negative("odometry_settle_time", self.odometry_settle_time)?;
+        positive("velocity_filter_tau", self.velocity_filter_tau)?;
+        let s = &self.plausibility;
+        non_negative("plausibility.limit_margin", s.limit_margin)?;
+        positive("plausibility.jump_margin", s.jump_margin)?;
+        positive("plausibility.anchor_time", s.anchor_time)?;
+        non_negative("plausibility.resync_time", s.resync_time)?;
+        positive("plausibility.frozen_time", s.frozen_time)?;
+        non_negative("plausibility.frozen_torque_change", s.frozen_torque_change)?;
+        positive("plausibility.max_angular_velocity", s.max_angular_velocity)?;
+        positive("plausibility.max_specific_force", s.max_specific_force)?;
+        non_negative("plausibility.hold_time", s.hold_time)
     }
 }
 
@@ -419,6 +524,16 @@ pub struct ControllerState {
     /// The last tick's joint torques by source, before saturation \[N·m\]: inverse-dynamics
     /// feed-forward, trunk controller (Eq. 16), joint PD. For diagnosis.
     pub torque_parts: TorqueParts,
+    /// The sensor plausibility checks' memory and since when the measurement has been faulty.
+    pub sensor_check: SensorCheck,
+}
+
+impl ControllerState {
+    /// The status a tick reports ([`Output::status`]): this tick's measurement fault if the
+    /// measurement was faulty (held over or damped), else the status machine's.
+    pub fn reported_status(&self) -> Status {
+        self.sensor_check.last_fault.map_or(self.status, Status::Fault)
+    }
 }
 
 /// Joint torques by source \[N·m\] (see [`ControllerState::torque_parts`]).
@@ -533,6 +648,10 @@ pub struct RigidBodyTerms {
     pub foot_jacobians: [SMatrix<f64, 3, NV>; 4],
 }
 
+/// The largest joint velocity reading damping acts on \[rad/s\] (above: not plausible for HyQ's
+/// 12 rad/s joints; the last valid reading is used).
+pub const MAX_DAMPED_VELOCITY: f64 = 20.0;
+
 /// The Reactive Controller Framework's motion generation with joint-space control.
 #[derive(Debug, Clone)]
 pub struct Controller {
@@ -551,21 +670,33 @@ pub struct Controller {
     a: Vec<f64>,
     jac: DMatrix<f64>,
     effort: [f64; NJ],
+    /// Joint position limits \[rad\]: lower, upper.
+    position_limits: [[f64; NJ]; 2],
     /// Total mass \[kg\].
     mass: f64,
 }
 
+/// The duty factors a [`Command`] may ask for, inclusive: below, a stance is too short for the
+/// legs to carry the trunk (the robot does not leave `Standing`); above, a swing too short to lift.
+pub const DUTY_FACTOR_RANGE: [f64; 2] = [0.2, 0.95];
+
+/// The step frequencies a [`Command`] may ask for, inclusive \[Hz\] (below 0.1 Hz a step takes
+/// over 10 s and starting on a cycle over 20 s of oscillator steps).
+pub const STEP_FREQUENCY_RANGE_HZ: [f64; 2] = [0.1, 4.0];
+
 fn check_command(c: &Command) -> Result<(), ControlError> {
     let bad =
         |field, value: f64, expected: &str| Err(ControlError::Command { field, value, expected: expected.to_string() });
-    if !(c.duty_factor > 0.0 && c.duty_factor < 1.0) {
-        return bad("duty_factor", c.duty_factor, "in (0, 1)");
+    let [d0, d1] = DUTY_FACTOR_RANGE;
+    if !(c.duty_factor >= d0 && c.duty_factor <= d1) {
+        return bad("duty_factor", c.duty_factor, &format!("in [{d0}, {d1}]"));
     }
     if !(c.step_height > 0.0 && c.step_height <= 0.2) {
         return bad("step_height", c.step_height, "in (0, 0.2] m");
     }
-    if !(c.step_frequency_hz > 0.0 && c.step_frequency_hz <= 4.0) {
-        return bad("step_frequency_hz", c.step_frequency_hz, "in (0, 4] Hz");
+    let [f0, f1] = STEP_FREQUENCY_RANGE_HZ;
+    if !(c.step_frequency_hz >= f0 && c.step_frequency_hz <= f1) {
+        return bad("step_frequency_hz", c.step_frequency_hz, &format!("in [{f0}, {f1}] Hz"));
     }
     for (f, v) in
         [("forward_velocity", c.forward_velocity), ("lateral_velocity", c.lateral_velocity), ("yaw_rate", c.yaw_rate)]
@@ -589,7 +720,8 @@ fn check_command(c: &Command) -> Result<(), ControlError> {
 
 impl Controller {
     /// A controller for a model with HyQ's names (free-flyer root, legs `lf`, `rf`, `lh`, `rh`:
-    /// [`crate::robot::hyq_leg_names`]).
+    /// [`crate::robot::hyq_leg_names`]); an error for parameters that
+    /// [`ControllerParams::validate`] rejects.
     pub fn new(model: Model, params: ControllerParams) -> Result<Self, ControlError> {
         Self::with_legs(model, &crate::robot::hyq_leg_names(), params)
     }
@@ -604,9 +736,7 @@ impl Controller {
 
     /// A controller for `model` with its legs bound by `binding` (built for this model).
     pub fn with_binding(model: Model, binding: RobotBinding, params: ControllerParams) -> Result<Self, ControlError> {
-        if !(params.dt > 0.0 && params.dt <= 0.01) {
-            return Err(ControlError::Param { field: "dt", value: params.dt, expected: "in (0, 0.01] s" });
-        }
+        params.validate()?;
         if model.nv != NV {
             return Err(ControlError::ModelSize { nv: model.nv, expected: NV });
         }
@@ -615,8 +745,12 @@ impl Controller {
         let command = Command::default();
         let cpg = Cpg::new(cpg_params(&command))?;
         let mut effort = [0.0; NJ];
+        let mut position_limits = [[0.0; NJ]; 2];
         for (k, e) in effort.iter_mut().enumerate() {
-            *e = model.joints[model.v_joint[dynamics::JOINTS.start + binding.joint_slot[k]]].limits.effort;
+            let limits = model.joints[model.v_joint[dynamics::JOINTS.start + binding.joint_slot[k]]].limits;
+            *e = limits.effort;
+            position_limits[0][k] = limits.lower;
+            position_limits[1][k] = limits.upper;
         }
         let origins = nominal.origins;
         Ok(Self {
@@ -648,12 +782,14 @@ impl Controller {
                 stance_time: [0.0; 4],
                 trunk_active: false,
                 torque_parts: TorqueParts::default(),
+                sensor_check: SensorCheck::default(),
             },
             q: vec![0.0; model.nq],
             v: vec![0.0; model.nv],
             a: vec![0.0; model.nv],
             jac: DMatrix::zeros(6, model.nv),
             effort,
+            position_limits,
             model,
         })
     }
@@ -698,8 +834,9 @@ impl Controller {
     /// [`Self::step`] in the controller's joint order (the measurement `m` and the output's
     /// joint arrays in the paper's leg order).
     fn tick(&mut self, m: &Measurement) -> Result<Output, ControlError> {
-        let Some((meas, fault)) = self.accept(m) else {
-            return Ok(self.damp_only(Fault::NonFiniteMeasurement));
+        let (meas, fault) = match self.accept(m) {
+            Ok(accepted) => accepted,
+            Err(f) => return Ok(self.damp_only(f, Some(m))),
         };
         self.start_clock(&meas);
         let att = TrunkAttitude::from_imu(&meas.imu); // roll, pitch, rates, R_b^h: once per tick
@@ -755,12 +892,39 @@ impl Controller {
     /// The measurement this tick acts on and its fault: `m` when every value is finite (it becomes
     /// the last valid measurement), else the last valid measurement with
     /// [`Fault::NonFiniteMeasurement`]; `None` when there is none yet.
-    fn accept(&mut self, m: &Measurement) -> Option<(Measurement, Option<Fault>)> {
-        if m.is_finite() {
-            self.state.last_measurement = Some(*m);
-            Some((*m, None))
+    fn accept(&mut self, m: &Measurement) -> Result<(Measurement, Option<Fault>), Fault> {
+        let fault = if m.is_finite() {
+            let [lower, upper] = &self.position_limits;
+            self.state.sensor_check.check(m, lower, upper, self.params.dt, &self.params.plausibility)
         } else {
-            self.state.last_measurement.map(|last| (last, Some(Fault::NonFiniteMeasurement)))
+            Some(Fault::NonFiniteMeasurement)
+        };
+        self.state.sensor_check.last_fault = fault;
+        let Some(f) = fault else {
+            self.recover();
+            self.state.last_measurement = Some(*m);
+            return Ok((*m, None));
+        };
+        let check = &mut self.state.sensor_check;
+        let since = *check.fault_since.get_or_insert(m.time);
+        let held_out = m.time.is_finite() && m.time - since >= self.params.plausibility.hold_time;
+        match self.state.last_measurement {
+            Some(last) if !held_out => Ok((last, Some(f))),
+            _ => {
+                check.damped = true;
+                Err(f)
+            }
+        }
+    }
+
+    /// Sane data after a fault: after damping only, the robot stands up again from where its feet
+    /// are (the stand-up restarts at this tick, [`Controller::start_clock`]).
+    fn recover(&mut self) {
+        let check = &mut self.state.sensor_check;
+        check.fault_since = None;
+        if std::mem::take(&mut check.damped) {
+            self.state.status = Status::StandingUp;
+            self.state.status_since = None;
         }
     }
 
@@ -1179,12 +1343,12 @@ impl Controller {
     /// any, in the status.
     fn finish(&mut self, tau: [f64; NJ], joints: &JointTargets, fault: Option<Fault>) -> Output {
         if tau.iter().any(|t| !t.is_finite()) {
-            return self.damp_only(Fault::NonFiniteTorque);
+            return self.damp_only(Fault::NonFiniteTorque, None);
         }
-        if let Some(f) = fault {
-            self.state.status = Status::Fault(f);
-        }
-        Output { tau, q_des: joints.q, qd_des: joints.qd, status: self.state.status, ik_clamped: joints.clamped }
+        // A measurement fault held over: reported, while the status machine carries on (the gait
+        // goes on through a short fault on the last valid measurement).
+        let status = fault.map_or(self.state.status, Status::Fault);
+        Output { tau, q_des: joints.q, qd_des: joints.qd, status, ik_clamped: joints.clamped }
     }
 
     fn set_status(&mut self, s: Status, t: f64) {
@@ -1192,8 +1356,10 @@ impl Controller {
         self.state.status_since = Some(t);
     }
 
-    /// Damping only (a safe reaction to a fault with no valid measurement to hold).
-    fn damp_only(&mut self, f: Fault) -> Output {
+    /// Damping only (a safe reaction to a fault with no valid measurement to hold, or held too
+    /// long): `−kd_stance q̇` with the velocities of `current` where they are finite and below
+    /// [`MAX_DAMPED_VELOCITY`], else of the last valid measurement.
+    fn damp_only(&mut self, f: Fault, current: Option<&Measurement>) -> Output {
         self.state.status = Status::Fault(f);
         let mut out = Output {
             tau: [0.0; NJ],
@@ -1204,8 +1370,12 @@ impl Controller {
         };
         if let Some(m) = self.state.last_measurement {
             for k in 0..NJ {
+                let v = current
+                    .map(|c| c.joint_velocity[k])
+                    .filter(|v| v.abs() <= MAX_DAMPED_VELOCITY)
+                    .unwrap_or(m.joint_velocity[k]);
                 out.q_des[k] = m.joint_position[k];
-                out.tau[k] = (-self.params.kd_stance * m.joint_velocity[k]).clamp(-self.effort[k], self.effort[k]);
+                out.tau[k] = (-self.params.kd_stance * v).clamp(-self.effort[k], self.effort[k]);
             }
         }
         out

@@ -251,7 +251,8 @@ fn zero_configuration(model: &Model, j: [usize; 3], foot: usize) -> Result<ZeroC
         *axis = data.world_x_joint[k].rot * local;
     }
     let at = |k: usize| data.world_x_joint[k].trans;
-    Ok(([at(j[0]), at(j[1]), at(j[2]), dy::frame_position(model, &data, foot)], axes))
+    let foot = dy::frame_position(model, &data, foot).map_err(|e| e.to_string())?;
+    Ok(([at(j[0]), at(j[1]), at(j[2]), foot], axes))
 }
 
 /// Whether the leg at the zero configuration (`points`: HAA, HFE, KFE, foot; `axes`: their unit

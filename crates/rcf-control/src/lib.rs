@@ -12,6 +12,7 @@ pub mod kinematic_adjustment;
 pub mod leg_chain;
 pub mod leg_ik;
 pub mod output_filter;
+pub mod plausibility;
 pub mod push_recovery;
 pub mod robot;
 pub mod touchdown;

@@ -70,7 +70,7 @@ fn forward_kinematics_and_jacobians_equal_the_models_on_every_leg() {
             dy::compute_joint_jacobians(&model, &mut data, &q).unwrap();
             for (leg, &frame) in b.legs.iter().zip(&b.foot_frames) {
                 let ql = [q[leg.idx_q], q[leg.idx_q + 1], q[leg.idx_q + 2]];
-                let foot = dy::frame_position(&model, &data, frame);
+                let foot = dy::frame_position(&model, &data, frame).unwrap();
                 worst_p = worst_p.max((leg.forward(&ql) - foot).amax());
                 dy::frame_jacobian(&model, &data, frame, ReferenceFrame::LocalWorldAligned, &mut j).unwrap();
                 let jl = j.view((0, leg.idx_v), (3, 3));

@@ -372,7 +372,7 @@ impl ModelBuilder {
                     });
                 }
             }
-            check_inertia(&format!("body of joint '{}'", j.name), &j.inertia)?;
+            check_inertia(&format!("body of joint '{}'", j.name), &j.inertia, Triangle::Checked)?;
             j.idx_q = nq;
             j.idx_v = nv;
             nq += j.nq();
@@ -467,9 +467,27 @@ fn check_se3(element: &str, x: &Se3) -> Result<()> {
     Ok(())
 }
 
+/// Below this mass \[kg\] a link is a placeholder (URDFs give virtual links such as HyQ's
+/// `base_link` 1e-6 kg and an arbitrary tiny tensor) and its inertia is not held to the triangle
+/// inequality.
+pub(crate) const PLACEHOLDER_MASS: f64 = 1e-3;
+
+/// Whether [`check_inertia`] holds the principal moments to the triangle inequality.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Triangle {
+    /// A body the dynamics integrate (a joint's body, fixed links lumped in): checked.
+    Checked,
+    /// One URDF link before lumping: not checked. Vendor URDFs carry small links whose numbers
+    /// break it (ANYmal C's `depth_camera_front_camera`, 8.7e-6 + 6.7e-4 < 1.4e-3 kg·m²) and
+    /// that only ever move as part of their parent's body, which is checked.
+    Unchecked,
+}
+
 /// Checks a link's or body's inertia: finite, mass ≥ 0 (zero only with a zero tensor), and a
-/// symmetric positive semi-definite rotational inertia about the CoM.
-pub(crate) fn check_inertia(element: &str, i: &Inertia) -> Result<()> {
+/// symmetric positive semi-definite rotational inertia about the CoM whose principal moments obey,
+/// with [`Triangle::Checked`], the triangle inequality (each at most the sum of the other two, as
+/// for every rigid body) unless the mass is below [`PLACEHOLDER_MASS`].
+pub(crate) fn check_inertia(element: &str, i: &Inertia, triangle: Triangle) -> Result<()> {
     let fields = [("mass", i.mass)]
         .into_iter()
         .chain(i.com.iter().map(|v| ("centre of mass", *v)))
@@ -491,6 +509,11 @@ pub(crate) fn check_inertia(element: &str, i: &Inertia) -> Result<()> {
             what: "semi-definite",
             eigenvalues: [eig[0], eig[1], eig[2]],
         });
+    }
+    let mut m = [eig[0], eig[1], eig[2]];
+    m.sort_by(f64::total_cmp);
+    if triangle == Triangle::Checked && i.mass >= PLACEHOLDER_MASS && m[2] > m[0] + m[1] + tol {
+        return Err(DynamicsError::InertiaTriangleInequality { element: element.to_string(), moments: m });
     }
     Ok(())
 }

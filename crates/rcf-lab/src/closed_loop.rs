@@ -4,8 +4,14 @@
 use rcf_control::controller::{Controller, ControllerParams, Imu, Measurement, Output, NJ};
 use rcf_sim::{SensorReadings, World};
 
-/// Converts the simulator's sensor readings into the controller's measurement.
-pub fn measurement(s: &SensorReadings) -> Measurement {
+/// Converts the simulator's sensor readings into the controller's measurement: an error unless
+/// the readings have the controller's [`NJ`] joints.
+pub fn measurement(s: &SensorReadings) -> Result<Measurement, LoopError> {
+    for found in [s.joint_position.len(), s.joint_velocity.len(), s.joint_torque.len()] {
+        if found != NJ {
+            return Err(LoopError::JointCount { expected: NJ, found });
+        }
+    }
     let mut m = Measurement {
         time: s.time,
         joint_position: [0.0; NJ],
@@ -20,7 +26,7 @@ pub fn measurement(s: &SensorReadings) -> Measurement {
     m.joint_position.copy_from_slice(&s.joint_position[..NJ]);
     m.joint_velocity.copy_from_slice(&s.joint_velocity[..NJ]);
     m.joint_torque.copy_from_slice(&s.joint_torque[..NJ]);
-    m
+    Ok(m)
 }
 
 /// The contact point of the foot frame `frame`: the collision sphere of the link of that name, or
@@ -44,6 +50,14 @@ pub enum LoopError {
     /// The simulator's step failed.
     #[error(transparent)]
     Sim(#[from] rcf_sim::SimError),
+    /// The world's robot does not have the controller's number of joints.
+    #[error("sensor readings: expected {expected} joints (a HyQ-like quadruped), found {found}")]
+    JointCount {
+        /// The controller's joints.
+        expected: usize,
+        /// The readings' joints.
+        found: usize,
+    },
 }
 
 /// A controller and a world stepped together at the world's rate. Cloning it forks the run: the
@@ -59,6 +73,8 @@ pub struct ClosedLoop {
     /// The trunk origin's height under which [`Self::run_and_measure`] counts a fall \[m\]
     /// ([`FALL_HEIGHT`] for HyQ; robot-relative for others, [`crate::robot::Robot::on`]).
     pub fall_height: f64,
+    /// Sensor faults injected into the controller's measurements (none by default).
+    pub faults: crate::sensor_faults::SensorFaults,
 }
 
 impl ClosedLoop {
@@ -77,7 +93,7 @@ impl ClosedLoop {
         let binding = rcf_control::robot::RobotBinding::new(world.model(), legs)?.with_knees_of(world.q());
         let controller =
             Controller::with_binding(world.model().clone(), binding, ControllerParams { dt: world.dt(), ..params })?;
-        Ok(Self { world, controller, last: None, fall_height: FALL_HEIGHT })
+        Ok(Self { world, controller, last: None, fall_height: FALL_HEIGHT, faults: Default::default() })
     }
 
     /// The foot contact points (paper order) of the controller's legs, where the world has them
@@ -89,7 +105,8 @@ impl ClosedLoop {
 
     /// One control tick and one simulation step.
     pub fn step(&mut self) -> Result<Output, LoopError> {
-        let m = measurement(self.world.sensors());
+        let mut m = measurement(self.world.sensors())?;
+        self.faults.apply(&mut m);
         let out = self.controller.step(&m)?;
         self.world.step(&out.tau)?;
         self.last = Some(out);

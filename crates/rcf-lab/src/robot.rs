@@ -151,7 +151,7 @@ fn stance_measures(model: &Model, q: &[f64], feet: &[usize; 4]) -> Result<[f64; 
     dy::forward_kinematics(model, &mut data, &q0).map_err(|e| e.to_string())?;
     let mut m = [0.0; 3];
     for &f in feet {
-        let p = dy::frame_position(model, &data, f);
+        let p = dy::frame_position(model, &data, f).map_err(|e| e.to_string())?;
         m[0] -= p.z / 4.0;
         m[1] += p.y.abs() / 4.0;
         m[2] += p.x.abs() / 4.0;

@@ -33,7 +33,7 @@ pub enum Status {
 }
 
 impl Status {
-    fn of(s: ctl::Status) -> (Self, Option<&'static str>) {
+    fn of(s: ctl::Status) -> (Self, Option<String>) {
         match s {
             ctl::Status::StandingUp => (Self::StandingUp, None),
             ctl::Status::Standing => (Self::Standing, None),
@@ -59,10 +59,17 @@ impl Status {
     }
 }
 
-fn fault_name(f: ctl::Fault) -> &'static str {
+/// The fault's name (`Output.fault`): `non_finite_measurement`, `non_finite_torque`,
+/// `encoder_out_of_range`, `encoder_jump`, `encoder_frozen` (with the joint's index in the
+/// controller's leg order: `encoder_jump:4`) or `imu_implausible`.
+fn fault_name(f: ctl::Fault) -> String {
     match f {
-        ctl::Fault::NonFiniteMeasurement => "non_finite_measurement",
-        ctl::Fault::NonFiniteTorque => "non_finite_torque",
+        ctl::Fault::NonFiniteMeasurement => "non_finite_measurement".into(),
+        ctl::Fault::NonFiniteTorque => "non_finite_torque".into(),
+        ctl::Fault::EncoderOutOfRange { joint } => format!("encoder_out_of_range:{joint}"),
+        ctl::Fault::EncoderJump { joint } => format!("encoder_jump:{joint}"),
+        ctl::Fault::EncoderFrozen { joint } => format!("encoder_frozen:{joint}"),
+        ctl::Fault::ImuImplausible => "imu_implausible".into(),
     }
 }
 
@@ -190,7 +197,7 @@ impl Output {
     }
     /// The fault's name when `status` is `Status.Fault`, else `None`.
     #[getter]
-    fn fault(&self) -> Option<&'static str> {
+    fn fault(&self) -> Option<String> {
         Status::of(self.inner.status).1
     }
     /// A leg target was out of reach or beyond a joint limit and was clamped.

@@ -159,7 +159,7 @@ impl Model {
         let f = self.frame(frame)?;
         let q = values(&q, "q", self.model.nq)?;
         rcf_dynamics::forward_kinematics(&self.model, &mut self.data, &q).map_err(value_err)?;
-        let x = rcf_dynamics::frame_placement(&self.model, &self.data, f);
+        let x = rcf_dynamics::frame_placement(&self.model, &self.data, f).map_err(value_err)?;
         let mut h = nalgebra::Matrix4::<f64>::identity();
         h.fixed_view_mut::<3, 3>(0, 0).copy_from(&x.rot);
         h.fixed_view_mut::<3, 1>(0, 3).copy_from(&x.trans);

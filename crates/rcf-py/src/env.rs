@@ -99,8 +99,9 @@ impl Core {
         Ok(())
     }
 
-    fn observe(&self, out: &mut [f64]) {
-        let m = measurement(self.cl.world.sensors());
+    /// The observation into `out` ([`OBS`] values).
+    fn observe(&self, out: &mut [f64]) -> PyResult<()> {
+        let m = measurement(self.cl.world.sensors()).map_err(runtime_err)?;
         let q = m.imu.orientation;
         let parts: [&[f64]; 7] = [
             &m.joint_position,
@@ -116,6 +117,7 @@ impl Core {
             out[k..k + p.len()].copy_from_slice(p);
             k += p.len();
         }
+        Ok(())
     }
 
     /// One environment step with `action` (clamped to \[−1, 1\]; non-finite entries count as 0).
@@ -143,7 +145,7 @@ impl Core {
     }
 
     fn tick(&mut self, a: &[f64; ACT]) -> Result<Status, String> {
-        let m = measurement(self.cl.world.sensors());
+        let m = measurement(self.cl.world.sensors()).map_err(|e| e.to_string())?;
         let out = self.cl.controller.step(&m).map_err(|e| e.to_string())?;
         let tau: [f64; NJ] = std::array::from_fn(|i| out.tau[i] + self.settings.residual_scale * a[i]);
         self.cl.world.step(&tau).map_err(|e| e.to_string())?;
@@ -189,7 +191,7 @@ impl TrotCore {
     fn reset<'py>(&mut self, py: Python<'py>, vx: f64, vy: f64, yaw_rate: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
         self.core.reset(command3(vx, vy, yaw_rate)?)?;
         let mut obs = [0.0; OBS];
-        self.core.observe(&mut obs);
+        self.core.observe(&mut obs)?;
         Ok(PyArray1::from_slice(py, &obs))
     }
 
@@ -203,7 +205,7 @@ impl TrotCore {
         let core = &mut self.core;
         let r = py.detach(|| core.step(&a));
         let mut obs = [0.0; OBS];
-        self.core.observe(&mut obs);
+        self.core.observe(&mut obs)?;
         Ok((PyArray1::from_slice(py, &obs), r.reward, r.terminated, r.truncated))
     }
 
@@ -227,16 +229,16 @@ pub struct VecTrot {
 }
 
 impl VecTrot {
-    fn observations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+    fn observations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let a = PyArray2::<f64>::zeros(py, [self.cores.len(), OBS], false);
         {
             let mut w = a.readwrite();
             let s = w.as_slice_mut().expect("a new array is contiguous");
             for (c, row) in self.cores.iter().zip(s.chunks_mut(OBS)) {
-                c.observe(row);
+                c.observe(row)?;
             }
         }
-        a
+        Ok(a)
     }
 }
 
@@ -276,7 +278,7 @@ impl VecTrot {
         for (i, core) in self.cores.iter_mut().enumerate() {
             core.reset(command3(c[[i, 0]], c[[i, 1]], c[[i, 2]])?)?;
         }
-        Ok(self.observations(py))
+        self.observations(py)
     }
 
     /// Resets environment `i` only (e.g. after it terminated); returns its observation.
@@ -296,7 +298,7 @@ impl VecTrot {
             .ok_or_else(|| PyValueError::new_err(format!("i: expected an index below {n}, found {i}")))?;
         core.reset(command3(vx, vy, yaw_rate)?)?;
         let mut obs = [0.0; OBS];
-        core.observe(&mut obs);
+        core.observe(&mut obs)?;
         Ok(PyArray1::from_slice(py, &obs))
     }
 
@@ -322,7 +324,7 @@ impl VecTrot {
             py.detach(|| cores.par_iter_mut().zip(a.par_chunks(ACT)).map(|(c, a)| c.step(a)).collect());
         let rewards: Vec<f64> = results.iter().map(|r| r.reward).collect();
         Ok((
-            self.observations(py),
+            self.observations(py)?,
             PyArray1::from_vec(py, rewards),
             results.iter().map(|r| r.terminated).collect(),
             results.iter().map(|r| r.truncated).collect(),

@@ -64,8 +64,8 @@ impl Sim {
     }
 
     /// What the robot's sensors read after the last step (with the configured noise and delay).
-    fn sensors(&self) -> Measurement {
-        Measurement::wrap(measurement(self.world.sensors()))
+    fn sensors(&self) -> PyResult<Measurement> {
+        Ok(Measurement::wrap(measurement(self.world.sensors()).map_err(value_err)?))
     }
 
     /// The ground truth after the last step: a dict of NumPy arrays and floats (`time`,

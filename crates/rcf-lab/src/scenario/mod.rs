@@ -46,7 +46,9 @@
 //!
 //! All sections, their keys, units and defaults are documented on the types of [`schema`]
 //! ([`Scenario`], [`RobotSpec`], [`TerrainSpec`], [`GaitSpec`], [`CommandEntry`],
-//! [`DisturbanceSpec`], [`ControllerSwitches`], [`SensorSpec`], [`LogSpec`]).
+//! [`DisturbanceSpec`], [`ControllerSwitches`], [`SensorSpec`] with [`SensorFaultSpec`],
+//! [`LogSpec`], [`ExpectSpec`]: `[expect] upright = true` makes `rcf run` exit with an error when
+//! the robot falls).
 //!
 //! Errors ([`ScenarioError`]) name the key as a dotted path (`gait.duty_factor`,
 //! `disturbance[1].after`, `gait.schedule[0].vx`), the line in the file, what was expected and
@@ -69,10 +71,12 @@ pub mod trace;
 mod validate;
 
 pub use error::ScenarioError;
+pub use parse::MAX_SCENARIO_BYTES;
 pub use run::{RunSummary, ScenarioRun};
 pub use schema::{
-    AxesName, BoxSpec, CaptureModelName, CommandEntry, ControllerSwitches, DisturbanceSpec, GaitName, GaitSpec,
-    InverseDynamicsLegs, LogSpec, NoiseLevel, Pair, RobotModel, RobotSpec, Scenario, SensorSpec, StanceModelName,
-    TerrainKind, TerrainSpec,
+    AxesName, BoxSpec, CaptureModelName, CommandEntry, ControllerSwitches, DisturbanceSpec, ExpectSpec, GaitName,
+    GaitSpec, InverseDynamicsLegs, LogSpec, NoiseLevel, Pair, RobotModel, RobotSpec, Scenario, SensorFaultKind,
+    SensorFaultSpec, SensorSpec, StanceModelName, TerrainKind, TerrainSpec,
 };
 pub use trace::{trace, TraceError, TraceOptions};
+pub use validate::{MAX_BOX_HEIGHT_M, MAX_SCHEDULE_ENTRIES, MAX_TERRAIN_HEIGHT_M};

@@ -37,6 +37,8 @@ pub struct Scenario {
     pub sensors: SensorSpec,
     /// Logging.
     pub log: LogSpec,
+    /// What the run must show for `rcf run` to succeed (exit code 1 otherwise).
+    pub expect: ExpectSpec,
     #[serde(skip)]
     pub(super) origin: Origin,
 }
@@ -55,6 +57,7 @@ impl Default for Scenario {
             controller: ControllerSwitches::default(),
             sensors: SensorSpec::default(),
             log: LogSpec::default(),
+            expect: ExpectSpec::default(),
             origin: Origin::default(),
         }
     }
@@ -154,8 +157,10 @@ pub struct TerrainSpec {
 #[serde(deny_unknown_fields)]
 pub struct BoxSpec {
     /// `[x_min, x_max]` \[m\].
+    #[serde(deserialize_with = "exact_pair")]
     pub x: [f64; 2],
     /// `[y_min, y_max]` \[m\].
+    #[serde(deserialize_with = "exact_pair")]
     pub y: [f64; 2],
     /// Height above the floor \[m\].
     pub height: f64,
@@ -284,13 +289,13 @@ impl Pair {
 #[serde(deny_unknown_fields)]
 pub struct DisturbanceSpec {
     /// Force \[N\] (exactly one of `force` and `torque`).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exact_array")]
     pub force: Option<[f64; 3]>,
     /// Point of application of the force in the trunk frame \[m\] (default the trunk origin).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exact_array")]
     pub point: Option<[f64; 3]>,
     /// Pure torque \[N·m\].
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exact_array")]
     pub torque: Option<[f64; 3]>,
     /// Axes of `force` / `torque`: `world` (default) or `body`.
     #[serde(default)]
@@ -428,14 +433,73 @@ pub enum NoiseLevel {
     Typical,
 }
 
-/// `[sensors]`.
-#[derive(Debug, Clone, Copy, Default, Deserialize)]
+/// `[sensors]`: noise, bias and delays of the simulated sensors, and faults injected between the
+/// sensors and the controller (which the controller's plausibility checks should catch).
+///
+/// ```toml
+/// [sensors]
+/// noise = "typical"
+/// noise_scale = 2.0        # twice the typical standard deviations
+/// encoder_bias = 0.01      # [rad] on every joint position
+/// encoder_delay = 2        # [simulation steps]
+/// imu_delay = 1
+/// fault = [
+///   { kind = "dropout", at = 4.0, duration = 0.1 },           # encoders read zero
+///   { kind = "stuck", at = 6.0, duration = 0.1 },             # encoders repeat one reading
+///   { kind = "offset", at = 8.0, duration = 0.1, value = 0.5 },  # [rad]
+///   { kind = "noise", at = 9.0, duration = 0.1, value = 1e3 },   # uniform, amplitude [rad]
+///   { kind = "imu_rate", at = 9.5, duration = 0.1, value = 1e3 }, # [rad/s] on every axis
+/// ]
+/// ```
+#[derive(Debug, Clone, Default, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SensorSpec {
     /// `none` (default) or `typical`.
     pub noise: NoiseLevel,
     /// Seed of the noise (default: the scenario's `seed`).
     pub seed: Option<u64>,
+    /// Scale of every standard deviation of `noise`, in [0, 1000] (default 1).
+    pub noise_scale: Option<f64>,
+    /// Constant offset of every joint position reading \[rad\], |bias| ≤ 1 (default 0).
+    pub encoder_bias: Option<f64>,
+    /// Delay of the encoder readings \[simulation steps\], ≤ 100 (default 0).
+    pub encoder_delay: Option<usize>,
+    /// Delay of the IMU readings \[simulation steps\], ≤ 100 (default 0).
+    pub imu_delay: Option<usize>,
+    /// Faults injected into the controller's measurements.
+    pub fault: Vec<SensorFaultSpec>,
+}
+
+/// One entry of `sensors.fault`.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorFaultSpec {
+    /// `dropout`, `stuck`, `offset`, `noise` or `imu_rate` ([`crate::sensor_faults::FaultKind`]).
+    pub kind: SensorFaultKind,
+    /// Start \[s\], ≥ 0.
+    pub at: f64,
+    /// Length \[s\], > 0.
+    pub duration: f64,
+    /// `offset` \[rad\], `noise` amplitude \[rad\] or `imu_rate` \[rad/s\]: finite (required by
+    /// those kinds, refused by the others).
+    #[serde(default)]
+    pub value: Option<f64>,
+}
+
+/// `sensors.fault[].kind`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SensorFaultKind {
+    /// Every encoder reads zero.
+    Dropout,
+    /// Every encoder repeats one reading.
+    Stuck,
+    /// Every joint position off by `value`.
+    Offset,
+    /// Uniform noise of amplitude `value` on every joint position.
+    Noise,
+    /// The IMU rate reads `value` on every axis.
+    ImuRate,
 }
 
 /// `[log]`.
@@ -450,4 +514,49 @@ impl Default for LogSpec {
     fn default() -> Self {
         Self { interval: 0.01 }
     }
+}
+
+/// `[expect]`: what a run must show; `rcf run` exits with an error when it does not.
+///
+/// ```toml
+/// [expect]
+/// upright = true   # the robot must not fall
+/// ```
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ExpectSpec {
+    /// `true`: the robot must not fall; `false`: it must fall (default: either).
+    pub upright: Option<bool>,
+}
+
+impl ExpectSpec {
+    /// Why `summary` does not meet the expectations, if it does not.
+    pub fn unmet(&self, summary: &super::RunSummary) -> Option<String> {
+        match (self.upright, summary.fell_at) {
+            (Some(true), Some(t)) => {
+                Some(format!("`expect.upright`: expected the robot upright to the end, found it fell at t = {t:.2} s"))
+            }
+            (Some(false), None) => {
+                Some("`expect.upright`: expected the robot to fall, found it upright to the end".into())
+            }
+            _ => None,
+        }
+    }
+}
+
+/// A list of exactly `N` numbers (serde's arrays would drop the extra items of a longer list).
+fn exact<'de, D: serde::Deserializer<'de>, const N: usize>(d: D) -> Result<[f64; N], D::Error> {
+    let v: Vec<f64> = Deserialize::deserialize(d)?;
+    let n = v.len();
+    v.try_into().map_err(|_| serde::de::Error::invalid_length(n, &format!("a list of {N} numbers").as_str()))
+}
+
+/// An optional list of exactly 3 numbers.
+fn exact_array<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<[f64; 3]>, D::Error> {
+    exact::<D, 3>(d).map(Some)
+}
+
+/// A list of exactly 2 numbers.
+fn exact_pair<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 2], D::Error> {
+    exact::<D, 2>(d)
 }

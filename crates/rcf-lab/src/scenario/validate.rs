@@ -2,10 +2,19 @@
 //! and types); each error names the dotted key and its line.
 
 use super::error::fmt_num;
-use super::schema::{DisturbanceSpec, TerrainKind};
+use super::schema::{DisturbanceSpec, SensorFaultKind, TerrainKind};
 use super::{Scenario, ScenarioError};
+use rcf_control::controller::{DUTY_FACTOR_RANGE, STEP_FREQUENCY_RANGE_HZ};
 use rcf_sim::terrain::{RoughConfig, TerrainError};
 use rcf_sim::SimConfig;
+
+/// Most entries of `gait.schedule` (one a second over the longest run is 3600).
+pub const MAX_SCHEDULE_ENTRIES: usize = 10_000;
+/// Largest |`terrain.height`| \[m\].
+pub const MAX_TERRAIN_HEIGHT_M: f64 = 100.0;
+/// Tallest box of a `boxes` terrain \[m\] (the robot starts on the highest ground under its feet;
+/// a box far taller than the robot is a wall, not terrain to walk on).
+pub const MAX_BOX_HEIGHT_M: f64 = 2.0;
 
 impl Scenario {
     /// Checks every value's range and the combinations of keys (done by [`Scenario::parse`] and
@@ -26,6 +35,7 @@ impl Scenario {
             self.validate_disturbance(i, dist)?;
         }
         self.validate_controller()?;
+        self.validate_sensors()?;
         let iv = self.log.interval;
         let dt = SimConfig::default().dt;
         self.check("log.interval", iv, iv >= dt - 1e-12, &format!("an interval ≥ the time step ({dt} s)"))?;
@@ -92,6 +102,10 @@ impl Scenario {
             None => Ok(()),
         };
         fin("height", t.height)?;
+        if let Some(h) = t.height {
+            let m = MAX_TERRAIN_HEIGHT_M;
+            self.check("terrain.height", h, h.abs() <= m, &format!("a height in [-{m}, {m}] m"))?;
+        }
         let half_pi = std::f64::consts::FRAC_PI_2;
         for (k, v) in [("roll", t.roll), ("pitch", t.pitch)] {
             if let Some(a) = v {
@@ -112,7 +126,8 @@ impl Scenario {
                 }
             }
             let key = format!("terrain.boxes[{i}].height");
-            self.check(&key, b.height, b.height > 0.0, "a height > 0 m")?;
+            let m = MAX_BOX_HEIGHT_M;
+            self.check(&key, b.height, b.height > 0.0 && b.height <= m, &format!("a height in (0, {m}] m"))?;
         }
         if kind == TerrainKind::Rough {
             self.rough_config().validate().map_err(|e| self.terrain_err(e))?;
@@ -145,6 +160,15 @@ impl Scenario {
         };
         let field = match field.as_str() {
             "base" => "height",
+            // Too many obstacles: blame the coverage only if the file sets it, else the region.
+            "coverage" if self.terrain.coverage.is_none() && expected.starts_with("at most") => {
+                let c = self.rough_config();
+                let region = format!(
+                    "the region x [{:e}, {:e}] m × y [{:e}, {:e}] m at the default coverage {}",
+                    c.x_min, c.x_max, c.y_min, c.y_max, c.coverage
+                );
+                return self.err("terrain", format!("a region of {expected}"), region);
+            }
             f => f,
         };
         self.err(&format!("terrain.{field}"), expected.clone(), found.clone())
@@ -153,9 +177,18 @@ impl Scenario {
     fn validate_gait(&self) -> Result<(), ScenarioError> {
         let g = &self.gait;
         let f = g.step_frequency_hz;
-        self.check("gait.step_frequency_hz", f, f > 0.0 && f <= 4.0, "a frequency in (0, 4] Hz")?;
+        let [f0, f1] = STEP_FREQUENCY_RANGE_HZ;
+        self.check("gait.step_frequency_hz", f, f >= f0 && f <= f1, &format!("a frequency in [{f0}, {f1}] Hz"))?;
         let df = g.duty_factor;
-        self.check("gait.duty_factor", df, df > 0.0 && df < 1.0, "a number in (0, 1)")?;
+        let [d0, d1] = DUTY_FACTOR_RANGE;
+        self.check("gait.duty_factor", df, df >= d0 && df <= d1, &format!("a number in [{d0}, {d1}]"))?;
+        if g.schedule.len() > MAX_SCHEDULE_ENTRIES {
+            return Err(self.err(
+                "gait.schedule",
+                format!("at most {MAX_SCHEDULE_ENTRIES} entries"),
+                format!("{} entries", g.schedule.len()),
+            ));
+        }
         let h = g.step_height;
         self.check("gait.step_height", h, h > 0.0 && h <= 0.2, "a height in (0, 0.2] m")?;
         let mut last = 0.0;
@@ -210,6 +243,40 @@ impl Scenario {
             }
         }
         self.check(&k("duration"), d.duration, d.duration > 0.0, "a duration > 0 s")
+    }
+
+    fn validate_sensors(&self) -> Result<(), ScenarioError> {
+        let s = &self.sensors;
+        if let Some(k) = s.noise_scale {
+            self.check("sensors.noise_scale", k, (0.0..=1000.0).contains(&k), "a scale in [0, 1000]")?;
+        }
+        if let Some(b) = s.encoder_bias {
+            self.check("sensors.encoder_bias", b, b.abs() <= 1.0, "a bias in [-1, 1] rad")?;
+        }
+        for (key, d) in [("sensors.encoder_delay", s.encoder_delay), ("sensors.imu_delay", s.imu_delay)] {
+            if let Some(n) = d.filter(|&n| n > 100) {
+                return Err(self.err(key, "a delay of at most 100 steps", n.to_string()));
+            }
+        }
+        if s.fault.len() > 1000 {
+            return Err(self.err("sensors.fault", "at most 1000 faults", format!("{} faults", s.fault.len())));
+        }
+        for (i, f) in s.fault.iter().enumerate() {
+            let k = |n: &str| format!("sensors.fault[{i}].{n}");
+            self.check(&k("at"), f.at, f.at >= 0.0, "a time ≥ 0 s")?;
+            self.check(&k("duration"), f.duration, f.duration > 0.0, "a duration > 0 s")?;
+            let needs_value =
+                matches!(f.kind, SensorFaultKind::Offset | SensorFaultKind::Noise | SensorFaultKind::ImuRate);
+            match (needs_value, f.value) {
+                (true, None) => {
+                    return Err(self.err(&format!("sensors.fault[{i}]"), "a `value` for this kind", "none"))
+                }
+                (false, Some(_)) => return Err(self.err(&k("value"), "no `value` for this kind", "a value")),
+                (true, Some(v)) => self.check(&k("value"), v, true, "a finite number")?,
+                (false, None) => {}
+            }
+        }
+        Ok(())
     }
 
     fn validate_controller(&self) -> Result<(), ScenarioError> {
