@@ -15,3 +15,4 @@ pub mod reproduce;
 pub mod run_log;
 pub mod scenario;
 pub mod sweep;
+pub mod view;

@@ -416,19 +416,27 @@ fn run_scenario(path: &std::path::Path, out: Option<PathBuf>, duration: Option<f
     let mut run = scenario.build()?;
     let name = run.name().to_string();
     let t0 = std::time::Instant::now();
-    let summary = run.run()?;
+    let mut replay = rcf_lab::view::ReplayRecorder::new(&name, &run.closed_loop, run.duration())?;
+    while !run.finished() {
+        run.step()?;
+        replay.record_if_due(&run.closed_loop)?;
+    }
+    let summary = run.summary();
     let wall = t0.elapsed().as_secs_f64();
     let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&name));
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let csv = dir.join(format!("{name}.csv"));
     run.log().save_csv(&csv).with_context(|| format!("writing {}", csv.display()))?;
     let plots = run.log().write_plots(&dir, &name).with_context(|| format!("writing plots into {}", dir.display()))?;
+    let html = dir.join(format!("{name}.html"));
+    rcf_lab::view::write_replay(&html, &replay)?;
     if !quiet {
         println!("{summary}");
         println!("({wall:.2} s wall time.) Log: {} ({} rows); plots:", csv.display(), run.log().rows());
         for p in plots {
             println!("  {}", p.display());
         }
+        println!("3D replay (open in a browser): {}", html.display());
     }
     Ok(())
 }

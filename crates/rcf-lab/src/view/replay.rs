@@ -1,0 +1,68 @@
+//! The replay of a run: [`ReplayRecorder`] samples a closed loop every 20 ms (simulated) while a
+//! scenario runs, and [`write_replay`] writes the self-contained page.
+
+use super::{page, FrameCapture, Scene};
+use crate::closed_loop::ClosedLoop;
+use anyhow::{Context, Result};
+use rcf_dynamics::hyq::FOOT_FRAMES;
+use std::path::Path;
+
+/// Simulated time between two samples of a replay \[s\].
+pub const REPLAY_INTERVAL: f64 = 0.02;
+
+/// Records the samples of a replay. Reads the closed loop only: recording does not change a run.
+#[derive(Debug, Clone)]
+pub struct ReplayRecorder {
+    scene: Scene,
+    capture: FrameCapture,
+    every: u64,
+    samples: Vec<f32>,
+}
+
+impl ReplayRecorder {
+    /// A recorder for the run `name` of `cl` (at its start) lasting about `duration` \[s\], with
+    /// room for its samples; records the first sample.
+    pub fn new(name: &str, cl: &ClosedLoop, duration: f64) -> Result<Self> {
+        let world = &cl.world;
+        let scene = Scene::new(name, world.model(), &FOOT_FRAMES, world.terrain());
+        let capture = FrameCapture::new(cl, &FOOT_FRAMES);
+        let every = ((REPLAY_INTERVAL / world.dt()).round() as u64).max(1);
+        let expected = (duration / REPLAY_INTERVAL).ceil() as usize + 2;
+        let samples = Vec::with_capacity(expected * capture_stride(&capture));
+        let mut r = Self { scene, capture, every, samples };
+        r.record(cl)?;
+        Ok(r)
+    }
+
+    /// Records a sample if the world's step count is a multiple of the interval.
+    pub fn record_if_due(&mut self, cl: &ClosedLoop) -> Result<()> {
+        if cl.world.step_count() % self.every == 0 {
+            self.record(cl)?;
+        }
+        Ok(())
+    }
+
+    /// Records a sample now.
+    pub fn record(&mut self, cl: &ClosedLoop) -> Result<()> {
+        self.capture.capture(cl, &mut self.samples).context("computing the replay's body poses")
+    }
+
+    /// Number of samples recorded.
+    pub fn samples(&self) -> usize {
+        self.samples.len() / capture_stride(&self.capture)
+    }
+
+    /// The page of the samples so far.
+    pub fn html(&self) -> String {
+        page::replay_html(&format!("{}: replay", self.scene.name), &self.scene.to_json(), &self.samples)
+    }
+}
+
+fn capture_stride(c: &FrameCapture) -> usize {
+    c.layout().stride
+}
+
+/// Writes the replay page of `recorder` to `path`.
+pub fn write_replay(path: &Path, recorder: &ReplayRecorder) -> Result<()> {
+    std::fs::write(path, recorder.html()).with_context(|| format!("writing {}", path.display()))
+}

@@ -1,0 +1,1 @@
+// live page: see serve
