@@ -14,5 +14,6 @@ pub mod plot;
 pub mod reproduce;
 pub mod run_log;
 pub mod scenario;
+pub mod serve;
 pub mod sweep;
 pub mod view;

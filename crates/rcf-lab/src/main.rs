@@ -99,6 +99,18 @@ enum Command {
     /// over push directions and push phases. Writes DIR/robustness.csv and DIR/robustness.svg
     /// (or, with --shard, one CSV shard to merge later with `rcf sweep merge`).
     Sweep(SweepCommand),
+    /// Run HyQ's closed loop in real time and serve its 3D view: drive with the keyboard (W/S,
+    /// A/D, Q/E, space) or a gamepad, pick the gait, flip push recovery, kinematic adjustment and
+    /// adaptive step depth, push the trunk, reset. Prints the address to open.
+    Serve {
+        /// Address to listen on (default loopback only; another address exposes the page, and
+        /// its controls, to the network).
+        #[arg(long, default_value = "127.0.0.1")]
+        host: std::net::IpAddr,
+        /// Port (0: any free port).
+        #[arg(long, default_value_t = 8080)]
+        port: u16,
+    },
 }
 
 #[derive(Args)]
@@ -300,6 +312,7 @@ fn run() -> Result<()> {
             }
         }
         Command::Sweep(SweepCommand { action: None, run }) => run_sweep(run)?,
+        Command::Serve { host, port } => rcf_lab::serve::serve(std::net::SocketAddr::new(host, port))?,
     }
     Ok(())
 }
