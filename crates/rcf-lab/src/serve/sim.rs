@@ -44,7 +44,7 @@ impl LiveSim {
 
     /// A fresh closed loop with `params` and `command`.
     fn with(params: ControllerParams, command: Command) -> Result<Self> {
-        let mut cl = hyq_on_flat_ground(params.clone()).context("building the live simulation")?;
+        let mut cl = hyq_on_flat_ground(params).context("building the live simulation")?;
         cl.controller.set_command(command).context("setting the live command")?;
         let capture = FrameCapture::new(&cl, &FOOT_FRAMES);
         let sample = Vec::with_capacity(capture.layout().stride);
@@ -144,7 +144,7 @@ impl LiveSim {
     /// Flips a controller switch: a new controller with the new parameters takes over the old
     /// one's state and command, so the robot carries on.
     fn switch(&mut self, name: Switch, on: bool) -> Result<String, String> {
-        let mut params = self.params.clone();
+        let mut params = self.params;
         match name {
             Switch::PushRecovery => params.push_recovery.enabled = on,
             Switch::KinematicAdjustment => params.kinematic_adjustment = on,
@@ -153,7 +153,7 @@ impl LiveSim {
             }
         }
         let model = self.cl.world.model().clone();
-        let mut c = Controller::new(model, ControllerParams { dt: self.cl.world.dt(), ..params.clone() })
+        let mut c = Controller::new(model, ControllerParams { dt: self.cl.world.dt(), ..params })
             .map_err(|e| format!("the controller refused the switch: {e}"))?;
         c.state = self.cl.controller.state.clone();
         c.set_command(self.command).map_err(|e| format!("the controller refused the switch: {e}"))?;
@@ -189,7 +189,7 @@ impl LiveSim {
     /// A fresh run with the same switches and gait, standing up again with a zero command.
     fn restart(&mut self) -> Result<()> {
         let c = Command { walk: false, forward_velocity: 0.0, lateral_velocity: 0.0, yaw_rate: 0.0, ..self.command };
-        *self = Self::with(self.params.clone(), c)?;
+        *self = Self::with(self.params, c)?;
         Ok(())
     }
 }
