@@ -7,7 +7,7 @@
 //! skip samples or end, and never holds up the simulation.
 //!
 //! Routes: `GET /` the page ([`crate::view::page::live_html`]), `GET /ws` the WebSocket
-//! ([`protocol`]).
+//! ([`protocol`]), `GET /favicon.ico` no content (so that the browser logs no 404).
 
 pub mod protocol;
 pub mod sim;
@@ -92,7 +92,11 @@ pub async fn start(addr: SocketAddr) -> Result<Server> {
         samples,
         notes,
     };
-    let router = Router::new().route("/", get(index)).route("/ws", get(websocket)).with_state(app);
+    let router = Router::new()
+        .route("/", get(index))
+        .route("/ws", get(websocket))
+        .route("/favicon.ico", get(|| async { axum::http::StatusCode::NO_CONTENT }))
+        .with_state(app);
     let listener = tokio::net::TcpListener::bind(addr).await.with_context(|| format!("listening on {addr}"))?;
     let addr = listener.local_addr().context("reading the bound address")?;
     tokio::spawn(async move {
