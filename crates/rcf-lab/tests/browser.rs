@@ -76,7 +76,12 @@ async fn replay_page_draws_the_robot_where_the_log_says() {
         assert_trunk_drawn(&stats);
         let k = time.iter().position(|&lt| (lt - t).abs() < 1e-6).expect("a log row at t");
         let trunk: Vec<f64> = stats["trunk"].as_array().unwrap().iter().map(f).collect();
-        assert!((trunk[0] - x[k]).abs() < 1e-4 && (trunk[1] - y[k]).abs() < 1e-4, "at t = {t}: drawn at {trunk:?}, log says ({}, {})", x[k], y[k]);
+        assert!(
+            (trunk[0] - x[k]).abs() < 1e-4 && (trunk[1] - y[k]).abs() < 1e-4,
+            "at t = {t}: drawn at {trunk:?}, log says ({}, {})",
+            x[k],
+            y[k]
+        );
         seen.push(trunk);
         if t > 0.0 {
             let png = b.screenshot(&dir.join("replay.png")).await;

@@ -137,7 +137,7 @@ fn run_simulation(
     while !stop.load(Ordering::Relaxed) {
         while let Ok((request, answer)) = asks.try_recv() {
             let reply = sim.handle(&request);
-            if matches!(request, Request::Reset) {
+            if matches!(request, Request::Reset {}) {
                 (wall0, sim0) = (Instant::now(), sim.time());
             }
             if let Ok(mut s) = settings.lock() {

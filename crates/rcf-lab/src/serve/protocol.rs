@@ -76,7 +76,7 @@ pub enum Request {
         duration: f64,
     },
     /// Start again: the robot standing at the origin (switches and gait kept).
-    Reset,
+    Reset {},
 }
 
 impl Request {
@@ -114,7 +114,7 @@ impl Request {
             Request::Gait { name } => rcf_control::cpg::Gait::from_name(name)
                 .map(|_| ())
                 .map_err(|_| format!("bad message: unknown gait `{name}` (trot, walk, pace or bound)")),
-            Request::Walk { .. } | Request::Switch { .. } | Request::Reset => Ok(()),
+            Request::Walk { .. } | Request::Switch { .. } | Request::Reset {} => Ok(()),
         }
     }
 }

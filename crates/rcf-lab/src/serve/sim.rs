@@ -127,7 +127,7 @@ impl LiveSim {
             }
             Request::Switch { name, on } => self.switch(*name, *on),
             Request::Push { kind, magnitude, duration } => self.push(*kind, *magnitude, *duration),
-            Request::Reset => {
+            Request::Reset {} => {
                 self.restart().map_err(|e| format!("reset failed: {e:#}"))?;
                 Ok("reset".to_string())
             }

@@ -108,8 +108,7 @@ impl Browser {
         let mut b = Browser { child, profile, socket, session: String::new(), next_id: 0, events: Vec::new() };
         let target = b.browser_call("Target.createTarget", json!({ "url": "about:blank" })).await;
         let target_id = target["targetId"].as_str().expect("a target id").to_string();
-        let attached =
-            b.browser_call("Target.attachToTarget", json!({ "targetId": target_id, "flatten": true })).await;
+        let attached = b.browser_call("Target.attachToTarget", json!({ "targetId": target_id, "flatten": true })).await;
         b.session = attached["sessionId"].as_str().expect("a session id").to_string();
         for m in ["Runtime.enable", "Page.enable", "Log.enable"] {
             b.call(m, json!({})).await;
