@@ -429,7 +429,7 @@ fn run_scenario(path: &std::path::Path, out: Option<PathBuf>, duration: Option<f
     let mut run = scenario.build()?;
     let name = run.name().to_string();
     let t0 = std::time::Instant::now();
-    let mut replay = rcf_lab::view::ReplayRecorder::new(&name, &run.closed_loop, run.duration())?;
+    let mut replay = rcf_lab::view::ReplayRecorder::new(&run.closed_loop, run.duration())?;
     while !run.finished() {
         run.step()?;
         replay.record_if_due(&run.closed_loop)?;
@@ -442,7 +442,7 @@ fn run_scenario(path: &std::path::Path, out: Option<PathBuf>, duration: Option<f
     run.log().save_csv(&csv).with_context(|| format!("writing {}", csv.display()))?;
     let plots = run.log().write_plots(&dir, &name).with_context(|| format!("writing plots into {}", dir.display()))?;
     let html = dir.join(format!("{name}.html"));
-    rcf_lab::view::write_replay(&html, &replay)?;
+    rcf_lab::view::write_replay(&html, &replay.finish(&name))?;
     if !quiet {
         println!("{summary}");
         println!("({wall:.2} s wall time.) Log: {} ({} rows); plots:", csv.display(), run.log().rows());

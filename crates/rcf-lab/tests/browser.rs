@@ -44,20 +44,21 @@ async fn replay_page_draws_the_robot_where_the_log_says() {
     // The scenario run as `rcf run` does it, with its replay.
     let file = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/lateral_push_100.toml");
     let mut run = Scenario::from_file(file.as_ref()).expect("scenario").build().expect("build");
-    let mut replay = ReplayRecorder::new(run.name(), &run.closed_loop, run.duration()).expect("recorder");
+    let mut replay = ReplayRecorder::new(&run.closed_loop, run.duration()).expect("recorder");
     while !run.finished() {
         run.step().expect("step");
         replay.record_if_due(&run.closed_loop).expect("record");
     }
+    let samples = replay.samples();
     let html = dir.join("lateral_push_100.html");
-    write_replay(&html, &replay).expect("writing the replay");
+    write_replay(&html, &replay.finish(run.name())).expect("writing the replay");
     let size = std::fs::metadata(&html).expect("replay file").len();
     assert!(size < 4_000_000, "a 9 s replay should take a few MB at most, found {size} bytes");
 
     let mut b = Browser::launch(&chromium, &dir).await;
     b.navigate(&format!("file://{}", html.display())).await;
     b.wait_for("window.rcf && window.rcf.ready", 30.0).await;
-    assert_eq!(f(&b.eval("rcf.samples").await) as usize, replay.samples());
+    assert_eq!(f(&b.eval("rcf.samples").await) as usize, samples);
 
     // At t = 0 and after the push (t = 6.5 s) the trunk is drawn at the log's position.
     let (time, x, y) = {

@@ -34,7 +34,7 @@ fn recording_a_replay_changes_nothing_and_the_file_stands_alone() {
         (summary, csv)
     };
     let mut run = scenario("lateral_push_100").build().unwrap();
-    let mut replay = ReplayRecorder::new(run.name(), &run.closed_loop, run.duration()).unwrap();
+    let mut replay = ReplayRecorder::new(&run.closed_loop, run.duration()).unwrap();
     while !run.finished() {
         run.step().unwrap();
         replay.record_if_due(&run.closed_loop).unwrap();
@@ -43,7 +43,7 @@ fn recording_a_replay_changes_nothing_and_the_file_stands_alone() {
     run.log().write_csv(&mut csv).unwrap();
     assert_eq!((run.summary(), csv), plain, "recording the replay changed the run");
     assert_eq!(replay.samples(), 9 * 50 + 1, "a sample every 20 ms of 9 s, and t = 0");
-    let html = replay.html();
+    let html = replay.finish("lateral_push_100").html();
     assert!(html.len() < 2_000_000, "9 s take {} bytes", html.len());
     for external in ["<script src", "<link", "import(\"http", "from 'http", "from \"http"] {
         assert!(!html.contains(external), "the page loads something from outside: `{external}`");

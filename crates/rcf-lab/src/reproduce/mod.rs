@@ -16,6 +16,7 @@
 pub mod bounds;
 pub mod figures;
 pub mod pushes;
+pub mod replays;
 pub mod report;
 pub mod results;
 pub mod summary;
@@ -72,6 +73,7 @@ pub fn reproduce(opts: &Options) -> Result<Report> {
     let results = Results { table_i, lateral, narrow, roll_response, rough, step, beyond, limits };
 
     figures::write_figures(&opts.out, &results, &obstacles)?;
+    replays::write_replays(&opts.out, &results)?;
     let rows = summary_rows(&results, quick);
     let run = report::RunInfo { quick, seconds: start.elapsed().as_secs_f64(), threads: rayon::current_num_threads() };
     let report_path = opts.out.join("report.md");

@@ -5,8 +5,9 @@ use super::results::{
     params, BeyondThePaper, HeldCount, Impulse, LateralPush, LateralPushes, Limits, NarrowStance, PairScan,
     RollResponse, TableI, YawComparison, CONFIGS, TABLE_I,
 };
-use crate::experiments::{push_once_with, PushOutcome, PushSpec};
+use crate::experiments::{push_once_with, PushOutcome, PushSpec, Warmup};
 use crate::limits::{physical_limits, LimitSetup};
+use crate::view::{Replay, ReplayRecorder};
 use anyhow::{ensure, Context, Result};
 use rayon::prelude::*;
 use rcf_control::controller::{Controller, ControllerParams};
@@ -49,17 +50,46 @@ pub(super) fn bar(n: usize, msg: &str, on: bool) -> indicatif::ProgressBar {
 
 /// Runs the trials in parallel; the outcomes in the jobs' order.
 fn run_pushes(jobs: &[PushJob], msg: &str, progress: bool) -> Result<Vec<PushOutcome>> {
+    Ok(run_trials(jobs, msg, progress)?.into_iter().map(|(o, _)| o).collect())
+}
+
+/// [`run_pushes`] with, for each recorded job, the 3D replay of its trial (from the push start).
+fn run_trials(jobs: &[PushJob], msg: &str, progress: bool) -> Result<Vec<(PushOutcome, Option<Replay>)>> {
     let b = bar(jobs.len(), msg, progress);
-    let out: Result<Vec<PushOutcome>> = jobs
+    let out: Result<Vec<_>> = jobs
         .par_iter()
         .map(|j| {
-            let r = push_once_with(j.params, j.config, &j.spec, j.record);
+            let r = run_trial(j);
             b.inc(1);
             r
         })
         .collect();
     b.finish_and_clear();
     out.with_context(|| format!("{msg}: a simulation step failed"))
+}
+
+/// One trial; a recorded one also records its replay (which only reads the closed loop, so the
+/// outcome is the same as without).
+fn run_trial(j: &PushJob) -> Result<(PushOutcome, Option<Replay>)> {
+    if !j.record {
+        return Ok((push_once_with(j.params, j.config, &j.spec, false)?, None));
+    }
+    j.spec.validate()?;
+    let mut recorder: Option<ReplayRecorder> = None;
+    let mut failed: Option<anyhow::Error> = None;
+    let outcome = Warmup::new(j.params, j.config, j.spec.pair_leg)?.push_watched(&j.spec, true, |cl| {
+        let r = match recorder.as_mut() {
+            Some(rec) => rec.record_if_due(cl),
+            None => ReplayRecorder::new(cl, j.spec.observe).map(|rec| recorder = Some(rec)),
+        };
+        if let Err(e) = r {
+            failed.get_or_insert(e);
+        }
+    })?;
+    if let Some(e) = failed {
+        return Err(e);
+    }
+    Ok((outcome, recorder.map(|r| r.finish("push trial"))))
 }
 
 /// The jobs of a scan of lateral pushes with `params`: for each force, from LF/RH then RF/LH
@@ -133,13 +163,18 @@ pub fn lateral_pushes(scan: &[f64], quick: bool, progress: bool) -> Result<Later
     for c in &CONFIGS {
         jobs.extend(pair_scan_jobs(c.params(), SimConfig::default(), scan));
     }
-    let o = run_pushes(&jobs, "Fig. 6 (lateral pushes)", progress)?;
+    let (o, replays): (Vec<PushOutcome>, Vec<Option<Replay>>) =
+        run_trials(&jobs, "Fig. 6 (lateral pushes)", progress)?.into_iter().unzip();
     let (pushed, rest) = o.split_at(3 * forces.len());
     let (control, scans) = rest.split_at(3);
     let pushes = forces
         .iter()
-        .zip(pushed.chunks_exact(3))
-        .map(|(&force, o)| LateralPush { force, outcomes: [o[0].clone(), o[1].clone(), o[2].clone()] })
+        .zip(pushed.chunks_exact(3).zip(replays.chunks_exact(3)))
+        .map(|(&force, (o, r))| LateralPush {
+            force,
+            outcomes: [o[0].clone(), o[1].clone(), o[2].clone()],
+            replays: [r[0].clone(), r[1].clone(), r[2].clone()],
+        })
         .collect();
     let per_scan = 2 * scan.len();
     let scan_of = |c: usize| PairScan::new(scan, &scans[c * per_scan..(c + 1) * per_scan]);
@@ -224,7 +259,11 @@ fn fig6_pushes(
     Ok(forces
         .iter()
         .zip(o.chunks_exact(3))
-        .map(|(&force, o)| LateralPush { force, outcomes: [o[0].clone(), o[1].clone(), o[2].clone()] })
+        .map(|(&force, o)| LateralPush {
+            force,
+            outcomes: [o[0].clone(), o[1].clone(), o[2].clone()],
+            replays: [None, None, None],
+        })
         .collect())
 }
 
@@ -237,8 +276,11 @@ pub fn roll_response(progress: bool) -> Result<RollResponse> {
 fn roll_response_with(adjust: &dyn Fn(ControllerParams) -> ControllerParams, progress: bool) -> Result<RollResponse> {
     let force = 200.0;
     let jobs = [true, false].map(|pr| PushJob::new(adjust(params(pr, true)), PushSpec::lateral(force)).recorded());
-    let o = run_pushes(&jobs, "Fig. 7 (roll response)", progress)?;
-    Ok(RollResponse { force, pr_on: o[0].clone(), pr_off: o[1].clone() })
+    let mut o = run_trials(&jobs, "Fig. 7 (roll response)", progress)?.into_iter();
+    let (Some((pr_on, on)), Some((pr_off, off))) = (o.next(), o.next()) else {
+        anyhow::bail!("Fig. 7: expected two trials");
+    };
+    Ok(RollResponse { force, pr_on, pr_off, replays: [on, off] })
 }
 
 /// The full controller with the stiff-stance capture point.

@@ -221,6 +221,16 @@ fn fig6(l: &LateralPushes, limits: &Limits, robot: Robot) -> String {
     );
     for p in &l.pushes {
         s += &format!("![lateral push {f:.0} N](fig6_lateral_{f:.0}N.svg)\n\n", f = p.force);
+        let links: Vec<String> = p
+            .replays
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| r.is_some())
+            .map(|(c, _)| format!("[{}]({})", CONFIGS[c].label, super::replays::fig6_file(p.force, c)))
+            .collect();
+        if !links.is_empty() {
+            s += &format!("3D replays of the {:.0} N pushes (open in a browser): {}.\n\n", p.force, links.join(", "));
+        }
     }
     let bounds = push_bounds(&ControllerParams::default(), robot.mass, robot.g);
     s += &physics_allows(&bounds);
@@ -384,10 +394,22 @@ The summary's pushes are in the SRDF's splayed stance (feet \
 }
 
 fn fig7(r: &RollResponse) -> String {
+    let links: Vec<String> = r
+        .replays
+        .iter()
+        .zip([true, false])
+        .filter(|(replay, _)| replay.is_some())
+        .map(|(_, on)| format!("[PR {}]({})", if on { "on" } else { "off" }, super::replays::fig7_file(on)))
+        .collect();
+    let links = if links.is_empty() {
+        String::new()
+    } else {
+        format!("3D replays (open in a browser): {}.\n\n", links.join(", "))
+    };
     format!(
         "## Fig. 7: roll response to a {:.0} N push\n\nThe paper's Fig. 7 is a hardware experiment; this is its \
          simulated counterpart at a fixed force. PR on: {} (max roll {:.1}°); PR off: {} (max roll {:.1}°).\n\n\
-         ![roll response](fig7_roll.svg)\n\n",
+         ![roll response](fig7_roll.svg)\n\n{links}",
         r.force,
         outcome_text(&r.pr_on),
         r.pr_on.max_roll.to_degrees(),

@@ -3,6 +3,7 @@
 //! from here).
 
 use crate::experiments::PushOutcome;
+use crate::view::Replay;
 use rcf_control::controller::ControllerParams;
 use serde::Serialize;
 use std::fmt;
@@ -228,6 +229,9 @@ pub struct LateralPush {
     pub force: f64,
     /// The outcome per configuration ([`CONFIGS`]), with traces.
     pub outcomes: [PushOutcome; 3],
+    /// The 3D replay of each trial, when recorded (not in the JSON).
+    #[serde(skip)]
+    pub replays: [Option<Replay>; 3],
 }
 
 impl LateralPush {
@@ -399,6 +403,9 @@ pub struct RollResponse {
     pub pr_on: PushOutcome,
     /// Push recovery off.
     pub pr_off: PushOutcome,
+    /// The 3D replays of the two trials, PR on then off (not in the JSON).
+    #[serde(skip)]
+    pub replays: [Option<Replay>; 2],
 }
 
 impl RollResponse {

@@ -18,5 +18,5 @@ pub mod replay;
 pub mod scene;
 
 pub use frame::{FrameCapture, FrameLayout};
-pub use replay::{write_replay, ReplayRecorder};
+pub use replay::{write_replay, Replay, ReplayRecorder};
 pub use scene::Scene;

@@ -20,11 +20,11 @@ pub struct ReplayRecorder {
 }
 
 impl ReplayRecorder {
-    /// A recorder for the run `name` of `cl` (at its start) lasting about `duration` \[s\], with
-    /// room for its samples; records the first sample.
-    pub fn new(name: &str, cl: &ClosedLoop, duration: f64) -> Result<Self> {
+    /// A recorder for a run of `cl` (from now) lasting about `duration` \[s\], with room for its
+    /// samples; records the first sample.
+    pub fn new(cl: &ClosedLoop, duration: f64) -> Result<Self> {
         let world = &cl.world;
-        let scene = Scene::new(name, world.model(), &FOOT_FRAMES, world.terrain());
+        let scene = Scene::new("", world.model(), &FOOT_FRAMES, world.terrain());
         let capture = FrameCapture::new(cl, &FOOT_FRAMES);
         let every = ((REPLAY_INTERVAL / world.dt()).round() as u64).max(1);
         let expected = (duration / REPLAY_INTERVAL).ceil() as usize + 2;
@@ -52,9 +52,9 @@ impl ReplayRecorder {
         self.samples.len() / capture_stride(&self.capture)
     }
 
-    /// The page of the samples so far.
-    pub fn html(&self) -> String {
-        page::replay_html(&format!("{}: replay", self.scene.name), &self.scene.to_json(), &self.samples)
+    /// The replay so far, named `name` (the page's title).
+    pub fn finish(self, name: &str) -> Replay {
+        Replay { scene: self.scene, samples: self.samples }.named(name)
     }
 }
 
@@ -62,7 +62,28 @@ fn capture_stride(c: &FrameCapture) -> usize {
     c.layout().stride
 }
 
-/// Writes the replay page of `recorder` to `path`.
-pub fn write_replay(path: &Path, recorder: &ReplayRecorder) -> Result<()> {
-    std::fs::write(path, recorder.html()).with_context(|| format!("writing {}", path.display()))
+/// A recorded replay: the scene and the samples.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Replay {
+    /// The scene (its name is the replay's).
+    pub scene: Scene,
+    /// The samples, [`super::FrameLayout::stride`] numbers each.
+    pub samples: Vec<f32>,
+}
+
+impl Replay {
+    /// The same replay named `name`.
+    pub fn named(self, name: &str) -> Replay {
+        Replay { scene: Scene { name: name.to_string(), ..self.scene }, samples: self.samples }
+    }
+
+    /// The replay page.
+    pub fn html(&self) -> String {
+        page::replay_html(&format!("{}: replay", self.scene.name), &self.scene.to_json(), &self.samples)
+    }
+}
+
+/// Writes the replay page of `replay` to `path`.
+pub fn write_replay(path: &Path, replay: &Replay) -> Result<()> {
+    std::fs::write(path, replay.html()).with_context(|| format!("writing {}", path.display()))
 }

@@ -5,7 +5,7 @@ use rcf_sim::Terrain;
 use serde::Serialize;
 
 /// One drawable primitive fixed on a body, in the body's (joint's) coordinates.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ShapeView {
     /// Index into [`Scene::bodies`].
     pub body: usize,
@@ -20,7 +20,7 @@ pub struct ShapeView {
 }
 
 /// A segment from a body's origin to a child joint's origin, drawn as a thin cylinder.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BoneView {
     /// Index into [`Scene::bodies`] of the parent body.
     pub body: usize,
@@ -29,7 +29,7 @@ pub struct BoneView {
 }
 
 /// A foot: a point on a body where the contact force is drawn.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FootView {
     /// Frame name (e.g. `lf_foot`).
     pub name: String,
@@ -40,7 +40,7 @@ pub struct FootView {
 }
 
 /// The terrain as the page draws it.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "kind", rename_all = "lowercase")]
 pub enum TerrainView {
     /// The plane z = `height`.
@@ -102,7 +102,7 @@ impl TerrainView {
 }
 
 /// What does not change during a run: serialised once into the page.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Scene {
     /// Run or robot name (the page's title).
     pub name: String,
