@@ -18,7 +18,7 @@ pub const SKIP_VAR: &str = "RCF_SKIP_BROWSER_TESTS";
 /// The Chromium binary: `$RCF_CHROMIUM`, else the first of `chromium`, `chromium-browser`,
 /// `google-chrome` on the PATH.
 pub fn find_chromium() -> Option<PathBuf> {
-    if let Some(p) = std::env::var_os("RCF_CHROMIUM") {
+    if let Some(p) = std::env::var_os("RCF_CHROMIUM").filter(|p| !p.is_empty()) {
         return Some(PathBuf::from(p));
     }
     let path = std::env::var_os("PATH")?;
@@ -40,7 +40,11 @@ pub fn chromium_or_skip(test: &str) -> Option<PathBuf> {
     match find_chromium() {
         Some(p) => Some(p),
         None if std::env::var(SKIP_VAR).is_ok_and(|v| v == "1") => {
-            eprintln!("SKIPPED {test}: Chromium not found and {SKIP_VAR}=1");
+            // Straight to stderr, past the test harness's capture, so that the skip shows.
+            let line = format!("SKIPPED {test}: Chromium not found and {SKIP_VAR}=1\n");
+            if std::io::Write::write_all(&mut std::io::stderr(), line.as_bytes()).is_err() {
+                panic!("{line}(and stderr is closed)");
+            }
             None
         }
         None => panic!(
