@@ -9,7 +9,6 @@ const COLORS = {
 };
 const FORCE_SCALE = 0.0015; // m per N of foot force
 const PUSH_SCALE = 0.004; // m per N of push
-const STATUS_NAMES = ['standing_up', 'standing', 'walking', 'stopping', 'fault_non_finite_measurement', 'fault_non_finite_torque'];
 
 // World position of a point `p` fixed on body `b` in sample `f` at offset `o`.
 function bodyPoint(layout, f, o, b, p) {
@@ -361,7 +360,7 @@ function describe(L, scene, f, o) {
   const deg = (x) => (x * 180 / Math.PI).toFixed(1);
   const feet = scene.feet.map((ft, i) => `${ft.name.slice(0, 2)} ${f[o + L.stance + i] ? 'stance' : 'swing '} fz ${f[o + L.foot_force + 3 * i + 2].toFixed(0).padStart(4)} N dyc ${f[o + L.capture + i].toFixed(3)}`);
   return [
-    `t ${f[o + L.time].toFixed(2)} s  status ${STATUS_NAMES[f[o + L.status]] ?? '?'}`,
+    `t ${f[o + L.time].toFixed(2)} s  status ${scene.statuses[f[o + L.status]] ?? '?'}`,
     `trunk ${f[kb].toFixed(2)}, ${f[kb + 1].toFixed(2)}, ${f[kb + 2].toFixed(3)} m`,
     `roll ${deg(f[o + L.rpy])}°  pitch ${deg(f[o + L.rpy + 1])}°  yaw ${deg(f[o + L.rpy + 2])}°`,
     `command vx ${f[o + L.command].toFixed(2)} vy ${f[o + L.command + 1].toFixed(2)} m/s, yaw ${f[o + L.command + 2].toFixed(2)} rad/s`,

@@ -3,7 +3,7 @@
 
 use crate::closed_loop::ClosedLoop;
 use crate::run_log::status_name;
-use rcf_control::controller::Status;
+use rcf_control::controller::{Fault, Status};
 use rcf_dynamics::{self as dy, Model};
 use serde::Serialize;
 
@@ -34,13 +34,24 @@ pub struct FrameLayout {
     pub capture: usize,
     /// Per foot 1 if the controller has it in stance, else 0.
     pub stance: usize,
-    /// Controller status as an index into [`STATUS_NAMES`].
+    /// Controller status as an index into [`STATUSES`].
     pub status: usize,
 }
 
-/// The status names in the order of the frame's status index.
-pub const STATUS_NAMES: [&str; 6] =
-    ["standing_up", "standing", "walking", "stopping", "fault_non_finite_measurement", "fault_non_finite_torque"];
+/// Every controller status, in the order of a sample's status number.
+pub const STATUSES: [Status; 6] = [
+    Status::StandingUp,
+    Status::Standing,
+    Status::Walking,
+    Status::Stopping,
+    Status::Fault(Fault::NonFiniteMeasurement),
+    Status::Fault(Fault::NonFiniteTorque),
+];
+
+/// The names of [`STATUSES`] (as in the CSV log).
+pub fn status_names() -> [&'static str; 6] {
+    STATUSES.map(status_name)
+}
 
 impl FrameLayout {
     /// The layout for `bodies` bodies and `feet` feet.
@@ -81,10 +92,9 @@ impl FrameLayout {
     }
 }
 
-/// Index of `s` in [`STATUS_NAMES`].
+/// Index of `s` in [`STATUSES`].
 fn status_index(s: Status) -> usize {
-    let name = status_name(s);
-    STATUS_NAMES.iter().position(|n| *n == name).unwrap_or(0)
+    STATUSES.iter().position(|x| *x == s).unwrap_or(0)
 }
 
 /// Computes samples of a closed loop: owns the kinematics buffers, so a capture allocates

@@ -120,6 +120,8 @@ pub struct Scene {
     pub terrain: TerrainView,
     /// The frame layout (offsets of each quantity in a sample).
     pub layout: super::FrameLayout,
+    /// The controller status names, indexed by a sample's status number.
+    pub statuses: [&'static str; 6],
 }
 
 impl Scene {
@@ -136,6 +138,7 @@ impl Scene {
             feet: foot_views(model, feet),
             terrain: TerrainView::of(terrain),
             layout: super::FrameLayout::new(model.njoints(), feet.len()),
+            statuses: super::frame::status_names(),
         }
     }
 
