@@ -17,4 +17,6 @@ pub mod robot;
 pub mod run_log;
 pub mod scenario;
 pub mod sensor_faults;
+pub mod serve;
 pub mod sweep;
+pub mod view;

@@ -119,6 +119,18 @@ enum Command {
     /// over push directions and push phases. Writes DIR/robustness.csv and DIR/robustness.svg
     /// (or, with --shard, one CSV shard to merge later with `rcf sweep merge`).
     Sweep(SweepCommand),
+    /// Run HyQ's closed loop in real time and serve its 3D view: drive with the keyboard (W/S,
+    /// A/D, Q/E, space) or a gamepad, pick the gait, flip push recovery, kinematic adjustment and
+    /// adaptive step depth, push the trunk, reset. Prints the address to open.
+    Serve {
+        /// Address to listen on (default loopback only; another address exposes the page, and
+        /// its controls, to the network).
+        #[arg(long, default_value = "127.0.0.1")]
+        host: std::net::IpAddr,
+        /// Port (0: any free port).
+        #[arg(long, default_value_t = 8080)]
+        port: u16,
+    },
 }
 
 #[derive(Args)]
@@ -366,6 +378,7 @@ fn run() -> Result<()> {
             }
         }
         Command::Sweep(SweepCommand { action: None, run }) => run_sweep(run)?,
+        Command::Serve { host, port } => rcf_lab::serve::serve(std::net::SocketAddr::new(host, port))?,
     }
     Ok(())
 }
@@ -487,19 +500,27 @@ fn run_scenario(path: &std::path::Path, out: Option<PathBuf>, duration: Option<f
     let mut run = scenario.build()?;
     let name = run.name().to_string();
     let t0 = std::time::Instant::now();
-    let summary = run.run()?;
+    let mut replay = rcf_lab::view::ReplayRecorder::new(&run.closed_loop, run.duration())?;
+    while !run.finished() {
+        run.step()?;
+        replay.record_if_due(&run.closed_loop)?;
+    }
+    let summary = run.summary();
     let wall = t0.elapsed().as_secs_f64();
     let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&name));
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let csv = dir.join(format!("{name}.csv"));
     run.log().save_csv(&csv).with_context(|| format!("writing {}", csv.display()))?;
     let plots = run.log().write_plots(&dir, &name).with_context(|| format!("writing plots into {}", dir.display()))?;
+    let html = dir.join(format!("{name}.html"));
+    rcf_lab::view::write_replay(&html, &replay.finish(&name))?;
     if !quiet {
         outln!("{summary}");
         outln!("({wall:.2} s wall time.) Log: {} ({} rows); plots:", csv.display(), run.log().rows());
         for p in plots {
             outln!("  {}", p.display());
         }
+        println!("3D replay (open in a browser): {}", html.display());
     }
     if let Some(unmet) = scenario.expect.unmet(&summary) {
         anyhow::bail!("{}: {unmet}", scenario.file());
