@@ -47,7 +47,7 @@ pub fn frame_jacobian(
     let p = wf.trans;
     // Column-major 6 × nv storage: column c is the slice [6c, 6c + 6).
     let src = data.jacobian.as_slice();
-    for &ji in &model.supports[jf] {
+    for ji in model.supports(jf) {
         let j = &model.joints[ji];
         for k in 0..j.nv() {
             let c = j.idx_v + k;

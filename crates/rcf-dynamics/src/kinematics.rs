@@ -227,7 +227,7 @@ pub fn frame_jacobian_drift(model: &Model, data: &Data, frame: FrameId, rf: Refe
     check_frame(model, data, frame)?;
     let Some(jf) = model.frames[frame].parent else { return Ok(Motion::zero()) };
     let mut a = Motion::zero();
-    for &k in &model.supports[jf] {
+    for k in model.supports(jf) {
         let bias = data.v[k].cross_motion(&data.joint_motion[k]);
         a = if model.joints[k].parent.is_some() { data.parent_x_joint[k].inv_act_motion(&a) + bias } else { bias };
     }

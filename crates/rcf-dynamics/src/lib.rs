@@ -48,7 +48,9 @@ pub use kinematics::{
     frame_classical_acceleration, frame_jacobian_drift, frame_placement, frame_position, frame_velocity,
     update_frame_placements, ReferenceFrame,
 };
-pub use model::{Collision, Frame, FrameId, FrameKind, Joint, JointId, JointLimits, Model, ModelBuilder, Shape};
+pub use model::{
+    Collision, Frame, FrameId, FrameKind, Joint, JointId, JointLimits, Model, ModelBuilder, Shape, Supports,
+};
 pub use rnea::{generalized_gravity, nonlinear_effects, rnea};
 pub use spatial::{Force, Inertia, InertiaOrigin, Motion, Se3};
 pub use urdf::{model_from_urdf_file, model_from_urdf_str, RootJoint};

@@ -10,6 +10,7 @@ use crate::error::{DynamicsError, Result};
 use crate::joint::JointType;
 use crate::spatial::{Inertia, InertiaOrigin, Se3};
 use nalgebra::{SymmetricEigen, Vector3};
+use std::collections::HashSet;
 
 /// Index of a joint in [`Model::joints`].
 pub type JointId = usize;
@@ -76,7 +77,7 @@ impl Joint {
 }
 
 /// What a frame stands for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum FrameKind {
     /// A URDF link.
     Link,
@@ -166,9 +167,8 @@ pub struct Model {
     pub nv: usize,
     /// Gravity, world frame \[m/s²\] (default `[0, 0, -9.81]`).
     pub gravity: Vector3<f64>,
-    /// For each joint, its ancestors and itself, root first.
-    pub supports: Vec<Vec<JointId>>,
-    /// For each joint, the joints of its subtree (itself first); they form a contiguous range.
+    /// For each joint `i`, the end of its subtree: the joints of the subtree (`i` first) are the
+    /// contiguous range `i..subtree_end[i]`.
     pub subtree_end: Vec<JointId>,
     /// For each velocity index, the joint it belongs to.
     pub v_joint: Vec<JointId>,
@@ -206,6 +206,11 @@ impl Model {
     pub fn njoints(&self) -> usize {
         self.joints.len()
     }
+    /// The joints that support joint `j`: its ancestors and itself, root first. Walks the
+    /// subtree ranges (skipping each sibling subtree whole), so nothing per joint is stored.
+    pub fn supports(&self, j: JointId) -> Supports<'_> {
+        Supports { subtree_end: &self.subtree_end, next: 0, target: j }
+    }
     /// Adds an operational frame fixed on joint `parent`'s body; returns its id.
     pub fn add_frame(&mut self, name: &str, parent: Option<JointId>, placement: Se3) -> Result<FrameId> {
         if self.frames.iter().any(|f| f.name == name) {
@@ -218,6 +223,33 @@ impl Model {
         }
         self.frames.push(Frame { name: name.to_string(), parent, placement, kind: FrameKind::Operational });
         Ok(self.frames.len() - 1)
+    }
+}
+
+/// Iterator over the supports of a joint, root first (see [`Model::supports`]).
+#[derive(Debug, Clone)]
+pub struct Supports<'m> {
+    subtree_end: &'m [JointId],
+    next: JointId,
+    target: JointId,
+}
+
+impl Iterator for Supports<'_> {
+    type Item = JointId;
+    #[inline]
+    fn next(&mut self) -> Option<JointId> {
+        // Joints are in depth-first order: `i` supports `target` iff `i ≤ target < subtree_end[i]`;
+        // a joint that does not is skipped with its whole subtree.
+        while self.next <= self.target && self.next < self.subtree_end.len() {
+            let i = self.next;
+            let end = self.subtree_end[i];
+            if end > self.target {
+                self.next = i + 1;
+                return Some(i);
+            }
+            self.next = end;
+        }
+        None
     }
 }
 
@@ -316,17 +348,7 @@ impl ModelBuilder {
     pub fn build(self) -> Result<Model> {
         let n = self.joints.len();
         let mut joints = self.joints;
-        // Names unique.
-        for (i, j) in joints.iter().enumerate() {
-            if joints[..i].iter().any(|o| o.name == j.name) {
-                return Err(DynamicsError::DuplicateName { kind: "joint", name: j.name.clone() });
-            }
-        }
-        for (i, f) in self.frames.iter().enumerate() {
-            if self.frames[..i].iter().any(|o| o.name == f.name && o.kind == f.kind) {
-                return Err(DynamicsError::DuplicateName { kind: "frame", name: f.name.clone() });
-            }
-        }
+        check_unique_names(&joints, &self.frames)?;
         // Topology, free-flyer position, numbers.
         let (mut nq, mut nv) = (0, 0);
         let mut v_joint = Vec::new();
@@ -381,47 +403,8 @@ impl ModelBuilder {
                 v_joint.push(i);
             }
         }
-        // Supports and subtrees (depth-first order makes subtrees contiguous ranges).
-        let mut supports: Vec<Vec<JointId>> = Vec::with_capacity(n);
-        for i in 0..n {
-            let mut s = match joints[i].parent {
-                Some(p) => supports[p].clone(),
-                None => Vec::new(),
-            };
-            s.push(i);
-            supports.push(s);
-        }
-        let mut subtree_end = vec![0; n];
-        for i in 0..n {
-            let mut e = i + 1;
-            while e < n && supports[e].contains(&i) {
-                e += 1;
-            }
-            for k in e..n {
-                if supports[k].contains(&i) {
-                    return Err(DynamicsError::BadParent {
-                        joint: joints[k].name.clone(),
-                        parent: joints[k].parent.unwrap_or(0),
-                        count: n,
-                    });
-                }
-            }
-            subtree_end[i] = e;
-        }
-        // A joint that moves nothing makes the mass matrix singular.
-        for i in 0..n {
-            let (mut m, mut tr) = (0.0, 0.0);
-            for k in i..subtree_end[i] {
-                m += joints[k].inertia.mass;
-                tr += joints[k].inertia.inertia_com.trace();
-            }
-            if m <= 0.0 && tr <= 0.0 {
-                return Err(DynamicsError::NonPositiveMass {
-                    link: format!("subtree of joint '{}'", joints[i].name),
-                    mass: m,
-                });
-            }
-        }
+        let subtree_end = subtree_ends(&joints)?;
+        check_subtrees_move(&joints)?;
         for f in &self.frames {
             check_se3(&format!("frame '{}'", f.name), &f.placement)?;
         }
@@ -434,12 +417,73 @@ impl ModelBuilder {
             nq,
             nv,
             gravity: self.gravity,
-            supports,
             subtree_end,
             v_joint,
             world_inertia: self.world_inertia,
             body_inertia_origin,
         })
+    }
+}
+
+/// Joint names are unique, and frame names within each [`FrameKind`] (hashed: linear time).
+fn check_unique_names(joints: &[Joint], frames: &[Frame]) -> Result<()> {
+    let mut seen = HashSet::with_capacity(joints.len());
+    for j in joints {
+        if !seen.insert(j.name.as_str()) {
+            return Err(DynamicsError::DuplicateName { kind: "joint", name: j.name.clone() });
+        }
+    }
+    let mut seen = HashSet::with_capacity(frames.len());
+    for f in frames {
+        if !seen.insert((f.name.as_str(), f.kind)) {
+            return Err(DynamicsError::DuplicateName { kind: "frame", name: f.name.clone() });
+        }
+    }
+    Ok(())
+}
+
+/// The end of each joint's subtree (`Model::subtree_end`), in one pass with the stack of open
+/// ancestors; fails when the joints are not in depth-first order (a subtree split by a joint
+/// outside it, so that a later joint's parent is already closed). Parents come before their
+/// children (checked by the caller).
+fn subtree_ends(joints: &[Joint]) -> Result<Vec<JointId>> {
+    let n = joints.len();
+    let mut end = vec![n; n];
+    let mut open: Vec<JointId> = Vec::new();
+    for (k, j) in joints.iter().enumerate() {
+        // Close every open joint that is not the parent of `k`, deepest first.
+        while let Some(&top) = open.last() {
+            if Some(top) == j.parent {
+                break;
+            }
+            end[top] = k;
+            open.pop();
+        }
+        if let (Some(p), None) = (j.parent, open.last()) {
+            return Err(DynamicsError::BadParent { joint: j.name.clone(), parent: p, count: n });
+        }
+        open.push(k);
+    }
+    Ok(end)
+}
+
+/// A joint that moves nothing (no mass and no rotational inertia in its whole subtree) makes the
+/// mass matrix singular: an error. Subtree sums accumulated leaves first (linear time).
+fn check_subtrees_move(joints: &[Joint]) -> Result<()> {
+    let mut mass: Vec<f64> = joints.iter().map(|j| j.inertia.mass).collect();
+    let mut trace: Vec<f64> = joints.iter().map(|j| j.inertia.inertia_com.trace()).collect();
+    for (i, j) in joints.iter().enumerate().rev() {
+        if let Some(p) = j.parent {
+            mass[p] += mass[i];
+            trace[p] += trace[i];
+        }
+    }
+    match (0..joints.len()).find(|&i| mass[i] <= 0.0 && trace[i] <= 0.0) {
+        Some(i) => Err(DynamicsError::NonPositiveMass {
+            link: format!("subtree of joint '{}'", joints[i].name),
+            mass: mass[i],
+        }),
+        None => Ok(()),
     }
 }
 
