@@ -1256,7 +1256,8 @@ impl Controller {
         self.a[dynamics::BASE].copy_from_slice(base_acc);
         self.a[dynamics::JOINTS].copy_from_slice(&bind.to_model(qdd_des));
         dy::rnea(&self.model, &mut self.data, &self.q, &self.v, &self.a)?;
-        dy::compute_joint_jacobians(&self.model, &mut self.data, &self.q)?;
+        // The placements are rnea's, at the same q.
+        dy::compute_joint_jacobians_at_placements(&self.model, &mut self.data)?;
         // Back into the controller's order: the base coordinates, then the joints, paper legs.
         let col =
             |k: usize| if k < dynamics::JOINTS.start { k } else { dynamics::JOINTS.start + bind.joint_slot[k - 6] };

@@ -2,7 +2,9 @@
 
 use crate::data::Data;
 use crate::error::Result;
-use crate::kinematics::{check_frame, check_len, forward_kinematics, frame_placement, ReferenceFrame};
+use crate::kinematics::{
+    check_data, check_frame, check_len, forward_kinematics, frame_placement, world_placements, ReferenceFrame,
+};
 use crate::model::{FrameId, Model};
 use nalgebra::DMatrix;
 
@@ -11,6 +13,17 @@ use nalgebra::DMatrix;
 /// point at the world origin) produced by a unit rate of velocity coordinate `k`.
 pub fn compute_joint_jacobians(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
     forward_kinematics(model, data, q)?;
+    fill_joint_jacobians(model, data);
+    Ok(())
+}
+
+/// [`compute_joint_jacobians`] at the joint placements `data.parent_x_joint` already holds
+/// (written by [`crate::rnea()`], [`crate::crba()`] or any other algorithm that takes `q`): the
+/// same `world_x_joint` and `data.jacobian`, to the last bit, without recomputing the joint
+/// transforms. An error for a `data` made for another model.
+pub fn compute_joint_jacobians_at_placements(model: &Model, data: &mut Data) -> Result<()> {
+    check_data(model, data)?;
+    world_placements(model, data);
     fill_joint_jacobians(model, data);
     Ok(())
 }

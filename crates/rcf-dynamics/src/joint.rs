@@ -66,7 +66,7 @@ impl JointType {
     }
 
     /// `S q̇`: the joint's contribution to its body's twist (`v` is this joint's velocity slice).
-    #[inline]
+    #[inline(always)]
     pub fn motion(&self, v: &[f64]) -> Motion {
         match self {
             JointType::FreeFlyer => Motion { lin: Vector3::new(v[0], v[1], v[2]), ang: Vector3::new(v[3], v[4], v[5]) },

@@ -86,14 +86,21 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(
     check_len("q", model.nq, q.len())?;
     check_data(model, data)?;
     for i in 0..model.njoints() {
-        let x = joint_transform(model, i, q);
-        data.parent_x_joint[i] = x;
+        data.parent_x_joint[i] = joint_transform(model, i, q);
+    }
+    world_placements(model, data);
+    Ok(())
+}
+
+/// `world_x_joint` from the placements `data.parent_x_joint` already holds (root first).
+pub(crate) fn world_placements(model: &Model, data: &mut Data) {
+    for i in 0..model.njoints() {
+        let x = data.parent_x_joint[i];
         data.world_x_joint[i] = match model.joints[i].parent {
             Some(p) => data.world_x_joint[p].compose(&x),
             None => x,
         };
     }
-    Ok(())
 }
 
 /// Placements and body twists: writes `parent_x_joint`, `world_x_joint`, `joint_motion` and `v`.

@@ -41,7 +41,7 @@ pub use config::{check_configuration, difference, integrate, neutral, random_con
 pub use crba::crba;
 pub use data::Data;
 pub use error::{DynamicsError, Result};
-pub use jacobian::{compute_joint_jacobians, frame_jacobian};
+pub use jacobian::{compute_joint_jacobians, compute_joint_jacobians_at_placements, frame_jacobian};
 pub use joint::JointType;
 pub use kinematics::{
     forward_kinematics, forward_kinematics_acc, forward_kinematics_vel, frame_acceleration,
@@ -51,6 +51,6 @@ pub use kinematics::{
 pub use model::{
     Collision, Frame, FrameId, FrameKind, Joint, JointId, JointLimits, Model, ModelBuilder, Shape, Supports,
 };
-pub use rnea::{generalized_gravity, nonlinear_effects, rnea};
+pub use rnea::{generalized_gravity, nonlinear_effects, nonlinear_effects_at_placements, rnea};
 pub use spatial::{Force, Inertia, InertiaOrigin, Motion, Se3};
 pub use urdf::{model_from_urdf_file, model_from_urdf_str, RootJoint};

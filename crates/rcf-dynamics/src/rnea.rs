@@ -21,7 +21,7 @@ pub fn rnea<'d>(
     check_len("v", model.nv, v.len())?;
     check_len("a", model.nv, a.len())?;
     check_data(model, data)?;
-    rnea_impl(model, data, q, Some(v), Some(a), true);
+    rnea_impl(model, data, Some(q), Some(v), Some(a), true);
     Ok(&data.tau)
 }
 
@@ -35,7 +35,23 @@ pub fn nonlinear_effects<'d>(
     check_len("q", model.nq, q.len())?;
     check_len("v", model.nv, v.len())?;
     check_data(model, data)?;
-    rnea_impl(model, data, q, Some(v), None, true);
+    rnea_impl(model, data, Some(q), Some(v), None, true);
+    data.nle.copy_from(&data.tau);
+    Ok(&data.nle)
+}
+
+/// [`nonlinear_effects`] at the joint placements `data.parent_x_joint` already holds (written by
+/// [`crate::crba()`], [`crate::forward_kinematics`] or any other algorithm that takes `q`):
+/// the same result, to the last bit, as `nonlinear_effects` at that `q`, without recomputing the
+/// joint transforms. Writes `data.nle`.
+pub fn nonlinear_effects_at_placements<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    v: &[f64],
+) -> Result<&'d nalgebra::DVector<f64>> {
+    check_len("v", model.nv, v.len())?;
+    check_data(model, data)?;
+    rnea_impl(model, data, None, Some(v), None, true);
     data.nle.copy_from(&data.tau);
     Ok(&data.nle)
 }
@@ -44,16 +60,17 @@ pub fn nonlinear_effects<'d>(
 pub fn generalized_gravity<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d nalgebra::DVector<f64>> {
     check_len("q", model.nq, q.len())?;
     check_data(model, data)?;
-    rnea_impl(model, data, q, None, None, true);
+    rnea_impl(model, data, Some(q), None, None, true);
     data.g.copy_from(&data.tau);
     Ok(&data.g)
 }
 
-/// The shared recursion. `None` stands for a zero vector.
+/// The shared recursion. `None` stands for a zero vector; `q = None` uses the placements already
+/// in `data.parent_x_joint`.
 pub(crate) fn rnea_impl(
     model: &Model,
     data: &mut Data,
-    q: &[f64],
+    q: Option<&[f64]>,
     v: Option<&[f64]>,
     a: Option<&[f64]>,
     gravity: bool,
@@ -62,8 +79,14 @@ pub(crate) fn rnea_impl(
     // Forward pass: placements, twists, accelerations (with the gravity offset), body forces.
     for i in 0..model.njoints() {
         let j = &model.joints[i];
-        let x = joint_transform(model, i, q);
-        data.parent_x_joint[i] = x;
+        let x = match q {
+            Some(q) => {
+                let x = joint_transform(model, i, q);
+                data.parent_x_joint[i] = x;
+                x
+            }
+            None => data.parent_x_joint[i],
+        };
         let sm = match v {
             Some(v) => j.jtype.motion(&v[j.idx_v..j.idx_v + j.nv()]),
             None => Motion::zero(),

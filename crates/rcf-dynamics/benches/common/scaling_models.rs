@@ -4,8 +4,8 @@
 //! tests through `#[path]`.
 #![allow(dead_code)]
 
-use rcf_dynamics::{Inertia, JointLimits, JointType, ModelBuilder, Se3};
 use nalgebra::{Matrix3, Vector3};
+use rcf_dynamics::{Inertia, JointLimits, JointType, ModelBuilder, Se3};
 
 /// Revolute links of the chains.
 pub const CHAIN_LINKS: [usize; 4] = [6, 12, 24, 48];
@@ -24,10 +24,13 @@ pub struct ScalingModel {
 
 /// Every model of the ratio table: the chains, then the trees.
 pub fn scaling_models() -> Vec<ScalingModel> {
-    let chains = CHAIN_LINKS.iter().map(|&n| ScalingModel { name: format!("chain{n}"), urdf: chain_urdf(n), floating: false });
-    let trees = LEG_LINKS
-        .iter()
-        .map(|&k| ScalingModel { name: format!("tree{}", 6 + 4 * k), urdf: legged_urdf(k), floating: true });
+    let chains =
+        CHAIN_LINKS.iter().map(|&n| ScalingModel { name: format!("chain{n}"), urdf: chain_urdf(n), floating: false });
+    let trees = LEG_LINKS.iter().map(|&k| ScalingModel {
+        name: format!("tree{}", 6 + 4 * k),
+        urdf: legged_urdf(k),
+        floating: true,
+    });
     chains.chain(trees).collect()
 }
 

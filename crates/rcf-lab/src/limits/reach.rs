@@ -317,8 +317,7 @@ fn lerp(a: f64, b: f64, k: usize, n: usize) -> f64 {
 fn leg_chain<'m>(model: &'m Model, q: &[f64], foot_frame: &str) -> Result<Leg<'m>, LimitError> {
     let frame = &model.frames[model.frame_id(foot_frame)?];
     let parent = frame.parent.ok_or_else(|| LimitError::NoLeg { foot: foot_frame.to_string() })?;
-    let chain: Vec<usize> =
-        model.supports(parent).filter(|&j| model.joints[j].parent.is_some()).collect();
+    let chain: Vec<usize> = model.supports(parent).filter(|&j| model.joints[j].parent.is_some()).collect();
     let first = *chain.first().ok_or_else(|| LimitError::NoLeg { foot: foot_frame.to_string() })?;
     let mut data = rcf_dynamics::Data::new(model);
     rcf_dynamics::forward_kinematics(model, &mut data, q)?;

@@ -9,7 +9,7 @@ use crate::error::Result;
 use crate::linalg::TreeMatrix;
 use crate::terrain::Terrain;
 use nalgebra::Vector3;
-use rcf_dynamics::{crba, nonlinear_effects, Data, Motion};
+use rcf_dynamics::{crba, nonlinear_effects_at_placements, Data, Motion};
 
 /// Where a contact point is relative to the terrain in the current state.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -27,7 +27,8 @@ pub(crate) struct ContactGeometry {
 #[derive(Debug, Clone)]
 pub(crate) struct StateCache {
     /// The rigid-body buffers: placements and mass matrix (`crba`), bias forces `h = C v + g`
-    /// with the body velocities, accelerations and forces of its RNEA (`nonlinear_effects`).
+    /// with the body velocities, accelerations and forces of its RNEA
+    /// (`nonlinear_effects_at_placements`, at the placements `crba` wrote).
     pub data: Data,
     /// World-frame motion-subspace column of each dof (nv): column `k` of the spatial Jacobian
     /// of any body that dof `k` supports.
@@ -66,7 +67,7 @@ impl StateCache {
         crba(&model.robot, &mut self.data, q)?;
         self.placements_and_jacobian(model);
         self.mass_and_momentum(model, v);
-        nonlinear_effects(&model.robot, &mut self.data, q, v)?;
+        nonlinear_effects_at_placements(&model.robot, &mut self.data, v)?;
         for i in 0..model.robot.njoints() {
             self.twist_world[i] = self.data.world_x_joint[i].act_motion(&self.data.v[i]);
         }
