@@ -56,7 +56,8 @@ fn generated_scaling_models_load() {
     for s in scaling_models::scaling_models() {
         let root = if s.floating { RootJoint::FreeFlyer } else { RootJoint::Fixed };
         let m = model_from_urdf_str(&s.urdf, root).expect(&s.name);
-        let dof: usize = s.name.trim_start_matches(char::is_alphabetic).parse().expect("size in name");
+        let dof: usize =
+            if s.name == "hyq" { 18 } else { s.name.trim_start_matches(char::is_alphabetic).parse().expect("size") };
         assert_eq!(m.nv, dof, "{}", s.name);
     }
 }

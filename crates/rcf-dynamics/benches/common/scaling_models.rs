@@ -22,8 +22,9 @@ pub struct ScalingModel {
     pub floating: bool,
 }
 
-/// Every model of the ratio table: the chains, then the trees.
+/// Every model of the ratio table: HyQ (the repository's URDF), the chains, then the trees.
 pub fn scaling_models() -> Vec<ScalingModel> {
+    let hyq = ScalingModel { name: "hyq".to_string(), urdf: rcf_dynamics::hyq::HYQ_URDF.to_string(), floating: true };
     let chains =
         CHAIN_LINKS.iter().map(|&n| ScalingModel { name: format!("chain{n}"), urdf: chain_urdf(n), floating: false });
     let trees = LEG_LINKS.iter().map(|&k| ScalingModel {
@@ -31,7 +32,7 @@ pub fn scaling_models() -> Vec<ScalingModel> {
         urdf: legged_urdf(k),
         floating: true,
     });
-    chains.chain(trees).collect()
+    std::iter::once(hyq).chain(chains).chain(trees).collect()
 }
 
 /// The axis of the `k`-th revolute joint: z, y, x in turn (axis-aligned, as in most robots).
