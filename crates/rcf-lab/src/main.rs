@@ -123,6 +123,9 @@ enum Command {
     /// A/D, Q/E, space) or a gamepad, pick the gait, flip push recovery, kinematic adjustment and
     /// adaptive step depth, push the trunk, reset. Prints the address to open.
     Serve {
+        /// A shipped robot (hyq, anymal_c, a1, solo12) or a robot file (*.toml).
+        #[arg(long, default_value = "hyq")]
+        robot: String,
         /// Address to listen on (default loopback only; another address exposes the page, and
         /// its controls, to the network).
         #[arg(long, default_value = "127.0.0.1")]
@@ -378,7 +381,10 @@ fn run() -> Result<()> {
             }
         }
         Command::Sweep(SweepCommand { action: None, run }) => run_sweep(run)?,
-        Command::Serve { host, port } => rcf_lab::serve::serve(std::net::SocketAddr::new(host, port))?,
+        Command::Serve { robot, host, port } => {
+            let robot = rcf_lab::robot::Robot::named_or_file(&robot)?;
+            rcf_lab::serve::serve(std::net::SocketAddr::new(host, port), robot)?
+        }
     }
     Ok(())
 }

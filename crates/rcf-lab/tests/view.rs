@@ -94,3 +94,22 @@ fn live_simulation_answers_requests_and_refuses_bad_ones() {
     assert!(!s.walk && s.push_recovery && s.pushes == 0 && s.drive == [0.0; 3]);
     assert!(sim.time() < 1e-9);
 }
+
+#[test]
+fn the_live_simulation_runs_any_shipped_robot() {
+    for name in ["a1", "anymal_c"] {
+        let robot = rcf_lab::robot::Robot::shipped(name).unwrap();
+        let mut sim = LiveSim::for_robot(robot).unwrap();
+        assert!(sim.scene_name().starts_with(name), "{}", sim.scene_name());
+        sim.advance_to(2.0).unwrap();
+        let s = ack(sim.handle(&Request::Drive { vx: 0.1, vy: 0.0, yaw_rate: 0.0 }));
+        assert!(s.walk);
+        // A flipped switch keeps the robot's leg binding (a HyQ-named controller would be refused).
+        let s = ack(sim.handle(&Request::Switch { name: Switch::PushRecovery, on: true }));
+        assert!(s.push_recovery);
+        let s = ack(sim.handle(&Request::Push { kind: PushKind::Lateral, magnitude: 10.0, duration: 0.2 }));
+        assert_eq!(s.pushes, 1);
+        sim.advance_to(4.0).unwrap();
+        assert!(!sim.sample_bytes().unwrap().is_empty());
+    }
+}

@@ -67,10 +67,14 @@ impl Drop for Server {
     }
 }
 
-/// Starts the simulation thread and the HTTP server on `addr` (port 0: any free port) inside the
-/// current tokio runtime.
+/// Starts the simulation thread (HyQ) and the HTTP server on `addr` (port 0: any free port)
+/// inside the current tokio runtime.
 pub async fn start(addr: SocketAddr) -> Result<Server> {
-    let sim = LiveSim::new()?;
+    start_with(addr, LiveSim::new()?).await
+}
+
+/// [`start`] with the live simulation `sim` (e.g. [`LiveSim::for_robot`]).
+pub async fn start_with(addr: SocketAddr, sim: LiveSim) -> Result<Server> {
     let scene = serde_json::to_value(sim.scene()).context("serialising the scene")?;
     let settings = Arc::new(Mutex::new(sim.settings()));
     let (requests, asks) = mpsc::channel::<Ask>();
@@ -107,15 +111,15 @@ pub async fn start(addr: SocketAddr) -> Result<Server> {
     Ok(Server { addr, stop, sim: Some(thread) })
 }
 
-/// `rcf serve`: runs until the process is stopped (Ctrl-C).
-pub fn serve(addr: SocketAddr) -> Result<()> {
+/// `rcf serve`: `robot` live on `addr` until the process is stopped (Ctrl-C).
+pub fn serve(addr: SocketAddr, robot: crate::robot::Robot) -> Result<()> {
     let rt = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()
         .build()
         .context("starting the async runtime")?;
     rt.block_on(async {
-        let server = start(addr).await?;
+        let server = start_with(addr, LiveSim::for_robot(robot)?).await?;
         println!("rcf serve: open http://{} in a browser (Ctrl-C to stop)", server.addr);
         std::future::pending::<()>().await;
         Ok(())

@@ -1,16 +1,17 @@
-//! The live simulation: HyQ on flat ground in closed loop, stepped in real time on its own
-//! thread, taking the page's requests between steps and publishing a sample every 20 ms.
+//! The live simulation: a robot (HyQ by default, or any robot file) on flat ground in closed loop,
+//! stepped in real time on its own thread, taking the page's requests between steps and publishing
+//! a sample every 20 ms.
 
 use super::protocol::{PushKind, Reply, Request, Settings, Switch};
-use crate::closed_loop::{hyq_on_flat_ground, ClosedLoop};
+use crate::closed_loop::ClosedLoop;
+use crate::robot::Robot;
 use crate::view::{FrameCapture, Scene};
 use anyhow::{Context, Result};
 use nalgebra::Vector3;
 use rcf_control::controller::{Command, Controller, ControllerParams};
 use rcf_control::cpg::Gait;
 use rcf_control::output_filter::StepDepthMode;
-use rcf_dynamics::hyq::FOOT_FRAMES;
-use rcf_sim::{Disturbance, Start};
+use rcf_sim::{Disturbance, Start, Terrain};
 
 /// Simulated (and wall-clock) time between two published samples \[s\].
 pub const PUBLISH_INTERVAL: f64 = 0.02;
@@ -27,6 +28,7 @@ pub fn gait_name(g: Gait) -> &'static str {
 
 /// The closed loop and what the page has set.
 pub struct LiveSim {
+    robot: Robot,
     cl: ClosedLoop,
     capture: FrameCapture,
     params: ControllerParams,
@@ -39,21 +41,34 @@ impl LiveSim {
     /// HyQ standing up on flat ground with the default controller (push recovery off, as the
     /// controller's default).
     pub fn new() -> Result<Self> {
-        Self::with(ControllerParams::default(), Command { walk: false, ..Command::default() })
+        Self::for_robot(Robot::shipped("hyq")?)
     }
 
-    /// A fresh closed loop with `params` and `command`.
-    fn with(params: ControllerParams, command: Command) -> Result<Self> {
-        let mut cl = hyq_on_flat_ground(params).context("building the live simulation")?;
+    /// `robot` standing up on flat ground with its parameters (HyQ's defaults scaled for it) and
+    /// its gait timing.
+    pub fn for_robot(robot: Robot) -> Result<Self> {
+        let (params, command) = (robot.controller_params(), Command { walk: false, ..robot.command() });
+        Self::with(robot, params, command)
+    }
+
+    /// A fresh closed loop of `robot` with `params` and `command`.
+    fn with(robot: Robot, params: ControllerParams, command: Command) -> Result<Self> {
+        let mut cl =
+            robot.on(Terrain::default(), params, robot.sim_config()).context("building the live simulation")?;
         cl.controller.set_command(command).context("setting the live command")?;
-        let capture = FrameCapture::new(&cl, &FOOT_FRAMES);
+        let capture = FrameCapture::new(&cl, &foot_names(&robot));
         let sample = Vec::with_capacity(capture.layout().stride);
-        Ok(Self { cl, capture, params, command, pushes: 0, sample })
+        Ok(Self { robot, cl, capture, params, command, pushes: 0, sample })
     }
 
     /// The scene the page draws.
     pub fn scene(&self) -> Scene {
-        Scene::new("HyQ (live)", self.cl.world.model(), &FOOT_FRAMES, self.cl.world.terrain())
+        Scene::new(&self.scene_name(), self.cl.world.model(), &foot_names(&self.robot), self.cl.world.terrain())
+    }
+
+    /// The name the page shows (the robot's, then "(live)").
+    pub fn scene_name(&self) -> String {
+        format!("{} (live)", self.robot.name)
     }
 
     /// Simulated time \[s\].
@@ -153,7 +168,8 @@ impl LiveSim {
             }
         }
         let model = self.cl.world.model().clone();
-        let mut c = Controller::new(model, ControllerParams { dt: self.cl.world.dt(), ..params })
+        let binding = self.cl.controller.binding().clone();
+        let mut c = Controller::with_binding(model, binding, ControllerParams { dt: self.cl.world.dt(), ..params })
             .map_err(|e| format!("the controller refused the switch: {e}"))?;
         c.state = self.cl.controller.state.clone();
         c.set_command(self.command).map_err(|e| format!("the controller refused the switch: {e}"))?;
@@ -162,17 +178,20 @@ impl LiveSim {
         Ok(format!("{name:?} {}", if on { "on" } else { "off" }))
     }
 
-    /// Starts a push on the trunk at the next step.
+    /// Starts a push on the base link (HyQ's trunk) at the next step.
     fn push(&mut self, kind: PushKind, magnitude: f64, duration: f64) -> Result<String, String> {
         let yaw = self.cl.world.truth().base_orientation.euler_angles().2;
         let d = match kind {
             PushKind::Lateral => {
                 let f = Vector3::new(-yaw.sin(), yaw.cos(), 0.0) * magnitude;
-                Disturbance::force("trunk", Vector3::zeros(), f, Start::OnTrigger, duration)
+                Disturbance::force(&self.robot.base_link, Vector3::zeros(), f, Start::OnTrigger, duration)
             }
-            PushKind::Yaw => {
-                Disturbance::torque("trunk", Vector3::new(0.0, 0.0, magnitude), Start::OnTrigger, duration)
-            }
+            PushKind::Yaw => Disturbance::torque(
+                &self.robot.base_link,
+                Vector3::new(0.0, 0.0, magnitude),
+                Start::OnTrigger,
+                duration,
+            ),
         };
         let world = &mut self.cl.world;
         let id = world.add_disturbance(d).map_err(|e| format!("the simulator refused the push: {e}"))?;
@@ -189,7 +208,12 @@ impl LiveSim {
     /// A fresh run with the same switches and gait, standing up again with a zero command.
     fn restart(&mut self) -> Result<()> {
         let c = Command { walk: false, forward_velocity: 0.0, lateral_velocity: 0.0, yaw_rate: 0.0, ..self.command };
-        *self = Self::with(self.params, c)?;
+        *self = Self::with(self.robot.clone(), self.params, c)?;
         Ok(())
     }
+}
+
+/// The robot's foot frame names, in the paper's leg order.
+fn foot_names(robot: &Robot) -> [&str; 4] {
+    std::array::from_fn(|i| robot.legs[i].foot.as_str())
 }
