@@ -6,7 +6,8 @@
 - ``run_scenario``: a scenario file's run log as NumPy arrays.
 - ``rcf.gym``: the Gymnasium environment ``rcf/Trot-v0`` and ``VecTrot`` (parallel stepping).
 
-Joint vectors have 12 entries in the leg order LF, RF, LH, RH (HAA, HFE, KFE each); quaternions
+Joint vectors have 12 entries in the model's joint order (for HyQ the leg order LF, RF, LH, RH,
+HAA, HFE, KFE each; the controller binds the legs by name); quaternions
 are ``(w, x, y, z)`` except in a model configuration ``q``, which stores the base quaternion as
 ``(x, y, z, w)`` after the base position (Pinocchio's layout).
 """
