@@ -36,6 +36,12 @@ fn quick_reproduce_writes_the_report_and_the_results_point_the_right_way() {
         assert!(len > 5000, "{fig}: {len} bytes");
         assert!(md.contains(&format!("]({fig})")), "{fig} not linked from the report");
     }
+    // The 3D replays of the figures' runs: written and linked.
+    for replay in ["fig7_pr_on.html", "fig7_pr_off.html", "fig8_rough_adaptive.html", "fig8_rough_fixed.html"] {
+        let len = std::fs::metadata(out.join(replay)).map(|m| m.len()).unwrap_or(0);
+        assert!(len > 100_000, "{replay}: {len} bytes");
+        assert!(md.contains(&format!("]({replay})")), "{replay} not linked from the report");
+    }
     // quick: 1 torque, 1 force, 400 N with noise, margin, narrow, Fig. 7, Fig. 8, Fig. 4.
     assert_eq!(r.rows.len(), 8);
     let res = &r.results;

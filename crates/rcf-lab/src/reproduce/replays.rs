@@ -1,5 +1,6 @@
 //! The 3D replays of the figures' trials: `fig6_lateral_<F>N_<config>.html` per Fig. 6 push and
-//! configuration, `fig7_pr_on.html` and `fig7_pr_off.html`, each from the push start.
+//! configuration, `fig7_pr_on.html` and `fig7_pr_off.html`, each from the push start, and
+//! `fig8_rough_adaptive.html` / `fig8_rough_fixed.html`, the first terrain seed's walks.
 
 use super::results::{Results, CONFIGS};
 use crate::view::write_replay;
@@ -27,7 +28,12 @@ pub fn fig7_file(pr_on: bool) -> String {
     format!("fig7_pr_{}.html", if pr_on { "on" } else { "off" })
 }
 
-/// Writes every recorded replay of Fig. 6 and Fig. 7 into `out`.
+/// The replay file of Fig. 8's first-seed walk with the adaptive or the fixed step depth.
+pub fn fig8_file(adaptive: bool) -> String {
+    format!("fig8_rough_{}.html", if adaptive { "adaptive" } else { "fixed" })
+}
+
+/// Writes every recorded replay of Figs. 6, 7 and 8 into `out`.
 pub fn write_replays(out: &Path, res: &Results) -> Result<()> {
     for p in &res.lateral.pushes {
         for (c, r) in p.replays.iter().enumerate() {
@@ -42,6 +48,11 @@ pub fn write_replays(out: &Path, res: &Results) -> Result<()> {
         if let Some(r) = r {
             let name = format!("Fig. 7: {:.0} N lateral push, PR {}", rr.force, if on { "on" } else { "off" });
             write_replay(&out.join(fig7_file(on)), &r.clone().named(&name))?;
+        }
+    }
+    for (r, adaptive) in res.rough.replays.iter().zip([true, false]) {
+        if let Some(r) = r {
+            write_replay(&out.join(fig8_file(adaptive)), r)?;
         }
     }
     Ok(())

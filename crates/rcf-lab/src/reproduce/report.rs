@@ -432,9 +432,30 @@ fn fig8(r: &RoughTerrain) -> String {
     s + &format!(
         "\nThe obstacle field starts at x = 0.5 m (the front feet are 0.37 m ahead of the trunk origin). \
          The paper's fixed-z_td robot never passes x = 1 m.{}\n\n![x(t)](fig8_x.svg)\n\n![y(t)](fig8_y.svg)\n\n\
-         ![bird's-eye](fig8_birdseye.svg)\n\n",
-        fig8_differences(r)
+         ![bird's-eye](fig8_birdseye.svg)\n\n{}",
+        fig8_differences(r),
+        fig8_replay_links(r)
     )
+}
+
+/// The links to Fig. 8's 3D replays (the first seed's walks), if recorded.
+fn fig8_replay_links(r: &RoughTerrain) -> String {
+    let links: Vec<String> = r
+        .replays
+        .iter()
+        .zip([true, false])
+        .filter(|(replay, _)| replay.is_some())
+        .map(|(_, adaptive)| {
+            let depth = if adaptive { "adaptive" } else { "fixed" };
+            format!("[{depth} step depth]({})", super::replays::fig8_file(adaptive))
+        })
+        .collect();
+    match (links.is_empty(), r.seeds.first()) {
+        (false, Some(seed)) => {
+            format!("3D replays of seed {} (open in a browser): {}.\n\n", seed.seed, links.join(", "))
+        }
+        _ => String::new(),
+    }
 }
 
 /// Where Fig. 8 differs from the paper (empty if no fixed-z_td run got past x = 1 m).

@@ -474,6 +474,9 @@ pub struct RoughTerrain {
     pub walk_time: f64,
     /// One entry per terrain seed.
     pub seeds: Vec<RoughSeed>,
+    /// The 3D replays of the first seed's walks, adaptive then fixed step depth (not in the JSON).
+    #[serde(skip)]
+    pub replays: [Option<Replay>; 2],
 }
 
 impl RoughTerrain {

@@ -3,6 +3,7 @@
 use super::pushes::bar;
 use super::results::{PathPoint, RoughRun, RoughSeed, RoughTerrain, StepCurves};
 use crate::closed_loop::hyq_on;
+use crate::view::{Replay, ReplayRecorder};
 use anyhow::{Context, Result};
 use rayon::prelude::*;
 use rcf_control::controller::{Command, ControllerParams};
@@ -33,8 +34,9 @@ pub fn rough_walk_command() -> Command {
 }
 
 /// One rough-terrain walk: the paper's Fig. 8 gait ([`rough_walk_command`]) for `walk_time`
-/// seconds after standing up; with the terrain's boxes.
-pub fn rough_walk(seed: u64, adaptive: bool, walk_time: f64) -> Result<(RoughRun, Vec<Aabb>)> {
+/// seconds after standing up; with the terrain's boxes and, if `replay`, its 3D replay (from
+/// the start of the walk; recording only reads the run).
+pub fn rough_walk(seed: u64, adaptive: bool, walk_time: f64, replay: bool) -> Result<RoughWalk> {
     let cfg = RoughConfig::default();
     let terrain = Terrain::rough(seed, &cfg).context("rough terrain")?;
     let boxes = match &terrain {
@@ -47,10 +49,14 @@ pub fn rough_walk(seed: u64, adaptive: bool, walk_time: f64) -> Result<(RoughRun
     cl.run_and_measure(2.0, 2.0)?;
     cl.controller.set_command(rough_walk_command()).context("rough-terrain command")?;
     let mut run = RoughRun::default();
+    let mut recorder = if replay { Some(ReplayRecorder::new(&cl, walk_time)?) } else { None };
     let t0 = cl.world.time();
     let mut k = 0usize;
     while cl.world.time() < t0 + walk_time - 1e-12 {
         cl.step()?;
+        if let Some(r) = recorder.as_mut() {
+            r.record_if_due(&cl)?;
+        }
         k += 1;
         let t = cl.world.truth();
         run.max_x = run.max_x.max(t.base_position.x);
@@ -62,7 +68,19 @@ pub fn rough_walk(seed: u64, adaptive: bool, walk_time: f64) -> Result<(RoughRun
             break;
         }
     }
-    Ok((run, boxes))
+    let depth = if adaptive { "adaptive" } else { "fixed" };
+    let replay = recorder.map(|r| r.finish(&format!("Fig. 8: rough terrain, seed {seed}, {depth} step depth")));
+    Ok(RoughWalk { run, boxes, replay })
+}
+
+/// What [`rough_walk`] gives: the walk, the terrain's boxes and the replay if recorded.
+pub struct RoughWalk {
+    /// The walk.
+    pub run: RoughRun,
+    /// The terrain's boxes.
+    pub boxes: Vec<Aabb>,
+    /// Its 3D replay.
+    pub replay: Option<Replay>,
 }
 
 /// Fig. 8: adaptive and fixed step depth over the terrain seeds (in parallel); with the first
@@ -72,22 +90,24 @@ pub fn rough_terrain(quick: bool, progress: bool) -> Result<(RoughTerrain, Vec<A
     let walk_time = if quick { 8.0 } else { 20.0 };
     let jobs: Vec<(u64, bool)> = seeds.iter().flat_map(|&s| [(s, true), (s, false)]).collect();
     let b = bar(jobs.len(), "Fig. 8 (rough terrain)", progress);
-    let walks: Vec<(RoughRun, Vec<Aabb>)> = jobs
+    let mut walks: Vec<RoughWalk> = jobs
         .par_iter()
         .map(|&(s, a)| {
-            let r = rough_walk(s, a, walk_time);
+            // The first seed's two walks are replayed.
+            let r = rough_walk(s, a, walk_time, s == seeds[0]);
             b.inc(1);
             r
         })
         .collect::<Result<_>>()?;
     b.finish_and_clear();
-    let obstacles = walks.first().map(|w| w.1.clone()).unwrap_or_default();
+    let obstacles = walks.first().map(|w| w.boxes.clone()).unwrap_or_default();
+    let replays = [walks.first_mut().and_then(|w| w.replay.take()), walks.get_mut(1).and_then(|w| w.replay.take())];
     let seeds = seeds
         .iter()
         .zip(walks.chunks_exact(2))
-        .map(|(&seed, w)| RoughSeed { seed, adaptive: w[0].0.clone(), fixed: w[1].0.clone() })
+        .map(|(&seed, w)| RoughSeed { seed, adaptive: w[0].run.clone(), fixed: w[1].run.clone() })
         .collect();
-    Ok((RoughTerrain { walk_time, seeds }, obstacles))
+    Ok((RoughTerrain { walk_time, seeds, replays }, obstacles))
 }
 
 /// Fig. 4: the LF foot's primitive (ellipse) and filtered (cut) trajectories walking onto a 5 cm
