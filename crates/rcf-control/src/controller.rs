@@ -15,7 +15,7 @@ use crate::coords::{config, dynamics, leg_joints, leg_values, trunk, NV};
 use crate::cpg::{derivative, Cpg, CpgError, CpgParams, CpgState, Gait};
 use crate::inverse_dynamics::contact_consistent_torques;
 use crate::kinematic_adjustment::{horizontal_to_base, Attitude};
-use crate::leg_ik::LegGeometry;
+use crate::leg_ik::{leg_jacobian_inverse, LegGeometry};
 use crate::output_filter::{sigma_f2, FilterParams, LegFilter, StepDepthMode};
 use crate::plausibility::{PlausibilityParams, SensorCheck};
 use crate::push_recovery::{
@@ -1146,7 +1146,8 @@ impl Controller {
             let (xb, xdb, xddb) = horizontal_to_base(att, k, &feet.pos[i], &feet.vel[i], &feet.acc[i]);
             let sol = leg.inverse(&xb);
             out.clamped |= sol.clamped_reach || sol.clamped_limits;
-            let (qd, qdd) = match leg.jacobian(&sol.q).try_inverse() {
+            // A leg at a singularity (a target out of reach clamps it there) follows no velocity.
+            let (qd, qdd) = match leg_jacobian_inverse(&leg.jacobian(&sol.q)) {
                 Some(ji) => (ji * xdb, ji * xddb),
                 None => (Vector3::zeros(), Vector3::zeros()),
             };

@@ -271,6 +271,24 @@ fn is_sagittal(points: &[Vector3<f64>; 4], axes: &[Vector3<f64>; 3]) -> bool {
         && down(points[3] - points[2])
 }
 
+/// How close to a kinematic singularity a leg may be for its Jacobian to be inverted: the
+/// determinant over the product of the columns' norms (1 for orthogonal columns, 0 for a
+/// stretched or folded knee) must be at least this. Below it, a foot velocity maps to joint rates
+/// without bound (a leg at 1e-3 is about 0.06° from straight or folded; HyQ's legs stay far from
+/// it, a light robot's folded knee does not: issue #13, Solo12 tipping over).
+pub const SINGULAR_LEG: f64 = 1e-3;
+
+/// The inverse of a leg's 3 × 3 Jacobian `j`, or `None` when the leg is at or near a kinematic
+/// singularity ([`SINGULAR_LEG`]) or `j` is not finite.
+pub fn leg_jacobian_inverse(j: &Matrix3<f64>) -> Option<Matrix3<f64>> {
+    let norms = j.column(0).norm() * j.column(1).norm() * j.column(2).norm();
+    let det = j.determinant();
+    if !(norms.is_finite() && det.is_finite() && norms > 0.0 && det.abs() >= SINGULAR_LEG * norms) {
+        return None;
+    }
+    j.try_inverse()
+}
+
 /// The four legs of a HyQ-like model in the paper's order (1 = LF, 2 = RF, 3 = LH, 4 = RH).
 pub fn hyq_legs(model: &Model) -> Result<[LegGeometry; 4], LegError> {
     Ok([
@@ -279,4 +297,23 @@ pub fn hyq_legs(model: &Model) -> Result<[LegGeometry; 4], LegError> {
         LegGeometry::from_model(model, "lh")?,
         LegGeometry::from_model(model, "rh")?,
     ])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_leg_jacobian_is_inverted_away_from_a_singularity_only() {
+        let legs = hyq_legs(&rcf_dynamics::hyq::model()).unwrap();
+        let leg = &legs[0];
+        // Bent knee: the plain inverse.
+        let j = leg.jacobian(&[0.0, 0.7, -1.4]);
+        assert!(leg_jacobian_inverse(&j).is_some());
+        assert_eq!(leg_jacobian_inverse(&j), j.try_inverse());
+        // Straight knee: singular (rank 2), no inverse, however the rounding falls.
+        assert!(leg_jacobian_inverse(&leg.jacobian(&[0.0, 0.7, 0.0])).is_none());
+        assert!(leg_jacobian_inverse(&leg.jacobian(&[0.0, 0.7, 1e-5])).is_none());
+        assert!(leg_jacobian_inverse(&(j * f64::NAN)).is_none());
+    }
 }

@@ -59,7 +59,8 @@ pub fn foot_force_from_torques(
     let jl: Matrix3<f64> = j_foot.fixed_view::<3, 3>(0, c0).into_owned();
     let t = leg_values(tau_meas, leg);
     let r = Vector3::new(t[0] - b[c0], t[1] - b[c0 + 1], t[2] - b[c0 + 2]);
-    match jl.transpose().try_inverse() {
+    // A leg at a singularity gives no force estimate (a torque there maps to any force).
+    match crate::leg_ik::leg_jacobian_inverse(&jl.transpose()) {
         Some(inv) => -(inv * r),
         None => Vector3::zeros(),
     }
