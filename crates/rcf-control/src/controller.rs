@@ -15,7 +15,7 @@ use crate::cadence::{cadence_for_speed, command_speed, CadenceMode};
 use crate::coords::{config, dynamics, leg_joints, leg_values, trunk, NV};
 use crate::cpg::{derivative, Cpg, CpgError, CpgParams, CpgState, Gait};
 use crate::inverse_dynamics::contact_consistent_torques;
-use crate::kinematic_adjustment::{horizontal_to_base, Attitude};
+use crate::kinematic_adjustment::{held, horizontal_to_base, Attitude, LegAttitude};
 use crate::leg_ik::{leg_jacobian_inverse, LegGeometry};
 use crate::output_filter::{sigma_f2, FilterParams, LegFilter, StepDepthMode};
 use crate::plausibility::{PlausibilityParams, SensorCheck};
@@ -593,6 +593,11 @@ pub struct ControllerState {
     pub base_velocity_h: Vector3<f64>,
     /// Time since each leg's stance began \[s\].
     pub stance_time: [f64; 4],
+    /// Time since each leg's swing began \[s\] (zero in stance).
+    pub swing_time: [f64; 4],
+    /// The attitude each leg's phase began with in the kinematic adjustment (Sec. III-B,
+    /// DEVIATION in [`crate::kinematic_adjustment`]).
+    pub leg_attitude: LegAttitude,
     /// How long the velocity command has been zero while stepping \[s\].
     pub stopped_for: f64,
     /// The velocity command in force (forward, lateral \[m/s\], yaw rate \[rad/s\]), ramped toward
@@ -874,6 +879,8 @@ impl Controller {
                 velocity_command: Vector3::zeros(),
                 stopped_for: 0.0,
                 stance_time: [0.0; 4],
+                swing_time: [0.0; 4],
+                leg_attitude: LegAttitude::default(),
                 trunk_active: false,
                 torque_parts: TorqueParts::default(),
                 sensor_check: SensorCheck::default(),
@@ -950,7 +957,7 @@ impl Controller {
         // Motion generation (Sec. III): CPG and output filters (Eqs. 1–9), kinematic adjustment
         // (III-B) and k⁻¹.
         let feet = self.foot_targets(meas.time)?;
-        self.update_stance(&feet.swing);
+        self.update_stance(&feet.swing, &att.attitude);
         let joints = self.joint_targets(&att.attitude, &feet);
         // Motion control (Sec. IV): state estimation (Eq. 30), trunk controller (Eqs. 10–17).
         self.state.base_velocity_h = self.estimate_velocity(&meas, &att, &feet.deep_stance);
@@ -1252,22 +1259,41 @@ impl Controller {
         feet
     }
 
-    /// The stance flags and stance timers from this tick's swing legs.
-    fn update_stance(&mut self, swing: &[bool; 4]) {
+    /// The stance flags and the stance and swing timers from this tick's swing legs; a leg that
+    /// changes phase starts its blend from the attitude (from the measured `att`) it had.
+    fn update_stance(&mut self, swing: &[bool; 4], att: &Attitude) {
+        let dt = self.params.dt;
         for i in 0..4 {
-            self.state.stance_time[i] = if swing[i] { 0.0 } else { self.state.stance_time[i] + self.params.dt };
+            if swing[i] == self.state.stance[i] {
+                let last = self.leg_attitude(i, att);
+                self.state.leg_attitude.start[i] = held(&last);
+            }
+            self.state.stance_time[i] = if swing[i] { 0.0 } else { self.state.stance_time[i] + dt };
+            self.state.swing_time[i] = if swing[i] { self.state.swing_time[i] + dt } else { 0.0 };
             self.state.stance[i] = !swing[i];
         }
     }
 
-    /// Kinematic adjustment (Sec. III-B) of the foot targets `feet` by the attitude `att`, then the
-    /// leg IK (`k⁻¹`) and the leg Jacobians for the joint rates and accelerations.
+    /// The attitude leg `i`'s targets are mapped with this tick (see
+    /// [`crate::kinematic_adjustment`]): blended over the first half of its phase toward the
+    /// measured `att` in swing, toward level in stance.
+    fn leg_attitude(&self, i: usize, att: &Attitude) -> Attitude {
+        let (c, s) = (&self.command, &self.state);
+        let (time, phase) =
+            if s.stance[i] { (s.stance_time[i], c.duty_factor) } else { (s.swing_time[i], 1.0 - c.duty_factor) };
+        s.leg_attitude.of(i, s.stance[i], time, 0.5 * phase / c.step_frequency_hz, att)
+    }
+
+    /// Kinematic adjustment (Sec. III-B) of the foot targets `feet` by each leg's attitude (from the
+    /// measured `att`, [`Self::leg_attitude`]), then the leg IK (`k⁻¹`) and the leg Jacobians for
+    /// the joint rates and accelerations.
     fn joint_targets(&self, att: &Attitude, feet: &FootTargets) -> JointTargets {
         let use_ka = self.params.kinematic_adjustment && self.state.status != Status::StandingUp;
         let k = if use_ka { self.params.kinematic_adjustment_gain } else { 0.0 };
         let mut out = JointTargets { q: [0.0; NJ], qd: [0.0; NJ], qdd: [0.0; NJ], clamped: false };
         for (i, leg) in self.legs.iter().enumerate() {
-            let (xb, xdb, xddb) = horizontal_to_base(att, k, &feet.pos[i], &feet.vel[i], &feet.acc[i]);
+            let a = self.leg_attitude(i, att);
+            let (xb, xdb, xddb) = horizontal_to_base(&a, k, &feet.pos[i], &feet.vel[i], &feet.acc[i]);
             let sol = leg.inverse(&xb);
             out.clamped |= sol.clamped_reach || sol.clamped_limits;
             // A leg at a singularity (a target out of reach clamps it there) follows no velocity.

@@ -153,27 +153,18 @@ fn solo12_catches_a_mass_scaled_push() {
     catches_a_mass_scaled_push("solo12")
 }
 
-/// Not passed: A1 falls at the push after 5 s and rolls 19–24° at the others (HyQ 7°). Not a
-/// physical limit: the push (15.8 N for 0.8 s) is 0.13 of A1's computed lateral limit for a
-/// 0.8 s push (123.5 N, [`rcf_lab::limits`]; HyQ's 100 N is 0.12 of its 823 N). The fall comes
-/// 0.4 s after the push has ended, from a roll oscillation about the diagonals that grows from
-/// one trot half-cycle to the next (−13°, +13°, −32°: each diagonal pair's stance lets the trunk
-/// turn about its support line). The cause is the kinematic adjustment (Sec. III-B): with it off
-/// every robot catches the push at every phase and rolls a third as much (max roll at the four
-/// phases, KA on → off: HyQ 6.7–7.1° → 2.0–2.2°, ANYmal C 11.8–17.8° → 3.1°, A1 19–24° and a fall
-/// → 5.4°, Solo12 7.3–12.9° → 3.8–4.1°; see the next test). The adjustment maps the foot targets
-/// through the measured roll and pitch and their rates, so the stance legs follow the trunk's
-/// rotation instead of resisting it and only the trunk controller holds the attitude, which about
-/// a trot's diagonal it cannot; the smaller robots turn further. Changing the adjustment changes
-/// HyQ's results (the paper's Fig. 6 compares it on and off), so it is left as found.
+/// A1 used to fall here at one of the four phases (max roll 19–24°, HyQ 7°), though the push
+/// (15.8 N for 0.8 s) is 0.13 of A1's computed lateral limit for a 0.8 s push (123.5 N,
+/// [`rcf_lab::limits`]). The cause was the kinematic adjustment mapping the *stance* feet with the
+/// current attitude: the stance legs followed the trunk's rotation, and about a trot's diagonal
+/// the trunk controller cannot hold it. Stance legs now keep their touchdown's attitude
+/// (`rcf_control::kinematic_adjustment`, DEVIATION in docs/paper-map.md).
 #[test]
-#[ignore = "A1 falls at one of four phases with the kinematic adjustment on (see the doc comment)"]
 fn a1_catches_a_mass_scaled_push() {
     catches_a_mass_scaled_push("a1")
 }
 
-/// The cause of the failure above, measured: without the kinematic adjustment A1 catches the
-/// mass-scaled push at every phase (max roll 5.4°).
+/// The same push with the kinematic adjustment off: the comparison the paper's Fig. 6 makes.
 #[test]
 fn a1_catches_a_mass_scaled_push_without_the_kinematic_adjustment() {
     catches_pushes_ka("a1", |r| r.scale.mass, false)
@@ -212,7 +203,8 @@ push_recovery = true
     assert!(e.contains("robot.name") && e.contains("shipped: hyq, anymal_c, a1, solo12"), "{e}");
 }
 
-/// Solo12 tipping over: a 10 N lateral push for 0.2 s (0.8 m/s on 2.5 kg) while trotting at
+/// Solo12 tipping over: a 40 N lateral push for 0.2 s (3.2 m/s on 2.5 kg; it catches 10 N, 0.8 m/s,
+/// since its stance legs resist the trunk's roll) while trotting at
 /// 0.1 m/s with push recovery on, with about HyQ's step frequency and height (0.07 m, just under
 /// Solo12's scaled limit of 0.075 m): too much for it. `GAIT` is replaced by the gait lines.
 const SOLO_TIPS_OVER: &str = r#"
@@ -224,7 +216,7 @@ kind = "trot"
 GAIT
 schedule = [ { at = 2.0, walk = true, vx = 0.1 } ]
 [[disturbance]]
-force = [0.0, 10.0, 0.0]
+force = [0.0, 40.0, 0.0]
 point = [0.0, 0.0, 0.0]
 axes = "world"
 at = 2.0
@@ -238,7 +230,7 @@ const HYQ_LIKE_GAIT: &str = "step_frequency_hz = 1.6041666666666667\nstep_height
 /// With the real actuators' limits (models/LICENSES.md) the run ends as a reported fall at its
 /// full duration; the controller never asks more than the 2.7 N·m effort, and the 1 ms step stays
 /// finite and stable with the light links driven at saturated torque: the fastest joint turns well
-/// under [`rcf_sim::MAX_ROTATION_PER_STEP`] per step (measured 311 rad/s, 0.31 rad per step: the
+/// under [`rcf_sim::MAX_ROTATION_PER_STEP`] per step (measured 179 rad/s, 0.18 rad per step: the
 /// simulator bounds the torque, not the speed — the drivers' 80 rad/s cut-off is not modelled,
 /// and 2.7 N·m over a shank's ±2.8 rad range gives about √(2 τ Δθ / I) ≈ 300 rad/s).
 #[test]
