@@ -13,7 +13,7 @@
 
 use crate::cadence::{cadence_for_speed, command_speed, CadenceMode};
 use crate::coords::{config, dynamics, leg_joints, leg_values, trunk, NV};
-use crate::cpg::{derivative, Cpg, CpgError, CpgParams, CpgState, Gait};
+use crate::cpg::{step_lags_toward, Cpg, CpgError, CpgParams, CpgState, Gait};
 use crate::inverse_dynamics::contact_consistent_torques;
 use crate::kinematic_adjustment::{horizontal_to_base, Attitude};
 use crate::leg_ik::{leg_jacobian_inverse, LegGeometry};
@@ -283,6 +283,12 @@ pub struct ControllerParams {
     pub push_recovery: PushRecoveryParams,
     /// Largest rate of change of the velocity command \[m/s² and rad/s²\] (default 0.5).
     pub max_acceleration: f64,
+    /// How fast the CPG's phase pattern moves to a new gait's, in cycles of lag per stride
+    /// (default 0.1: half a cycle, e.g. trot → pace, in five strides). DEVIATION (beyond the
+    /// paper): the gait changes through [`crate::cpg::step_lags_toward`]; switching the coupling
+    /// matrix alone leaves the network in the old gait (trot is an equilibrium of the pace and
+    /// bound networks).
+    pub gait_change_rate: f64,
     /// A leg enters the odometry this long after its touchdown, once the impact has died out
     /// \[s\] (default 0.04).
     pub odometry_settle_time: f64,
@@ -372,6 +378,7 @@ impl Default for ControllerParams {
             velocity_filter_tau: 0.05,
             odometry_settle_time: 0.04,
             max_acceleration: 0.5,
+            gait_change_rate: 0.1,
             id_loaded_legs_only: false,
             stance_model: StanceModel::Pendulum,
             plausibility: PlausibilityParams::default(),
@@ -445,6 +452,7 @@ impl ControllerParams {
             positive("push_recovery.sagittal_max_offset", x)?;
         }
         positive("max_acceleration", self.max_acceleration)?;
+        positive("gait_change_rate", self.gait_change_rate)?;
         non_negative("odometry_settle_time", self.odometry_settle_time)?;
         positive("velocity_filter_tau", self.velocity_filter_tau)?;
         let s = &self.plausibility;
@@ -835,7 +843,7 @@ impl Controller {
         let (legs, foot_frames) = (binding.legs, binding.foot_frames);
         let nominal = NominalStance::resolve(&model, &legs, &params);
         let command = Command::default();
-        let cpg = Cpg::new(cpg_params(&command))?;
+        let cpg = Cpg::new(cpg_params(&command, command.gait.phase_lags()))?;
         let mut effort = [0.0; NJ];
         let mut position_limits = [[0.0; NJ]; 2];
         for (k, e) in effort.iter_mut().enumerate() {
@@ -914,7 +922,7 @@ impl Controller {
         check_command(&c.with_cadence_at(target, h), l)?;
         let v = self.state.velocity_command;
         let c = c.with_cadence_at(command_speed(v.x, v.y, v.z, l.yaw_lever_arm), h);
-        self.state.cpg.set_params(cpg_params(&c))?;
+        self.state.cpg.set_params(cpg_params(&c, self.state.cpg.params().lags))?;
         self.command = c;
         Ok(())
     }
@@ -1074,6 +1082,7 @@ impl Controller {
     fn enter_status(&mut self, next: Status, time: f64) {
         match (self.state.status, next) {
             (Status::Standing, Status::Walking) => {
+                self.state.cpg.set_pattern(self.command.gait);
                 self.state.cpg.start_on_cycle(self.params.dt, 3.0);
                 for f in &mut self.state.filters {
                     *f = LegFilter::new(Vector3::zeros());
@@ -1169,6 +1178,7 @@ impl Controller {
         Ok(if self.stepping() {
             self.ramp_velocity_command();
             self.follow_cadence()?;
+            self.change_gait()?;
             self.state.cpg.step(self.params.dt, &self.state.capture_offsets);
             self.filtered_primitives()
         } else if self.state.status == Status::StandingUp {
@@ -1188,7 +1198,22 @@ impl Controller {
         let v = self.state.velocity_command;
         let lever = self.params.command_limits.yaw_lever_arm;
         self.command = self.command.with_cadence_at(command_speed(v.x, v.y, v.z, lever), self.params.stance_height);
-        self.state.cpg.set_params(cpg_params(&self.command))?;
+        self.state.cpg.set_params(cpg_params(&self.command, self.state.cpg.params().lags))?;
+        Ok(())
+    }
+
+    /// While the CPG's phase pattern differs from the commanded gait's, it moves toward it by at
+    /// most `gait_change_rate` cycles per stride (the coupling follows the pattern, so the
+    /// oscillators are pulled through every pattern in between); nothing once it is there.
+    fn change_gait(&mut self) -> Result<(), ControlError> {
+        let p = *self.state.cpg.params();
+        let target = self.command.gait.phase_lags();
+        if p.lags == target {
+            return Ok(());
+        }
+        let max_step = self.params.gait_change_rate * p.step_frequency_hz * self.params.dt;
+        let lags = step_lags_toward(&p.lags, &target, max_step);
+        self.state.cpg.set_params(CpgParams { lags, ..p })?;
         Ok(())
     }
 
@@ -1214,7 +1239,7 @@ impl Controller {
     fn filtered_primitives(&mut self) -> FootTargets {
         let (fp, dt, c) = (self.params.filter, self.params.dt, self.command);
         let s = self.state.cpg.state;
-        let d = derivative(self.state.cpg.params(), &s, &self.state.capture_offsets);
+        let d = self.state.cpg.derivative(&self.state.capture_offsets);
         let mut feet = FootTargets::still(self.nominal.origins);
         for i in 0..4 {
             let o = self.nominal.origins[i];
@@ -1617,9 +1642,9 @@ fn desired_trunk_force(
 /// The oscillator parameters of a command. The network runs in normalised coordinates; the
 /// controller scales x̄ per leg by its own step length |V_i| D_f / f, so `step_length` keeps its
 /// default here.
-fn cpg_params(c: &Command) -> CpgParams {
+fn cpg_params(c: &Command, lags: [f64; 4]) -> CpgParams {
     CpgParams {
-        gait: c.gait,
+        lags,
         step_height: [c.step_height; 4],
         duty_factor: c.duty_factor,
         step_frequency_hz: c.step_frequency_hz,

@@ -56,22 +56,96 @@ impl Gait {
         }
     }
 
-    /// The coupling matrix ℂ (rows and columns LF, RF, LH, RH), before the coupling gain.
-    pub fn coupling(&self) -> [[f64; 4]; 4] {
+    /// The gait's phase pattern: how far each leg's cycle lags LF's, in cycles (LF, RF, LH, RH).
+    /// Trot, pace and bound are Righetti & Ijspeert's pairs; the walk is the lateral-sequence walk
+    /// LF → RH → RF → LH a quarter cycle apart.
+    pub fn phase_lags(&self) -> [f64; 4] {
         match self {
-            Gait::Trot => [[0., -1., -1., 1.], [-1., 0., 1., -1.], [-1., 1., 0., -1.], [1., -1., -1., 0.]],
-            Gait::Pace => [[0., -1., 1., -1.], [-1., 0., -1., 1.], [1., -1., 0., -1.], [-1., 1., -1., 0.]],
-            Gait::Bound => [[0., 1., -1., -1.], [1., 0., -1., -1.], [-1., -1., 0., 1.], [-1., -1., 1., 0.]],
-            Gait::Walk => [[0., -1., 1., -1.], [-1., 0., -1., 1.], [-1., 1., 0., -1.], [1., -1., -1., 0.]],
+            Gait::Trot => [0.0, 0.5, 0.5, 0.0],
+            Gait::Pace => [0.0, 0.5, 0.0, 0.5],
+            Gait::Bound => [0.0, 0.0, 0.5, 0.5],
+            Gait::Walk => [0.0, 0.5, 0.75, 0.25],
         }
     }
+
+    /// The in-phase part ℂ of the gait's coupling (rows and columns LF, RF, LH, RH), before the
+    /// coupling gain: `cos 2π(ψ_j − ψ_i)` of [`Self::phase_lags`]. For trot, pace and bound this
+    /// is exactly the notes' ±1 matrix (and their whole coupling); see [`Coupling`].
+    pub fn coupling(&self) -> [[f64; 4]; 4] {
+        Coupling::from_lags(&self.phase_lags()).in_phase
+    }
+}
+
+/// The coupling of Eq. (3) for a phase pattern `ψ` (each leg's lag behind LF in cycles):
+/// `ẇ_i += k Σ_j (ℂ_ij w_j + 𝕊_ij u_j)` with `ℂ_ij = cos Δ_ij`, `𝕊_ij = −sin Δ_ij`,
+/// `Δ_ij = 2π(ψ_j − ψ_i)` the angle by which leg `j` should lead leg `i`.
+///
+/// Why: on the unit cycle (`u = −cos θ`, `w = sin θ`) a term `k X` in `ẇ_i` turns leg `i` at
+/// `θ̇_i += k cos θ_i X`; with `X = sin(θ_j − Δ_ij)` (leg `j`'s state moved back by the offset
+/// it should have) the cycle average is `(k/2) sin(θ_j − θ_i − Δ_ij)`, a Kuramoto pull to the
+/// pattern whose stiffness is the same for every offset. The notes' ±1 matrices are the case
+/// `Δ ∈ {0, π}` (`𝕊 = 0`): a pure `w`-coupling only produces `(k/2) ℂ_ij sin(θ_j − θ_i)`,
+/// which has no stiffness at a quarter-phase offset (`cos(±π/2) = 0`) — why the notes' walk
+/// matrix leaves the front pair's phase against the hind pair's free and locks elsewhere.
+/// DEVIATION (beyond the paper): the quadrature part `𝕊` and patterns other than the four gaits
+/// (used while a gait changes, see [`step_lags_toward`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Coupling {
+    /// `ℂ_ij`, multiplying `w_j` (the paper's coupling matrix).
+    pub in_phase: [[f64; 4]; 4],
+    /// `𝕊_ij`, multiplying `u_j` (zero for trot, pace and bound).
+    pub quadrature: [[f64; 4]; 4],
+}
+
+impl Coupling {
+    /// The coupling that locks the pattern `lags` (cycles behind LF, per leg).
+    pub fn from_lags(lags: &[f64; 4]) -> Self {
+        let mut k = Coupling { in_phase: [[0.0; 4]; 4], quadrature: [[0.0; 4]; 4] };
+        for i in 0..4 {
+            for j in 0..4 {
+                if i != j {
+                    let (c, s) = cycle_cos_sin(lags[j] - lags[i]);
+                    k.in_phase[i][j] = c;
+                    k.quadrature[i][j] = -s;
+                }
+            }
+        }
+        k
+    }
+}
+
+/// `(cos 2πx, sin 2πx)`, exact at quarter cycles (so the gaits' matrices are exactly ±1 and 0).
+fn cycle_cos_sin(x: f64) -> (f64, f64) {
+    let q = 4.0 * x.rem_euclid(1.0);
+    if q.fract() == 0.0 {
+        return [(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0)][q as usize % 4];
+    }
+    let (s, c) = (std::f64::consts::TAU * x).sin_cos();
+    (c, s)
+}
+
+/// One tick of a gait change: each lag moves toward `target`'s by at most `max_step` cycles, the
+/// shorter way round; a lag half a cycle away is delayed (moves up), so that between trot, pace
+/// and bound every leg passes through a pattern with four distinct footfall times (trot → pace
+/// passes the walk). A lag within `max_step` of its target takes it exactly.
+pub fn step_lags_toward(lags: &[f64; 4], target: &[f64; 4], max_step: f64) -> [f64; 4] {
+    let mut out = *target;
+    for i in 0..4 {
+        // The signed way to go, in (−½, ½].
+        let d = 0.5 - (0.5 - (target[i] - lags[i])).rem_euclid(1.0);
+        if d.abs() > max_step {
+            out[i] = (lags[i] + max_step.copysign(d)).rem_euclid(1.0);
+        }
+    }
+    out
 }
 
 /// Parameters of the oscillator network (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CpgParams {
-    /// Gait (coupling matrix).
-    pub gait: Gait,
+    /// The phase pattern the coupling locks: each leg's lag behind LF in cycles
+    /// ([`Gait::phase_lags`]; in between two gaits while the gait changes).
+    pub lags: [f64; 4],
     /// Step length `L_s` \[m\] (≥ 0; 0 = stepping in place).
     pub step_length: f64,
     /// Step height `H_s` per leg \[m\] (> 0).
@@ -105,7 +179,7 @@ impl CpgParams {
     /// Eq. (4)'s limit cycle is `L_s / (V_f D_f)`, so `f = V_f D_f / L_s`.
     pub fn from_speed(gait: Gait, forward_velocity: f64, step_length: f64, step_height: f64, duty_factor: f64) -> Self {
         Self {
-            gait,
+            lags: gait.phase_lags(),
             step_length,
             step_height: [step_height; 4],
             duty_factor,
@@ -137,6 +211,9 @@ impl CpgParams {
         check("beta", self.beta, self.beta >= 0.0, "≥ 0")?;
         check("gamma", self.gamma, self.gamma > 0.0, "> 0")?;
         check("b_p", self.b_p, self.b_p >= 0.0, "≥ 0")?;
+        for l in self.lags {
+            check("lags", l, true, "finite, in cycles")?;
+        }
         check("coupling_gain", self.coupling_gain, self.coupling_gain >= 0.0, "≥ 0")?;
         Ok(())
     }
@@ -176,8 +253,22 @@ pub struct CpgState {
 impl CpgState {
     /// The small anti-phase seed that locks a trot: LF, RH at (+ε, −ε), RF, LH at (−ε, +ε).
     pub fn seed() -> Self {
-        let e = 1e-4;
-        Self { u: [e, -e, -e, e], w: [-e, e, e, -e], y: [0.0; 4] }
+        Self::seed_on(&Gait::Trot.phase_lags())
+    }
+
+    /// A small seed already in the pattern `lags`: LF at (+ε, −ε), each other leg that point
+    /// turned back by its lag (exact at quarter cycles: the trot's seed is [`Self::seed`]). A
+    /// seed in another gait's pattern can stay there: trot is an equilibrium of the pace and
+    /// bound networks (every leg's coupling input is then ∓ its own `w`).
+    pub fn seed_on(lags: &[f64; 4]) -> Self {
+        let (e, mut s) = (1e-4, Self::default());
+        for i in 0..4 {
+            // θ_i = θ_LF − 2πψ_i with u = −cos θ, w = sin θ.
+            let (c, sn) = cycle_cos_sin(lags[i]);
+            s.u[i] = e * c + e * sn;
+            s.w[i] = -e * c + e * sn;
+        }
+        s
     }
 
     fn axpy(&self, k: f64, d: &CpgState) -> CpgState {
@@ -193,7 +284,11 @@ impl CpgState {
 
 /// Time derivative of the oscillator network. `dy_c` are the capture-point offsets `Δy_c` \[m\].
 pub fn derivative(p: &CpgParams, s: &CpgState, dy_c: &[f64; 4]) -> CpgState {
-    let c = p.gait.coupling();
+    derivative_with(p, &Coupling::from_lags(&p.lags), s, dy_c)
+}
+
+/// [`derivative`] with the coupling of `p.lags` already built.
+fn derivative_with(p: &CpgParams, k: &Coupling, s: &CpgState, dy_c: &[f64; 4]) -> CpgState {
     let (ws, wf) = (p.omega_stance(), p.omega_swing());
     let mut d = CpgState::default();
     for i in 0..4 {
@@ -203,11 +298,12 @@ pub fn derivative(p: &CpgParams, s: &CpgState, dy_c: &[f64; 4]) -> CpgState {
         let omega = wf * sigma_1(p.b_p, w) + ws * sigma_2(p.b_p, w);
         let mut coupling = 0.0;
         for j in 0..4 {
-            coupling += c[i][j] * s.w[j];
+            coupling += k.in_phase[i][j] * s.w[j] + k.quadrature[i][j] * s.u[j];
         }
         // Eq. (1) in normalised form.
         d.u[i] = p.alpha * r * u + omega * w;
-        // Eq. (3) in normalised form: the coupling Σ ℂ_ij (H_i/H_j) z̄_j divided by H_i.
+        // Eq. (3) in normalised form: the coupling Σ ℂ_ij (H_i/H_j) z̄_j divided by H_i (plus the
+        // quadrature part of [`Coupling`], zero for trot, pace and bound).
         d.w[i] = p.gamma * r * w - omega * u + p.coupling_gain * coupling;
         // DEVIATION from Eq. (2): ẏ = β(ȳ + Δy_c) with β > 0 diverges; we use the stable
         // first-order convergence ẏ = −|β|(ȳ − Δy_c) to the capture-point offset.
@@ -221,6 +317,8 @@ pub fn derivative(p: &CpgParams, s: &CpgState, dy_c: &[f64; 4]) -> CpgState {
 pub struct Cpg {
     /// Parameters (validated on construction and on [`Cpg::set_params`]).
     params: CpgParams,
+    /// The coupling of `params.lags`, rebuilt when they change.
+    coupling: Coupling,
     /// State, carried between ticks.
     pub state: CpgState,
     /// RK4 sub-steps per tick (the limit cycle is stiff for large α and b_p).
@@ -231,7 +329,8 @@ impl Cpg {
     /// A network at the seed state.
     pub fn new(params: CpgParams) -> Result<Self, CpgError> {
         params.validate()?;
-        Ok(Self { params, state: CpgState::seed(), substeps: 4 })
+        let coupling = Coupling::from_lags(&params.lags);
+        Ok(Self { params, coupling, state: CpgState::seed_on(&params.lags), substeps: 4 })
     }
     /// The parameters.
     pub fn params(&self) -> &CpgParams {
@@ -240,19 +339,27 @@ impl Cpg {
     /// Changes the parameters (validated; on error the old ones stay).
     pub fn set_params(&mut self, p: CpgParams) -> Result<(), CpgError> {
         p.validate()?;
+        if p.lags != self.params.lags {
+            self.coupling = Coupling::from_lags(&p.lags);
+        }
         self.params = p;
         Ok(())
+    }
+    /// Locks the network to `gait`'s pattern from now on (a gait that starts, not a change).
+    pub fn set_pattern(&mut self, gait: Gait) {
+        self.params.lags = gait.phase_lags();
+        self.coupling = Coupling::from_lags(&self.params.lags);
     }
     /// Advances by `dt` \[s\] with RK4 sub-steps.
     pub fn step(&mut self, dt: f64, dy_c: &[f64; 4]) {
         let h = dt / self.substeps as f64;
-        let p = &self.params;
+        let (p, k) = (&self.params, &self.coupling);
         for _ in 0..self.substeps {
             let s = self.state;
-            let k1 = derivative(p, &s, dy_c);
-            let k2 = derivative(p, &s.axpy(0.5 * h, &k1), dy_c);
-            let k3 = derivative(p, &s.axpy(0.5 * h, &k2), dy_c);
-            let k4 = derivative(p, &s.axpy(h, &k3), dy_c);
+            let k1 = derivative_with(p, k, &s, dy_c);
+            let k2 = derivative_with(p, k, &s.axpy(0.5 * h, &k1), dy_c);
+            let k3 = derivative_with(p, k, &s.axpy(0.5 * h, &k2), dy_c);
+            let k4 = derivative_with(p, k, &s.axpy(h, &k3), dy_c);
             let mut n = s;
             for i in 0..4 {
                 n.u[i] += h / 6.0 * (k1.u[i] + 2.0 * k2.u[i] + 2.0 * k3.u[i] + k4.u[i]);
@@ -262,10 +369,14 @@ impl Cpg {
             self.state = n;
         }
     }
+    /// The network's time derivative at its state ([`derivative`] with the cached coupling).
+    pub fn derivative(&self, dy_c: &[f64; 4]) -> CpgState {
+        derivative_with(&self.params, &self.coupling, &self.state, dy_c)
+    }
     /// Leg `i`'s primitive relative to its ellipse origin: `(x̄, ȳ, z̄)` \[m\] and its rate.
     pub fn primitive(&self, i: usize, dy_c: &[f64; 4]) -> ([f64; 3], [f64; 3]) {
         let p = &self.params;
-        let d = derivative(p, &self.state, dy_c);
+        let d = self.derivative(dy_c);
         let (hl, hs) = (0.5 * p.step_length, p.step_height[i]);
         ([self.state.u[i] * hl, self.state.y[i], self.state.w[i] * hs], [d.u[i] * hl, d.y[i], d.w[i] * hs])
     }
@@ -275,7 +386,7 @@ impl Cpg {
     /// planted and the other about to lift off, instead of spiralling out from zero amplitude
     /// with every leg undecided between swing and stance. Bounded; allocation-free.
     pub fn start_on_cycle(&mut self, dt: f64, settle: f64) {
-        self.state = CpgState::seed();
+        self.state = CpgState::seed_on(&self.params.lags);
         let zero = [0.0; 4];
         let n_settle = (settle / dt).ceil() as usize;
         for _ in 0..n_settle {

@@ -1,7 +1,7 @@
 //! CPG (Eqs. 1–6) and output filter (Eqs. 7–9) behaviour.
 
 use nalgebra::Vector3;
-use rcf_control::cpg::{derivative, sigma_1, sigma_2, Cpg, CpgParams, CpgState, Gait};
+use rcf_control::cpg::{derivative, sigma_1, sigma_2, step_lags_toward, Coupling, Cpg, CpgParams, CpgState, Gait};
 use rcf_control::output_filter::{FilterParams, LegFilter, StepDepthMode};
 
 const DT: f64 = 1e-3;
@@ -38,7 +38,7 @@ fn normalised_form_is_eqs_1_and_3() {
     let p = CpgParams { step_height: [0.08, 0.1, 0.06, 0.12], ..Default::default() };
     let s = CpgState { u: [0.3, -0.7, 0.9, -0.1], w: [0.5, 0.2, -0.4, -0.9], y: [0.0; 4] };
     let d = derivative(&p, &s, &[0.0; 4]);
-    let c = p.gait.coupling();
+    let c = Coupling::from_lags(&p.lags).in_phase;
     let ls = p.step_length;
     for i in 0..4 {
         let hs = p.step_height[i];
@@ -85,7 +85,7 @@ fn trot_locks_diagonal_pairs_at_the_commanded_frequency_and_duty_factor() {
 #[test]
 fn pace_and_bound_lock_their_pairs() {
     for (gait, pairs) in [(Gait::Pace, [(0, 2), (1, 3)]), (Gait::Bound, [(0, 1), (2, 3)])] {
-        let p = CpgParams { gait, ..Default::default() };
+        let p = CpgParams { lags: gait.phase_lags(), ..Default::default() };
         let mut cpg = Cpg::new(p).unwrap();
         // Seed: pair members together, pairs opposite.
         cpg.state = CpgState::default();
@@ -179,4 +179,89 @@ fn filter_cuts_the_ellipse_at_the_step_depth() {
         assert!((zmin - expected_bottom).abs() < 0.01, "{mode:?}: zmin {zmin}");
         assert!((zmax - p.step_height[0]).abs() < 0.01, "{mode:?}: zmax {zmax}");
     }
+}
+
+/// Lift-off-time lags of RF, LH, RH behind LF (cycles) over the last `window` seconds.
+fn liftoff_lags(cpg: &mut Cpg, window: f64) -> [f64; 3] {
+    let mut ws = Vec::new();
+    for _ in 0..(window / DT) as usize {
+        cpg.step(DT, &[0.0; 4]);
+        ws.push(cpg.state.w);
+    }
+    let lo: Vec<Vec<f64>> = (0..4).map(|i| liftoffs(&ws, i)).collect();
+    let n = lo[0].len();
+    let period = (lo[0][n - 1] - lo[0][1]) / (n - 2) as f64;
+    let t0 = lo[0][n - 2];
+    [1, 2, 3].map(|i| {
+        let t = lo[i].iter().copied().find(|&t| t >= t0).unwrap();
+        ((t - t0) / period).rem_euclid(1.0)
+    })
+}
+
+/// Distance between two lags on the cycle.
+fn cycle_distance(a: f64, b: f64) -> f64 {
+    let d = (a - b).rem_euclid(1.0);
+    d.min(1.0 - d)
+}
+
+#[test]
+fn the_gaits_matrices_are_the_notes() {
+    let notes = [
+        (Gait::Trot, [[0., -1., -1., 1.], [-1., 0., 1., -1.], [-1., 1., 0., -1.], [1., -1., -1., 0.]]),
+        (Gait::Pace, [[0., -1., 1., -1.], [-1., 0., -1., 1.], [1., -1., 0., -1.], [-1., 1., -1., 0.]]),
+        (Gait::Bound, [[0., 1., -1., -1.], [1., 0., -1., -1.], [-1., -1., 0., 1.], [-1., -1., 1., 0.]]),
+    ];
+    for (gait, m) in notes {
+        let k = Coupling::from_lags(&gait.phase_lags());
+        assert_eq!(k.in_phase, m, "{gait:?}");
+        assert_eq!(k.quadrature, [[0.0; 4]; 4], "{gait:?}");
+    }
+    assert_eq!(CpgState::seed_on(&Gait::Trot.phase_lags()), CpgState::seed());
+}
+
+/// The lateral-sequence walk LF → RH → RF → LH locks to quarter phases over the walk's cadences:
+/// D_f 0.6–0.8, 0.5–1.2 Hz (the notes' ±1 walk matrix has no stiffness at a quarter offset).
+#[test]
+fn walk_locks_to_quarter_phases_at_every_walking_cadence() {
+    for (df, f) in [(0.6, 0.5), (0.6, 1.2), (0.7, 0.8), (0.8, 0.5), (0.8, 1.2)] {
+        let p = CpgParams { duty_factor: df, step_frequency_hz: f, ..CpgParams::from_speed(Gait::Walk, 0.1, 0.1, 0.08, df) };
+        let mut cpg = Cpg::new(p).unwrap();
+        cpg.start_on_cycle(DT, 3.0);
+        let l = liftoff_lags(&mut cpg, 8.0);
+        let target = &Gait::Walk.phase_lags()[1..];
+        eprintln!("walk D_f {df}, {f} Hz: RF {:.3} LH {:.3} RH {:.3} behind LF", l[0], l[1], l[2]);
+        assert!((0..3).all(|i| cycle_distance(l[i], target[i]) < 0.01), "D_f {df} {f} Hz: {l:?}");
+    }
+}
+
+/// Every change among the four gaits: the pattern moves at 0.1 cycle per stride and the network
+/// follows, ending in the new gait's lift-off pattern (within 0.02 cycle 4 s after the ramp).
+#[test]
+fn every_gait_change_reaches_the_new_pattern() {
+    let gaits = [Gait::Trot, Gait::Walk, Gait::Pace, Gait::Bound];
+    for a in gaits {
+        for b in gaits.into_iter().filter(|&b| b != a) {
+            let mut cpg = Cpg::new(CpgParams { lags: a.phase_lags(), ..Default::default() }).unwrap();
+            cpg.start_on_cycle(DT, 3.0);
+            while cpg.params().lags != b.phase_lags() {
+                let p = *cpg.params();
+                let lags = step_lags_toward(&p.lags, &b.phase_lags(), 0.1 * p.step_frequency_hz * DT);
+                cpg.set_params(CpgParams { lags, ..p }).unwrap();
+                cpg.step(DT, &[0.0; 4]);
+            }
+            let l = liftoff_lags(&mut cpg, 4.0);
+            let target = &b.phase_lags()[1..];
+            assert!((0..3).all(|i| cycle_distance(l[i], target[i]) < 0.02), "{a:?} → {b:?}: {l:?}");
+        }
+    }
+}
+
+#[test]
+fn a_lag_half_a_cycle_away_is_delayed_and_the_target_is_taken_exactly() {
+    let l = step_lags_toward(&Gait::Trot.phase_lags(), &Gait::Pace.phase_lags(), 0.01);
+    assert_eq!(l, [0.0, 0.5, 0.51, 0.01]);
+    let l = step_lags_toward(&[0.0, 0.5, 0.995, 0.49], &Gait::Pace.phase_lags(), 0.01);
+    assert_eq!(l, Gait::Pace.phase_lags());
+    // The shorter way round: 0.25 → 0 goes down.
+    assert_eq!(step_lags_toward(&[0.0, 0.5, 0.75, 0.25], &Gait::Trot.phase_lags(), 0.01)[3], 0.24);
 }
