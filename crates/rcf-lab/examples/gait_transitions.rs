@@ -1,47 +1,38 @@
-//! Gait transitions while moving: HyQ walks 6 s at 0.3 m/s in gait A, then the command switches
-//! the gait (the coupling matrix) to B at the same cadence and speed for 8 s more; prints whether
-//! it fell and its speed, roll and pitch after the switch and the phases of RF, LH, RH behind LF, for every pair of trot, walk, pace and
-//! bound. The switch is instantaneous (the CPG's phases converge to the new coupling); blending
-//! the matrices is not done.
+//! Gait transitions while moving ([`rcf_lab::gait_change`]): for every pair of trot, walk, pace
+//! and bound at 0.3 m/s, whether HyQ fell, its speed before, during and after the change, the
+//! largest roll and pitch, and the lift-off lags of RF, LH, RH behind LF after the change.
 //!
 //! `cargo run --release -p rcf-lab --example gait_transitions`
-use rcf_control::controller::{Command, ControllerParams};
 use rcf_control::cpg::Gait;
-use rcf_lab::closed_loop::hyq_on_flat_ground;
+use rcf_lab::gait_change::gait_change;
 
 fn main() -> anyhow::Result<()> {
     let gaits = [Gait::Trot, Gait::Walk, Gait::Pace, Gait::Bound];
-    println!("| from \\ to | {} |", gaits.map(|g| format!("{g:?}")).join(" | "));
-    println!("|---|---|---|---|---|");
+    println!("| from → to | fell | speed before / during / after [m/s] | max roll / pitch [°] | lags RF, LH, RH after (target) | pattern error |");
+    println!("|---|---|---|---|---|---|");
     for a in gaits {
-        let mut row = format!("| {a:?} |");
-        for b in gaits {
-            let mut cl = hyq_on_flat_ground(ControllerParams::default())?;
-            cl.run_and_measure(2.0, 2.0)?;
-            let c = Command { walk: true, gait: a, forward_velocity: 0.3, ..Command::default() };
-            cl.controller.set_command(c)?;
-            let before = cl.run_and_measure(4.0, 8.0)?;
-            cl.controller.set_command(Command { gait: b, ..c })?;
-            let m = cl.run_and_measure(9.0, 16.0)?;
-            let cpg = &cl.controller.state.cpg;
-            // Phases of RF, LH, RH behind LF, in cycles (trot 0.5/0.5/0, pace 0.5/0/0.5, bound 0/0.5/0.5).
-            let lag =
-                |i: usize| (cpg.phase(0) - cpg.phase(i)).rem_euclid(std::f64::consts::TAU) / std::f64::consts::TAU;
-            row += &if before.fell || m.fell {
-                format!(" fell{} |", if before.fell { " before" } else { "" })
-            } else {
-                format!(
-                    " {:.2} m/s, {:.1}°/{:.1}°, phases {:.2}/{:.2}/{:.2} |",
-                    m.mean_forward_speed,
-                    m.max_roll.to_degrees(),
-                    m.max_pitch.to_degrees(),
-                    lag(1),
-                    lag(2),
-                    lag(3)
-                )
-            };
+        for b in gaits.into_iter().filter(|&b| b != a) {
+            let g = gait_change(a, b, 0.3)?;
+            let roll = [g.before, g.during, g.after].iter().map(|m| m.max_roll).fold(0.0, f64::max);
+            let pitch = [g.before, g.during, g.after].iter().map(|m| m.max_pitch).fold(0.0, f64::max);
+            let t = b.phase_lags();
+            println!(
+                "| {a:?} → {b:?} | {} | {:.2} / {:.2} / {:.2} | {:.1} / {:.1} | {:.2} {:.2} {:.2} ({} {} {}) | {:.3} |",
+                if g.fell() { "**yes**" } else { "no" },
+                g.before.mean_forward_speed,
+                g.during.mean_forward_speed,
+                g.after.mean_forward_speed,
+                roll.to_degrees(),
+                pitch.to_degrees(),
+                g.lags[0],
+                g.lags[1],
+                g.lags[2],
+                t[1],
+                t[2],
+                t[3],
+                g.pattern_error()
+            );
         }
-        println!("{row}");
     }
     Ok(())
 }

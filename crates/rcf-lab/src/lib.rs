@@ -10,6 +10,7 @@ pub mod closed_loop;
 pub mod engines;
 pub mod engines_compare;
 pub mod experiments;
+pub mod gait_change;
 pub mod limits;
 pub mod model_report;
 pub mod output;
