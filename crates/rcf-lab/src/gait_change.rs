@@ -50,11 +50,11 @@ impl GaitChange {
     }
 }
 
-/// HyQ on flat ground walks `from` at `speed` \[m/s\] (the paper's cadence), then `to`.
-pub fn gait_change(from: Gait, to: Gait, speed: f64) -> Result<GaitChange, LoopError> {
+/// HyQ on flat ground walks `from` with the command `c` (its gait replaced), then `to`.
+pub fn gait_change(from: Gait, to: Gait, c: &Command) -> Result<GaitChange, LoopError> {
     let mut cl = hyq_on_flat_ground(ControllerParams::default())?;
     cl.run_and_measure(STAND_UP, STAND_UP)?;
-    let c = Command { walk: true, gait: from, forward_velocity: speed, ..Command::default() };
+    let c = Command { walk: true, gait: from, ..*c };
     cl.controller.set_command(c)?;
     let t_change = STAND_UP + BEFORE;
     let before = cl.run_and_measure(t_change - 3.0, t_change)?;
@@ -65,8 +65,9 @@ pub fn gait_change(from: Gait, to: Gait, speed: f64) -> Result<GaitChange, LoopE
     Ok(GaitChange { from, to, before, during, after, lags })
 }
 
-/// Steps `seconds` and returns the mean lift-off lags of RF, LH, RH behind LF \[cycles\].
-fn liftoff_lags(cl: &mut ClosedLoop, seconds: f64) -> Result<[f64; 3], LoopError> {
+/// Steps `seconds` and returns the mean lift-off lags of RF, LH, RH behind LF \[cycles\] (the
+/// oscillators' upward zero crossings of `w`).
+pub fn liftoff_lags(cl: &mut ClosedLoop, seconds: f64) -> Result<[f64; 3], LoopError> {
     let dt = cl.controller.params().dt;
     let mut liftoffs: [Vec<f64>; 4] = Default::default();
     let mut last_w = cl.controller.state.cpg.state.w;
@@ -105,7 +106,7 @@ fn mean_lags(liftoffs: &[Vec<f64>; 4]) -> [f64; 3] {
 }
 
 /// Distance between two lags on the cycle \[cycles\].
-fn cycle_distance(a: f64, b: f64) -> f64 {
+pub fn cycle_distance(a: f64, b: f64) -> f64 {
     let d = (a - b).rem_euclid(1.0);
     d.min(1.0 - d)
 }

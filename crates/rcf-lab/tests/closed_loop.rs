@@ -3,7 +3,8 @@
 
 use rcf_control::controller::{Command, ControllerParams};
 use rcf_control::cpg::Gait;
-use rcf_lab::closed_loop::{hyq_on_flat_ground, hyq_on_flat_ground_with, WalkMetrics};
+use rcf_lab::closed_loop::{has_fallen, hyq_on_flat_ground, hyq_on_flat_ground_with, WalkMetrics};
+use rcf_lab::gait_change::{cycle_distance, liftoff_lags};
 
 const STAND_UP: f64 = 2.0;
 
@@ -72,30 +73,51 @@ fn walks_sideways() {
     assert!(m.mean_lateral_speed > 0.1, "lateral speed {}", m.mean_lateral_speed);
 }
 
+/// Pace and bound in place at D_f 0.6, 2.5 Hz, in their own pattern (lift-off lags within 0.02
+/// cycle). At the paper's 1.6 Hz and D_f 0.55 both fall: each pair stands alone for 0.28 s and
+/// the trunk tips about its line (docs/gaits.md). (Before the coupling locked any pattern, this
+/// test passed at 1.6 Hz because both networks stayed in the trot they were seeded with.)
 #[test]
 fn pace_and_bound_run_in_place() {
     for gait in [Gait::Pace, Gait::Bound] {
-        let m = walk(Command { walk: true, gait, ..Command::default() }, 5.0, 1.0);
-        assert!(!m.fell, "{gait:?}: {m:?}");
+        let mut cl = hyq_on_flat_ground(ControllerParams::default()).unwrap();
+        cl.run_and_measure(STAND_UP, STAND_UP).unwrap();
+        let c = Command { walk: true, gait, duty_factor: 0.6, step_frequency_hz: 2.5, ..Command::default() };
+        cl.controller.set_command(c).unwrap();
+        let m = cl.run_and_measure(STAND_UP + 1.0, STAND_UP + 5.0).unwrap();
+        let lags = liftoff_lags(&mut cl, 2.0).unwrap();
+        assert!(!m.fell && !has_fallen(cl.world.truth()), "{gait:?}: {m:?}");
+        let t = gait.phase_lags();
+        assert!((0..3).all(|i| cycle_distance(lags[i], t[i + 1]) < 0.02), "{gait:?}: lags {lags:?}");
     }
 }
 
-/// The walk network (the notes' coupling matrix, gain 0.5) locks to a pattern near LF 3.15,
-/// RF 5.10, LH 4.99, RH 2.60 rad — not clean quarter phases. It walks at D_f 0.6, 1.2 Hz; other
-/// cadences fall (`examples/walk_gait.rs`): the walk is fragile.
+/// The lateral-sequence walk (LF → RH → RF → LH a quarter cycle apart) at 0.15 m/s at the
+/// cadences where it has no two-leg support on a lateral pair and swings shorter than 0.4 s
+/// (docs/gaits.md: D_f 0.7 at 0.8 Hz, D_f 0.8 at 0.8 and 1.2 Hz): speed within 0.03 m/s, roll and
+/// pitch below 5°, the quarter phases held.
 #[test]
 fn walk_gait_walks() {
-    let c = Command {
-        walk: true,
-        gait: Gait::Walk,
-        duty_factor: 0.6,
-        step_frequency_hz: 1.2,
-        forward_velocity: 0.15,
-        ..Command::default()
-    };
-    let m = walk(c, 10.0, 2.0);
-    assert!(!m.fell, "{m:?}");
-    assert!((m.mean_forward_speed - 0.15).abs() < 0.05, "{m:?}");
+    for (df, f) in [(0.7, 0.8), (0.8, 0.8), (0.8, 1.2)] {
+        let mut cl = hyq_on_flat_ground(ControllerParams::default()).unwrap();
+        cl.run_and_measure(STAND_UP, STAND_UP).unwrap();
+        let c = Command {
+            walk: true,
+            gait: Gait::Walk,
+            duty_factor: df,
+            step_frequency_hz: f,
+            forward_velocity: 0.15,
+            ..Command::default()
+        };
+        cl.controller.set_command(c).unwrap();
+        let m = cl.run_and_measure(STAND_UP + 4.0, STAND_UP + 12.0).unwrap();
+        let lags = liftoff_lags(&mut cl, 4.0).unwrap();
+        eprintln!("walk D_f {df}, {f} Hz: {m:?}, lags {lags:?}");
+        assert!(!m.fell && (m.mean_forward_speed - 0.15).abs() < 0.03, "D_f {df} {f} Hz: {m:?}");
+        assert!(m.max_roll.to_degrees() < 5.0 && m.max_pitch.to_degrees() < 5.0, "D_f {df} {f} Hz: {m:?}");
+        let t = Gait::Walk.phase_lags();
+        assert!((0..3).all(|i| cycle_distance(lags[i], t[i + 1]) < 0.02), "D_f {df} {f} Hz: lags {lags:?}");
+    }
 }
 
 #[test]
