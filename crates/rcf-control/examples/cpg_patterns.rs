@@ -37,18 +37,35 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("coupling gain {k}");
     for gait in GAITS {
         for (df, f) in [(0.55, 1.6), (0.6, 0.5), (0.6, 1.2), (0.7, 0.8), (0.8, 0.5), (0.8, 1.2)] {
-            let p = CpgParams { duty_factor: df, step_frequency_hz: f, coupling_gain: k, ..CpgParams::from_speed(gait, 0.3, 0.12, 0.08, df) };
+            let p = CpgParams {
+                duty_factor: df,
+                step_frequency_hz: f,
+                coupling_gain: k,
+                ..CpgParams::from_speed(gait, 0.3, 0.12, 0.08, df)
+            };
             let mut cpg = Cpg::new(p)?;
             cpg.start_on_cycle(DT, 3.0);
             let l = lags_over(&mut cpg, 10.0);
-            println!("{gait:?} D_f {df} f {f}: RF {:.3} LH {:.3} RH {:.3}  (target {:?})", l[0], l[1], l[2], &gait.phase_lags()[1..]);
+            println!(
+                "{gait:?} D_f {df} f {f}: RF {:.3} LH {:.3} RH {:.3}  (target {:?})",
+                l[0],
+                l[1],
+                l[2],
+                &gait.phase_lags()[1..]
+            );
         }
     }
     let rate = std::env::args().nth(2).map(|s| s.parse()).transpose()?.unwrap_or(0.1);
     for a in GAITS {
         for b in GAITS {
-            if a == b { continue; }
-            let p = CpgParams { step_frequency_hz: 1.6, coupling_gain: k, ..CpgParams::from_speed(a, 0.3, 0.12, 0.08, 0.55) };
+            if a == b {
+                continue;
+            }
+            let p = CpgParams {
+                step_frequency_hz: 1.6,
+                coupling_gain: k,
+                ..CpgParams::from_speed(a, 0.3, 0.12, 0.08, 0.55)
+            };
             let mut cpg = Cpg::new(p)?;
             cpg.start_on_cycle(DT, 3.0);
             let mut t = 0.0;

@@ -224,7 +224,11 @@ fn the_gaits_matrices_are_the_notes() {
 #[test]
 fn walk_locks_to_quarter_phases_at_every_walking_cadence() {
     for (df, f) in [(0.6, 0.5), (0.6, 1.2), (0.7, 0.8), (0.8, 0.5), (0.8, 1.2)] {
-        let p = CpgParams { duty_factor: df, step_frequency_hz: f, ..CpgParams::from_speed(Gait::Walk, 0.1, 0.1, 0.08, df) };
+        let p = CpgParams {
+            duty_factor: df,
+            step_frequency_hz: f,
+            ..CpgParams::from_speed(Gait::Walk, 0.1, 0.1, 0.08, df)
+        };
         let mut cpg = Cpg::new(p).unwrap();
         cpg.start_on_cycle(DT, 3.0);
         let l = liftoff_lags(&mut cpg, 8.0);

@@ -9,7 +9,8 @@ use rcf_control::cpg::Gait;
 use rcf_lab::gait_change::gait_change;
 
 fn main() -> anyhow::Result<()> {
-    let arg = |n: usize, default: f64| std::env::args().nth(n).map(|s| s.parse()).transpose().map(|x| x.unwrap_or(default));
+    let arg =
+        |n: usize, default: f64| std::env::args().nth(n).map(|s| s.parse()).transpose().map(|x| x.unwrap_or(default));
     let (df, f) = (arg(1, 0.55)?, arg(2, 0.35 * 0.55 / 0.12)?);
     let c = Command { forward_velocity: 0.3, duty_factor: df, step_frequency_hz: f, ..Command::default() };
     println!("0.3 m/s, D_f {df}, {f:.3} Hz");

@@ -15,7 +15,14 @@ fn main() -> anyhow::Result<()> {
         for f in [0.5, 0.8, 1.2] {
             let mut cl = hyq_on_flat_ground(ControllerParams::default())?;
             cl.run_and_measure(2.0, 2.0)?;
-            let c = Command { walk: true, gait: Gait::Walk, duty_factor: df, step_frequency_hz: f, forward_velocity: v, ..Command::default() };
+            let c = Command {
+                walk: true,
+                gait: Gait::Walk,
+                duty_factor: df,
+                step_frequency_hz: f,
+                forward_velocity: v,
+                ..Command::default()
+            };
             cl.controller.set_command(c)?;
             let m = cl.run_and_measure(6.0, 22.0)?;
             println!(

@@ -5,7 +5,7 @@
 //! The cadence is D_f 0.6, 2.5 Hz: pace and bound stand on one pair of legs between the pairs'
 //! stances, and the trunk tips about that pair's line (roll in a pace, pitch in a bound) for the
 //! whole single-pair phase; at the paper's 1.6 Hz and D_f 0.55 that phase lasts 0.28 s and a pace
-//! or a bound started from standing falls (docs/gaits.md), at 2.5 Hz and D_f 0.6 it lasts 0.08 s.
+//! or a bound started from standing falls (docs/gaits.md); at 2.5 Hz and D_f 0.6 it lasts 0.16 s.
 use rcf_control::controller::Command;
 use rcf_control::cpg::Gait;
 use rcf_lab::gait_change::gait_change;
