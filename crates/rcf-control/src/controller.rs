@@ -289,6 +289,12 @@ pub struct ControllerParams {
     /// matrix alone leaves the network in the old gait (trot is an equilibrium of the pace and
     /// bound networks).
     pub gait_change_rate: f64,
+    /// Heading hold \[1/s\]: `Some(k)` adds `k (ψ_target − ψ_IMU)` (at most ±0.5 rad/s) to the
+    /// feet's yaw-rate command, `ψ_target` the heading at the gait's start integrated with the
+    /// commanded yaw rate, `ψ_IMU` the IMU's yaw. Default `None` (the paper: no heading feedback;
+    /// its yaw pushes, Table I, measure the heading the push leaves). DEVIATION (beyond the paper):
+    /// without it a fast trot's heading drifts by tens of degrees (docs/speed.md).
+    pub heading_gain: Option<f64>,
     /// A leg enters the odometry this long after its touchdown, once the impact has died out
     /// \[s\] (default 0.04).
     pub odometry_settle_time: f64,
@@ -379,6 +385,7 @@ impl Default for ControllerParams {
             odometry_settle_time: 0.04,
             max_acceleration: 0.5,
             gait_change_rate: 0.1,
+            heading_gain: None,
             id_loaded_legs_only: false,
             stance_model: StanceModel::Pendulum,
             plausibility: PlausibilityParams::default(),
@@ -453,6 +460,9 @@ impl ControllerParams {
         }
         positive("max_acceleration", self.max_acceleration)?;
         positive("gait_change_rate", self.gait_change_rate)?;
+        if let Some(k) = self.heading_gain {
+            positive("heading_gain", k)?;
+        }
         non_negative("odometry_settle_time", self.odometry_settle_time)?;
         positive("velocity_filter_tau", self.velocity_filter_tau)?;
         let s = &self.plausibility;
@@ -619,6 +629,11 @@ pub struct ControllerState {
     pub torque_parts: TorqueParts,
     /// The sensor plausibility checks' memory and since when the measurement has been faulty.
     pub sensor_check: SensorCheck,
+    /// The heading the trunk should have (IMU yaw at the gait's start plus the integrated yaw
+    /// command) \[rad\]; only with [`ControllerParams::heading_gain`].
+    pub heading_target: f64,
+    /// The heading hold's yaw rate added to the feet's command this tick \[rad/s\].
+    pub heading_correction: f64,
 }
 
 impl ControllerState {
@@ -880,6 +895,8 @@ impl Controller {
                 capture_offsets: [0.0; 4],
                 sagittal_offsets: [0.0; 4],
                 velocity_command: Vector3::zeros(),
+                heading_target: 0.0,
+                heading_correction: 0.0,
                 stopped_for: 0.0,
                 stance_time: [0.0; 4],
                 trunk_active: false,
@@ -952,6 +969,7 @@ impl Controller {
         if let Some(next) = self.next_status(meas.time, fault) {
             self.enter_status(next, meas.time);
         }
+        self.state.heading_correction = self.hold_heading(&meas.imu);
         // Push recovery (Sec. IV-B, Eqs. 28–29) feeds the CPG's Δy_c.
         self.state.capture_offsets = self.capture_offsets(att.yaw_rate);
         self.state.sagittal_offsets = self.sagittal_offsets();
@@ -1217,6 +1235,25 @@ impl Controller {
         Ok(())
     }
 
+    /// The heading hold's yaw rate ([`ControllerParams::heading_gain`]) from the IMU's yaw; zero
+    /// (and the target reset to the measured heading) when off or not stepping.
+    fn hold_heading(&mut self, imu: &Imu) -> f64 {
+        let yaw = imu.orientation.euler_angles().2;
+        let s = &mut self.state;
+        match self.params.heading_gain {
+            Some(k) if matches!(s.status, Status::Walking | Status::Stopping) => {
+                s.heading_target += s.velocity_command.z * self.params.dt;
+                let e = (s.heading_target - yaw + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                    - std::f64::consts::PI;
+                (k * e).clamp(-0.5, 0.5)
+            }
+            _ => {
+                s.heading_target = yaw;
+                0.0
+            }
+        }
+    }
+
     /// The velocity command approaches the user's (zero when stopping) at a bounded acceleration:
     /// a step command would ask the feet for a jump in stance velocity.
     fn ramp_velocity_command(&mut self) {
@@ -1243,7 +1280,8 @@ impl Controller {
         let mut feet = FootTargets::still(self.nominal.origins);
         for i in 0..4 {
             let o = self.nominal.origins[i];
-            let vi = stance_velocity(&self.state.velocity_command, &o);
+            let v = self.state.velocity_command + Vector3::new(0.0, 0.0, self.state.heading_correction);
+            let vi = stance_velocity(&v, &o);
             let (mut xp, xdp) = leg_primitive(&s, &d, i, &vi, &c);
             // The sagittal offset moves the primitive; the output filter smooths it in swing and
             // holds it in stance.
@@ -1666,6 +1704,24 @@ mod tests {
             angular_velocity: w,
             linear_acceleration: Vector3::new(0.0, 0.0, 9.81),
         }
+    }
+
+    #[test]
+    fn heading_hold_turns_back_toward_the_target_and_is_off_by_default() {
+        let mut c = hyq(ControllerParams { heading_gain: Some(1.0), ..ControllerParams::default() });
+        c.state.status = Status::Walking;
+        c.state.heading_target = 0.1;
+        // The IMU reads 0.3 rad: turn back at 1.0 · (0.1 − 0.3) rad/s; across ±π the short way.
+        assert!((c.hold_heading(&imu(0.0, 0.0, 0.3, Vector3::zeros())) + 0.2).abs() < 1e-12);
+        c.state.heading_target = 3.1;
+        assert!((c.hold_heading(&imu(0.0, 0.0, -3.1, Vector3::zeros())) + 0.0832).abs() < 1e-3);
+        // Large errors are clamped to 0.5 rad/s.
+        c.state.heading_target = 2.0;
+        assert_eq!(c.hold_heading(&imu(0.0, 0.0, 0.0, Vector3::zeros())), 0.5);
+        let mut off = hyq(ControllerParams::default());
+        off.state.status = Status::Walking;
+        assert_eq!(off.hold_heading(&imu(0.0, 0.0, 0.3, Vector3::zeros())), 0.0);
+        assert!((off.state.heading_target - 0.3).abs() < 1e-12);
     }
 
     #[test]

@@ -67,11 +67,16 @@ struct Window {
     energy: f64,
 }
 
+/// The heading hold's gain of the speed runs \[1/s\] ([`ControllerParams::heading_gain`]): a
+/// heading error is halved in about 0.7 s, slower than a stride (0.33–0.6 s).
+pub const HEADING_GAIN: f64 = 1.0;
+
 /// HyQ stands 2 s, then walks `walk_time` seconds commanded `v` forward ([`speed_command`]);
 /// measured from [`SETTLE_S`] after the ramped velocity command reached `v` to the end.
 pub fn speed_run(v: f64, walk_time: f64) -> Result<SpeedRun> {
     anyhow::ensure!(v.is_finite() && v > 0.0, "speed: expected a commanded velocity > 0, found {v}");
-    let mut cl = hyq_on_flat_ground(ControllerParams::default())?;
+    let mut cl =
+        hyq_on_flat_ground(ControllerParams { heading_gain: Some(HEADING_GAIN), ..ControllerParams::default() })?;
     cl.run_and_measure(2.0, 2.0)?;
     cl.controller.set_command(speed_command(v)).context("speed command")?;
     let (t_end, feet, dt) = (cl.world.time() + walk_time, cl.foot_contacts(), cl.world.dt());
