@@ -13,7 +13,7 @@
 
 use crate::cadence::{cadence_for_speed, command_speed, CadenceMode};
 use crate::coords::{config, dynamics, leg_joints, leg_values, trunk, NV};
-use crate::cpg::{derivative, Cpg, CpgError, CpgParams, CpgState, Gait};
+use crate::cpg::{step_lags_toward, Cpg, CpgError, CpgParams, CpgState, Gait};
 use crate::inverse_dynamics::contact_consistent_torques;
 use crate::kinematic_adjustment::{held, horizontal_to_base, Attitude, LegAttitude};
 use crate::leg_ik::{leg_jacobian_inverse, LegGeometry};
@@ -283,6 +283,18 @@ pub struct ControllerParams {
     pub push_recovery: PushRecoveryParams,
     /// Largest rate of change of the velocity command \[m/s² and rad/s²\] (default 0.5).
     pub max_acceleration: f64,
+    /// How fast the CPG's phase pattern moves to a new gait's, in cycles of lag per stride
+    /// (default 0.1: half a cycle, e.g. trot → pace, in five strides). DEVIATION (beyond the
+    /// paper): the gait changes through [`crate::cpg::step_lags_toward`]; switching the coupling
+    /// matrix alone leaves the network in the old gait (trot is an equilibrium of the pace and
+    /// bound networks).
+    pub gait_change_rate: f64,
+    /// Heading hold \[1/s\]: `Some(k)` adds `k (ψ_target − ψ_IMU)` (at most ±0.5 rad/s) to the
+    /// feet's yaw-rate command, `ψ_target` the heading at the gait's start integrated with the
+    /// commanded yaw rate, `ψ_IMU` the IMU's yaw. Default `None` (the paper: no heading feedback;
+    /// its yaw pushes, Table I, measure the heading the push leaves). DEVIATION (beyond the paper):
+    /// without it a fast trot's heading drifts by tens of degrees (docs/speed.md).
+    pub heading_gain: Option<f64>,
     /// A leg enters the odometry this long after its touchdown, once the impact has died out
     /// \[s\] (default 0.04).
     pub odometry_settle_time: f64,
@@ -372,6 +384,8 @@ impl Default for ControllerParams {
             velocity_filter_tau: 0.05,
             odometry_settle_time: 0.04,
             max_acceleration: 0.5,
+            gait_change_rate: 0.1,
+            heading_gain: None,
             id_loaded_legs_only: false,
             stance_model: StanceModel::Pendulum,
             plausibility: PlausibilityParams::default(),
@@ -445,6 +459,10 @@ impl ControllerParams {
             positive("push_recovery.sagittal_max_offset", x)?;
         }
         positive("max_acceleration", self.max_acceleration)?;
+        positive("gait_change_rate", self.gait_change_rate)?;
+        if let Some(k) = self.heading_gain {
+            positive("heading_gain", k)?;
+        }
         non_negative("odometry_settle_time", self.odometry_settle_time)?;
         positive("velocity_filter_tau", self.velocity_filter_tau)?;
         let s = &self.plausibility;
@@ -616,6 +634,11 @@ pub struct ControllerState {
     pub torque_parts: TorqueParts,
     /// The sensor plausibility checks' memory and since when the measurement has been faulty.
     pub sensor_check: SensorCheck,
+    /// The heading the trunk should have (IMU yaw at the gait's start plus the integrated yaw
+    /// command) \[rad\]; only with [`ControllerParams::heading_gain`].
+    pub heading_target: f64,
+    /// The heading hold's yaw rate added to the feet's command this tick \[rad/s\].
+    pub heading_correction: f64,
 }
 
 impl ControllerState {
@@ -840,7 +863,7 @@ impl Controller {
         let (legs, foot_frames) = (binding.legs, binding.foot_frames);
         let nominal = NominalStance::resolve(&model, &legs, &params);
         let command = Command::default();
-        let cpg = Cpg::new(cpg_params(&command))?;
+        let cpg = Cpg::new(cpg_params(&command, command.gait.phase_lags()))?;
         let mut effort = [0.0; NJ];
         let mut position_limits = [[0.0; NJ]; 2];
         for (k, e) in effort.iter_mut().enumerate() {
@@ -877,6 +900,8 @@ impl Controller {
                 capture_offsets: [0.0; 4],
                 sagittal_offsets: [0.0; 4],
                 velocity_command: Vector3::zeros(),
+                heading_target: 0.0,
+                heading_correction: 0.0,
                 stopped_for: 0.0,
                 stance_time: [0.0; 4],
                 swing_time: [0.0; 4],
@@ -921,7 +946,7 @@ impl Controller {
         check_command(&c.with_cadence_at(target, h), l)?;
         let v = self.state.velocity_command;
         let c = c.with_cadence_at(command_speed(v.x, v.y, v.z, l.yaw_lever_arm), h);
-        self.state.cpg.set_params(cpg_params(&c))?;
+        self.state.cpg.set_params(cpg_params(&c, self.state.cpg.params().lags))?;
         self.command = c;
         Ok(())
     }
@@ -951,6 +976,7 @@ impl Controller {
         if let Some(next) = self.next_status(meas.time, fault) {
             self.enter_status(next, meas.time);
         }
+        self.state.heading_correction = self.hold_heading(&meas.imu);
         // Push recovery (Sec. IV-B, Eqs. 28–29) feeds the CPG's Δy_c.
         self.state.capture_offsets = self.capture_offsets(att.yaw_rate);
         self.state.sagittal_offsets = self.sagittal_offsets();
@@ -1081,6 +1107,7 @@ impl Controller {
     fn enter_status(&mut self, next: Status, time: f64) {
         match (self.state.status, next) {
             (Status::Standing, Status::Walking) => {
+                self.state.cpg.set_pattern(self.command.gait);
                 self.state.cpg.start_on_cycle(self.params.dt, 3.0);
                 for f in &mut self.state.filters {
                     *f = LegFilter::new(Vector3::zeros());
@@ -1176,6 +1203,7 @@ impl Controller {
         Ok(if self.stepping() {
             self.ramp_velocity_command();
             self.follow_cadence()?;
+            self.change_gait()?;
             self.state.cpg.step(self.params.dt, &self.state.capture_offsets);
             self.filtered_primitives()
         } else if self.state.status == Status::StandingUp {
@@ -1195,8 +1223,42 @@ impl Controller {
         let v = self.state.velocity_command;
         let lever = self.params.command_limits.yaw_lever_arm;
         self.command = self.command.with_cadence_at(command_speed(v.x, v.y, v.z, lever), self.params.stance_height);
-        self.state.cpg.set_params(cpg_params(&self.command))?;
+        self.state.cpg.set_params(cpg_params(&self.command, self.state.cpg.params().lags))?;
         Ok(())
+    }
+
+    /// While the CPG's phase pattern differs from the commanded gait's, it moves toward it by at
+    /// most `gait_change_rate` cycles per stride (the coupling follows the pattern, so the
+    /// oscillators are pulled through every pattern in between); nothing once it is there.
+    fn change_gait(&mut self) -> Result<(), ControlError> {
+        let p = *self.state.cpg.params();
+        let target = self.command.gait.phase_lags();
+        if p.lags == target {
+            return Ok(());
+        }
+        let max_step = self.params.gait_change_rate * p.step_frequency_hz * self.params.dt;
+        let lags = step_lags_toward(&p.lags, &target, max_step);
+        self.state.cpg.set_params(CpgParams { lags, ..p })?;
+        Ok(())
+    }
+
+    /// The heading hold's yaw rate ([`ControllerParams::heading_gain`]) from the IMU's yaw; zero
+    /// (and the target reset to the measured heading) when off or not stepping.
+    fn hold_heading(&mut self, imu: &Imu) -> f64 {
+        let yaw = imu.orientation.euler_angles().2;
+        let s = &mut self.state;
+        match self.params.heading_gain {
+            Some(k) if matches!(s.status, Status::Walking | Status::Stopping) => {
+                s.heading_target += s.velocity_command.z * self.params.dt;
+                let e = (s.heading_target - yaw + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                    - std::f64::consts::PI;
+                (k * e).clamp(-0.5, 0.5)
+            }
+            _ => {
+                s.heading_target = yaw;
+                0.0
+            }
+        }
     }
 
     /// The velocity command approaches the user's (zero when stopping) at a bounded acceleration:
@@ -1221,11 +1283,12 @@ impl Controller {
     fn filtered_primitives(&mut self) -> FootTargets {
         let (fp, dt, c) = (self.params.filter, self.params.dt, self.command);
         let s = self.state.cpg.state;
-        let d = derivative(self.state.cpg.params(), &s, &self.state.capture_offsets);
+        let d = self.state.cpg.derivative(&self.state.capture_offsets);
         let mut feet = FootTargets::still(self.nominal.origins);
         for i in 0..4 {
             let o = self.nominal.origins[i];
-            let vi = stance_velocity(&self.state.velocity_command, &o);
+            let v = self.state.velocity_command + Vector3::new(0.0, 0.0, self.state.heading_correction);
+            let vi = stance_velocity(&v, &o);
             let (mut xp, xdp) = leg_primitive(&s, &d, i, &vi, &c);
             // The sagittal offset moves the primitive; the output filter smooths it in swing and
             // holds it in stance.
@@ -1643,9 +1706,9 @@ fn desired_trunk_force(
 /// The oscillator parameters of a command. The network runs in normalised coordinates; the
 /// controller scales x̄ per leg by its own step length |V_i| D_f / f, so `step_length` keeps its
 /// default here.
-fn cpg_params(c: &Command) -> CpgParams {
+fn cpg_params(c: &Command, lags: [f64; 4]) -> CpgParams {
     CpgParams {
-        gait: c.gait,
+        lags,
         step_height: [c.step_height; 4],
         duty_factor: c.duty_factor,
         step_frequency_hz: c.step_frequency_hz,
@@ -1667,6 +1730,24 @@ mod tests {
             angular_velocity: w,
             linear_acceleration: Vector3::new(0.0, 0.0, 9.81),
         }
+    }
+
+    #[test]
+    fn heading_hold_turns_back_toward_the_target_and_is_off_by_default() {
+        let mut c = hyq(ControllerParams { heading_gain: Some(1.0), ..ControllerParams::default() });
+        c.state.status = Status::Walking;
+        c.state.heading_target = 0.1;
+        // The IMU reads 0.3 rad: turn back at 1.0 · (0.1 − 0.3) rad/s; across ±π the short way.
+        assert!((c.hold_heading(&imu(0.0, 0.0, 0.3, Vector3::zeros())) + 0.2).abs() < 1e-12);
+        c.state.heading_target = 3.1;
+        assert!((c.hold_heading(&imu(0.0, 0.0, -3.1, Vector3::zeros())) + 0.0832).abs() < 1e-3);
+        // Large errors are clamped to 0.5 rad/s.
+        c.state.heading_target = 2.0;
+        assert_eq!(c.hold_heading(&imu(0.0, 0.0, 0.0, Vector3::zeros())), 0.5);
+        let mut off = hyq(ControllerParams::default());
+        off.state.status = Status::Walking;
+        assert_eq!(off.hold_heading(&imu(0.0, 0.0, 0.3, Vector3::zeros())), 0.0);
+        assert!((off.state.heading_target - 0.3).abs() < 1e-12);
     }
 
     #[test]
