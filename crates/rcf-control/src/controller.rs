@@ -14,6 +14,7 @@
 use crate::cadence::{cadence_for_speed, command_speed, CadenceMode};
 use crate::coords::{config, dynamics, leg_joints, leg_values, trunk, NV};
 use crate::cpg::{derivative, Cpg, CpgError, CpgParams, CpgState, Gait};
+use crate::ground_plane::{GroundPlane, GroundPlaneParams};
 use crate::inverse_dynamics::contact_consistent_torques;
 use crate::kinematic_adjustment::{horizontal_to_base, Attitude};
 use crate::leg_ik::{leg_jacobian_inverse, LegGeometry};
@@ -302,6 +303,9 @@ pub struct ControllerParams {
     pub plausibility: PlausibilityParams,
     /// The commands [`Controller::set_command`] accepts (defaults HyQ's: [`CommandLimits::default`]).
     pub command_limits: CommandLimits,
+    /// The ground plane from the stance feet, beyond the paper ([`crate::ground_plane`]; default
+    /// off).
+    pub ground_plane: GroundPlaneParams,
 }
 
 /// The size of the commands the controller accepts: the robot-relative bounds of
@@ -376,6 +380,7 @@ impl Default for ControllerParams {
             stance_model: StanceModel::Pendulum,
             plausibility: PlausibilityParams::default(),
             command_limits: CommandLimits::default(),
+            ground_plane: GroundPlaneParams::default(),
         }
     }
 }
@@ -457,6 +462,10 @@ impl ControllerParams {
         positive("plausibility.max_angular_velocity", s.max_angular_velocity)?;
         positive("plausibility.max_specific_force", s.max_specific_force)?;
         non_negative("plausibility.hold_time", s.hold_time)?;
+        let gp = &self.ground_plane;
+        positive("ground_plane.filter_tau", gp.filter_tau)?;
+        let max = gp.max_slope;
+        check("ground_plane.max_slope", max, (0.0..1.5).contains(&max), "in [0, 1.5) rad")?;
         let c = &self.command_limits;
         positive("command_limits.max_step_height", c.max_step_height)?;
         positive("command_limits.max_step_length", c.max_step_length)?;
@@ -611,6 +620,8 @@ pub struct ControllerState {
     pub torque_parts: TorqueParts,
     /// The sensor plausibility checks' memory and since when the measurement has been faulty.
     pub sensor_check: SensorCheck,
+    /// The ground plane under the robot ([`crate::ground_plane`]; zero slopes when off).
+    pub ground: GroundPlane,
 }
 
 impl ControllerState {
@@ -877,6 +888,7 @@ impl Controller {
                 trunk_active: false,
                 torque_parts: TorqueParts::default(),
                 sensor_check: SensorCheck::default(),
+                ground: GroundPlane::default(),
             },
             q: vec![0.0; model.nq],
             v: vec![0.0; model.nv],
@@ -954,6 +966,7 @@ impl Controller {
         let joints = self.joint_targets(&att.attitude, &feet);
         // Motion control (Sec. IV): state estimation (Eq. 30), trunk controller (Eqs. 10–17).
         self.state.base_velocity_h = self.estimate_velocity(&meas, &att, &feet.deep_stance);
+        self.update_ground_plane(&meas.joint_position, &att, &feet.deep_stance);
         let tau_tc = self.trunk_control(&meas.joint_position, &att);
         self.state.trunk_active = tau_tc.is_some();
         // Joint-space control (Sec. III-C): touchdown detection (III-A), inverse dynamics, PD.
@@ -1174,7 +1187,7 @@ impl Controller {
         } else if self.state.status == Status::StandingUp {
             self.stand_up_targets(self.time_in_status(time))
         } else {
-            FootTargets::still(self.nominal.origins)
+            FootTargets::still(std::array::from_fn(|i| self.ellipse_origin(i)))
         })
     }
 
@@ -1217,9 +1230,11 @@ impl Controller {
         let d = derivative(self.state.cpg.params(), &s, &self.state.capture_offsets);
         let mut feet = FootTargets::still(self.nominal.origins);
         for i in 0..4 {
-            let o = self.nominal.origins[i];
+            let o = self.ellipse_origin(i);
             let vi = stance_velocity(&self.state.velocity_command, &o);
             let (mut xp, xdp) = leg_primitive(&s, &d, i, &vi, &c);
+            // The stance foot moves along the ground plane (zero rise on level ground).
+            let v_ground = vi + Vector3::z() * self.state.ground.rise(vi.x, vi.y);
             // The sagittal offset moves the primitive; the output filter smooths it in swing and
             // holds it in stance.
             xp.x += self.state.sagittal_offsets[i];
@@ -1227,7 +1242,7 @@ impl Controller {
             if fp.mode == StepDepthMode::Adaptive {
                 f.adapt(xp.z, xdp.z, c.step_height, self.state.touchdown[i], self.state.unloaded[i], fp.search_depth);
             }
-            f.step(&fp, dt, &xp, &xdp, c.step_height, &vi);
+            f.step(&fp, dt, &xp, &xdp, c.step_height, &v_ground);
             let z_td = if fp.mode == StepDepthMode::Fixed { 0.0 } else { f.z_td };
             feet.swing[i] = xp.z > z_td;
             feet.deep_stance[i] = sigma_f2(fp.b_f, xp.z, z_td, c.step_height) > 0.99;
@@ -1238,6 +1253,36 @@ impl Controller {
         feet
     }
 
+    /// Leg `i`'s ellipse origin in the horizontal frame: the nominal one, its height moved with
+    /// the estimated ground plane ([`crate::ground_plane`]; unchanged when the estimate is off).
+    /// DEVIATION (beyond the paper): the ellipses stay level, their origins follow the slope.
+    fn ellipse_origin(&self, i: usize) -> Vector3<f64> {
+        let o = self.nominal.origins[i];
+        if !self.params.ground_plane.enabled {
+            return o;
+        }
+        o + Vector3::z() * self.state.ground.rise(o.x, o.y)
+    }
+
+    /// The ground-plane estimate ([`crate::ground_plane`]) from the feet that carry load well
+    /// inside their stance (the odometry's legs: loaded on the previous tick, settled after
+    /// touchdown, `deep_stance`) at the joint positions `q` and the attitude `att`; the other feet
+    /// move with the trunk's estimated velocity. Nothing when the estimate is off.
+    fn update_ground_plane(&mut self, q: &[f64; NJ], att: &TrunkAttitude, deep_stance: &[bool; 4]) {
+        let gp = self.params.ground_plane;
+        if !gp.enabled {
+            return;
+        }
+        let s = &self.state;
+        let measured: [Option<Vector3<f64>>; 4] = std::array::from_fn(|i| {
+            let loaded = s.foot_force_z[i] > self.params.touchdown.force_threshold;
+            let settled = deep_stance[i] && s.stance_time[i] >= self.params.odometry_settle_time;
+            (loaded && settled).then(|| att.rotation.r * self.legs[i].forward(&leg_values(q, i)))
+        });
+        let v = self.state.base_velocity_h;
+        self.state.ground.update(&gp, &measured, &v, att.yaw_rate, self.params.dt);
+    }
+
     /// The stand-up, `t` \[s\] after it began: a smooth interpolation in the base frame from the
     /// feet where they were to the ellipse origins (the kinematic adjustment is skipped meanwhile).
     fn stand_up_targets(&self, t: f64) -> FootTargets {
@@ -1245,11 +1290,24 @@ impl Controller {
         let (h, hd) = (s * s * (3.0 - 2.0 * s), 6.0 * s * (1.0 - s) / self.params.stand_up_time);
         let mut feet = FootTargets::still(self.nominal.origins);
         for i in 0..4 {
-            let (a0, o) = (self.state.stand_start[i], self.nominal.origins[i]);
+            let (a0, o) = (self.state.stand_start[i], self.stand_up_end(i));
             feet.pos[i] = a0 + (o - a0) * h;
             feet.vel[i] = (o - a0) * hd;
         }
         feet
+    }
+
+    /// Where leg `i`'s stand-up ends, in the base frame: its nominal ellipse origin; with the
+    /// ground-plane estimate, its ellipse origin on the plane ([`Self::ellipse_origin`]) seen
+    /// from a trunk parallel to the plane, so that the standing pose that follows (horizontal
+    /// frame, kinematic adjustment, trunk held parallel to the plane) starts where the stand-up
+    /// ended. DEVIATION (beyond the paper): standing up on an incline.
+    fn stand_up_end(&self, i: usize) -> Vector3<f64> {
+        if !self.params.ground_plane.enabled {
+            return self.nominal.origins[i];
+        }
+        let (roll, pitch) = self.state.ground.attitude();
+        BaseRotation::new(roll, pitch, 0.0).r.transpose() * self.ellipse_origin(i)
     }
 
     /// The stance flags and stance timers from this tick's swing legs.
@@ -1317,10 +1375,20 @@ impl Controller {
         }
         let (jh, rows) = stance_jacobian(&self.legs, q, &att.rotation, &self.state.stance);
         // The optional height term needs the trunk's height above at least two stance feet.
+        let ground = &self.state.ground;
         let height = (tp.kp_height > 0.0 && rows >= 6)
-            .then(|| trunk_height_above_stance(&self.legs, q, &att.rotation.r, &self.state.stance));
-        let ups =
-            desired_trunk_force(tp, &att.attitude, height, self.params.stance_height, &self.state.base_velocity_h);
+            .then(|| trunk_height_above_stance(&self.legs, q, &att.rotation.r, &self.state.stance, ground));
+        // DEVIATION (beyond the paper, whose PD is toward zero): the trunk parallel to the
+        // estimated ground plane (zero on level ground and when the estimate is off).
+        let target = ground.attitude();
+        let ups = desired_trunk_force(
+            tp,
+            &att.attitude,
+            target,
+            height,
+            self.params.stance_height,
+            &self.state.base_velocity_h,
+        );
         trunk_torques(&jh, rows, &ups, tp).map(|t| t.into())
     }
 
@@ -1583,11 +1651,19 @@ fn leg_primitive(s: &CpgState, d: &CpgState, i: usize, vi: &Vector3<f64>, c: &Co
 
 /// The trunk origin's mean height above the stance feet \[m\], from the legs' kinematics at joint
 /// positions `q` rotated into the horizontal frame by `r` = `R_b^h`.
-fn trunk_height_above_stance(legs: &[LegGeometry; 4], q: &[f64; NJ], r: &Matrix3<f64>, stance: &[bool; 4]) -> f64 {
+fn trunk_height_above_stance(
+    legs: &[LegGeometry; 4],
+    q: &[f64; NJ],
+    r: &Matrix3<f64>,
+    stance: &[bool; 4],
+    ground: &GroundPlane,
+) -> f64 {
     let (mut h, mut n) = (0.0, 0.0);
     for i in 0..4 {
         if stance[i] {
-            h -= (r * legs[i].forward(&leg_values(q, i))).z;
+            let f = r * legs[i].forward(&leg_values(q, i));
+            // The ground under the trunk origin: each foot's height less the plane's rise to it.
+            h -= f.z - ground.rise(f.x, f.y);
             n += 1.0;
         }
     }
@@ -1601,13 +1677,14 @@ fn trunk_height_above_stance(legs: &[LegGeometry; 4], q: &[f64; NJ], r: &Matrix3
 fn desired_trunk_force(
     tp: &TrunkParams,
     att: &Attitude,
+    (roll_des, pitch_des): (f64, f64),
     height: Option<f64>,
     nominal_height: f64,
     base_velocity_h: &Vector3<f64>,
 ) -> SVector<f64, NV> {
     let mut ups = SVector::<f64, NV>::zeros();
-    ups[trunk::ROLL] = -tp.kp_roll * att.roll - tp.kd_roll * att.roll_rate;
-    ups[trunk::PITCH] = -tp.kp_pitch * att.pitch - tp.kd_pitch * att.pitch_rate;
+    ups[trunk::ROLL] = -tp.kp_roll * (att.roll - roll_des) - tp.kd_roll * att.roll_rate;
+    ups[trunk::PITCH] = -tp.kp_pitch * (att.pitch - pitch_des) - tp.kd_pitch * att.pitch_rate;
     if let Some(h) = height {
         ups[trunk::HEIGHT] = tp.kp_height * (nominal_height - h) - tp.kd_height * base_velocity_h.z;
     }
@@ -1779,13 +1856,13 @@ mod tests {
     fn the_trunk_force_fills_the_trunk_controller_order() {
         let tp = TrunkParams::default();
         let att = Attitude { roll: 0.1, pitch: -0.05, roll_rate: 0.2, pitch_rate: 0.3, ..Attitude::default() };
-        let ups = desired_trunk_force(&tp, &att, Some(0.57), 0.58, &Vector3::new(0.0, 0.0, -0.1));
+        let ups = desired_trunk_force(&tp, &att, (0.0, 0.0), Some(0.57), 0.58, &Vector3::new(0.0, 0.0, -0.1));
         assert_eq!(ups[trunk::ROLL], -2000.0 * 0.1 - 200.0 * 0.2);
         assert_eq!(ups[trunk::PITCH], 2000.0 * 0.05 - 200.0 * 0.3);
         assert!((ups[trunk::HEIGHT] - (5000.0 * 0.01 + 400.0 * 0.1)).abs() < 1e-9);
         let others = (0..NV).filter(|k| ![trunk::ROLL, trunk::PITCH, trunk::HEIGHT].contains(k));
         assert!(others.into_iter().all(|k| ups[k] == 0.0));
-        assert_eq!(desired_trunk_force(&tp, &att, None, 0.58, &Vector3::zeros())[trunk::HEIGHT], 0.0);
+        assert_eq!(desired_trunk_force(&tp, &att, (0.0, 0.0), None, 0.58, &Vector3::zeros())[trunk::HEIGHT], 0.0);
     }
 
     /// HyQ standing in its SRDF pose, level and at rest.

@@ -232,6 +232,7 @@ pub fn suite_walk(terrain: SuiteTerrain, seed: u64, adaptive: bool, walk_time: f
     let ground = terrain.build(seed)?;
     let mut p = ControllerParams::default();
     p.filter.mode = if adaptive { StepDepthMode::Adaptive } else { StepDepthMode::Fixed };
+    p.ground_plane.enabled = true;
     let mut cl = hyq_on(ground.clone(), p, SimConfig::default())?;
     cl.run_and_measure(2.0, 2.0)?;
     cl.controller.set_command(rough_walk_command()).context("suite command")?;

@@ -66,3 +66,23 @@ fn a_short_suite_on_the_heightfield_and_the_step_down_runs_and_tabulates() {
         "{table}"
     );
 }
+
+#[test]
+fn the_trot_stands_up_on_a_20_degree_incline_and_climbs_it_with_the_ground_plane() {
+    use rcf_lab::scenario::Scenario;
+    let path = format!("{}/../../scenarios/extra/incline_up_20.toml", env!("CARGO_MANIFEST_DIR"));
+    let mut run = Scenario::from_file(path.as_ref()).unwrap().build().unwrap();
+    let s = run.run().unwrap();
+    // 12 s of walking at 0.35 m/s: 4.2 m commanded; the trunk parallel to the slope (20°).
+    assert!(!s.fell, "{s}");
+    assert!(s.displacement[0] > 3.0 && s.displacement[1].abs() < 1.0, "{s}");
+    assert!((s.max_pitch.to_degrees() - 20.0).abs() < 8.0 && s.max_roll.to_degrees() < 8.0, "{s}");
+}
+
+#[test]
+fn the_suite_walks_up_and_down_20_degree_ramps_with_the_adaptive_step_depth() {
+    let cells = run_suite(&[SuiteTerrain::InclineUp20, SuiteTerrain::InclineDown20], 1, 20.0).unwrap();
+    for c in cells.iter().filter(|c| c.adaptive) {
+        assert!(c.runs[0].success, "{c:?}");
+    }
+}

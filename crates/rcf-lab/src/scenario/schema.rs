@@ -386,6 +386,10 @@ pub struct ControllerSwitches {
     pub trunk_controller: Option<bool>,
     /// Adaptive step depth (true, the default) or the fixed `z_td = 0` (false).
     pub adaptive_step_depth: Option<bool>,
+    /// The ground plane estimated from the stance feet, beyond the paper (`ground_plane.enabled`;
+    /// default off): the ellipse origins, the stance feet and the trunk's attitude and height
+    /// follow the slope (`rcf_control::ground_plane`).
+    pub ground_plane: Option<bool>,
     /// Lateral distance of the ellipse origins from the trunk's centre line \[m\], in (0, 0.5]
     /// (default 0.33; smaller for the narrow-stance experiment).
     pub stance_width: Option<f64>,
