@@ -48,11 +48,14 @@ pub struct GroundPlane {
     pub known: [bool; 4],
     /// The filtered slopes `(∂z/∂x, ∂z/∂y)` of the ground in the horizontal frame.
     pub slope: Vector2<f64>,
+    /// The slopes have been fitted once (the first fit is taken unfiltered: standing up on an
+    /// incline starts from it).
+    pub fitted: bool,
 }
 
 impl Default for GroundPlane {
     fn default() -> Self {
-        Self { feet: [Vector3::zeros(); 4], known: [false; 4], slope: Vector2::zeros() }
+        Self { feet: [Vector3::zeros(); 4], known: [false; 4], slope: Vector2::zeros(), fitted: false }
     }
 }
 
@@ -60,7 +63,8 @@ impl GroundPlane {
     /// One tick of `dt`: the feet measured this tick (`measured[i]`, horizontal frame, relative to
     /// the trunk origin) replace their stored positions; the others move by the trunk's
     /// estimated velocity `v_h` and yaw rate `yaw_rate` (a world-fixed point seen from the moving
-    /// trunk); then the plane through the four feet, once all are known, pulls the slopes.
+    /// trunk); then the plane through the four feet, once all are known, pulls the slopes (the
+    /// first fit sets them).
     pub fn update(
         &mut self,
         p: &GroundPlaneParams,
@@ -88,7 +92,12 @@ impl GroundPlane {
         let Some(raw) = plane_slopes(&self.feet) else { return };
         let max = p.max_slope.tan();
         let raw = if raw.norm() > max { raw * (max / raw.norm()) } else { raw };
-        self.slope += (raw - self.slope) * (dt / (p.filter_tau + dt));
+        if self.fitted {
+            self.slope += (raw - self.slope) * (dt / (p.filter_tau + dt));
+        } else {
+            self.slope = raw;
+            self.fitted = true;
+        }
     }
 
     /// The ground's height change from the trunk origin's point to the horizontal position
@@ -148,14 +157,15 @@ mod tests {
         // The trunk moves forward at 0.5 m/s: a swing foot's stored position moves back.
         let v = Vector3::new(0.5, 0.0, 0.0);
         g.update(&p, &feet.map(Some), &v, 0.0, 1e-3);
+        assert!(g.fitted && (g.slope.x - 0.2).abs() < 1e-12, "the first fit is taken as it is");
         g.update(&p, &[Some(feet[0]), None, None, Some(feet[3])], &v, 0.0, 1e-3);
         assert!((g.feet[1].x - (feet[1].x - 0.5e-3)).abs() < 1e-12);
         for _ in 0..3000 {
-            g.update(&p, &feet.map(Some), &Vector3::zeros(), 0.0, 1e-3);
+            g.update(&p, &stance(0.1, 0.0).map(Some), &Vector3::zeros(), 0.0, 1e-3);
         }
-        assert!((g.slope.x - 0.2).abs() < 1e-6, "{}", g.slope);
+        assert!((g.slope.x - 0.1).abs() < 1e-6, "{}", g.slope);
         let (roll, pitch) = g.attitude();
-        assert!(roll.abs() < 1e-9 && (pitch + 0.2f64.atan()).abs() < 1e-6);
+        assert!(roll.abs() < 1e-9 && (pitch + 0.1f64.atan()).abs() < 1e-6);
         // A slope beyond the limit is clamped.
         for _ in 0..3000 {
             g.update(&p, &stance(2.0, 0.0).map(Some), &Vector3::zeros(), 0.0, 1e-3);

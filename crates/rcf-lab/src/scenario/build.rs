@@ -187,7 +187,9 @@ impl Scenario {
 
     /// The world with the robot at the origin in the pose of `closed_loop::hyq_on` (feet
     /// [`START_PENETRATION`] into the plane z = 0), then lifted until its deepest foot is as deep in this terrain as it
-    /// would be in that plane (no lift on flat ground at height 0: the same start).
+    /// would be in that plane (no lift on flat ground at height 0: the same start). On an incline
+    /// the trunk is tilted parallel to the plane before the lift (the pose's feet all on it: a
+    /// robot set down on the slope, not dropped onto its downhill feet).
     fn place_robot(&self, robot: Robot, terrain: Terrain) -> Result<World, ScenarioError> {
         let Robot { model, standing: mut q, key, spec } = robot;
         let mut world = World::new(model, terrain, self.sim_config(spec.sim)).map_err(|e| self.robot_err(key, e))?;
@@ -202,6 +204,12 @@ impl Scenario {
         let v = vec![0.0; world.model().nv];
         world.set_state(&q, &v).map_err(|e| self.robot_err(key, e))?;
         let target = deepest_foot(&world, &feet, radius).flat;
+        if self.terrain.kind == TerrainKind::Incline {
+            let (roll, pitch) = (self.terrain.roll.unwrap_or(0.0), self.terrain.pitch.unwrap_or(0.0));
+            let c = nalgebra::UnitQuaternion::from_euler_angles(roll, pitch, 0.0).coords;
+            q[3..7].copy_from_slice(&[c[0], c[1], c[2], c[3]]);
+            world.set_state(&q, &v).map_err(|e| self.robot_err(key, e))?;
+        }
         for _ in 0..4 {
             let d = deepest_foot(&world, &feet, radius);
             if (d.penetration - target).abs() < 1e-9 {
