@@ -142,7 +142,8 @@ mod tests {
     fn the_plane_through_four_feet_gives_their_slopes() {
         let s = plane_slopes(&stance(0.364, -0.176)).unwrap();
         assert!((s.x - 0.364).abs() < 1e-12 && (s.y + 0.176).abs() < 1e-12, "{s}");
-        let line = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(1.0, 0.0, 0.1), Vector3::new(2.0, 0.0, 0.2), Vector3::zeros()];
+        let line =
+            [Vector3::new(0.0, 0.0, 0.0), Vector3::new(1.0, 0.0, 0.1), Vector3::new(2.0, 0.0, 0.2), Vector3::zeros()];
         assert!(plane_slopes(&line).is_none());
     }
 

@@ -1,5 +1,6 @@
 //! The terrain suite (`rcf terrain-suite`): HyQ walks blind (no terrain map) with Fig. 8's gait
-//! and the default parameters over rough fields, single steps, inclines, stairs and a random
+//! and one parameter set for every terrain — the defaults with the ground plane estimated from
+//! the stance feet switched on ([`rcf_control::ground_plane`]) — over rough fields, single steps, inclines, stairs and a random
 //! heightfield, with the adaptive and with the fixed step depth, over seeded variants of each
 //! terrain; per cell the success rate, the distance in the walk time, the mean speed, the peak
 //! foot force, and how often a swing foot struck an obstacle's side or a shank or the trunk
@@ -227,7 +228,8 @@ pub struct SuiteRun {
 }
 
 /// One blind walk over `terrain`'s variant `seed` with the adaptive (`adaptive`) or the fixed
-/// step depth: Fig. 8's gait for `walk_time` seconds after 2 s of standing up.
+/// step depth: Fig. 8's gait for `walk_time` seconds after 2 s of standing up, the default
+/// parameters with the ground-plane estimate on.
 pub fn suite_walk(terrain: SuiteTerrain, seed: u64, adaptive: bool, walk_time: f64) -> Result<SuiteRun> {
     let ground = terrain.build(seed)?;
     let mut p = ControllerParams::default();
@@ -398,7 +400,7 @@ pub fn write_suite(
     let md = out.join("terrain_suite.md");
     let text = format!(
         "# Terrain suite\n\nHyQ blind (no terrain map), Fig. 8's gait (trot 0.35 m/s, L_s = H_s = 0.12 m, D_f 0.55), default \
-         parameters; seeds 1–{seeds}, {walk_time} s of walking each; success = the trunk origin passed x = {GOAL_X} m without \
+         parameters with the ground plane from the stance feet; seeds 1–{seeds}, {walk_time} s of walking each; success = the trunk origin passed x = {GOAL_X} m without \
          a fall.\n\n{}",
         suite_table(cells)
     );

@@ -80,9 +80,11 @@ fn the_trot_stands_up_on_a_20_degree_incline_and_climbs_it_with_the_ground_plane
 }
 
 #[test]
-fn the_suite_walks_up_and_down_20_degree_ramps_with_the_adaptive_step_depth() {
-    let cells = run_suite(&[SuiteTerrain::InclineUp20, SuiteTerrain::InclineDown20], 1, 20.0).unwrap();
-    for c in cells.iter().filter(|c| c.adaptive) {
+fn the_suite_walks_up_and_down_10_degree_ramps_with_the_ground_plane() {
+    // Both step depths: without the ground plane all four fell (docs/terrain-suite.md, before).
+    let cells = run_suite(&[SuiteTerrain::InclineUp10, SuiteTerrain::InclineDown10], 1, 20.0).unwrap();
+    assert_eq!(cells.len(), 4);
+    for c in &cells {
         assert!(c.runs[0].success, "{c:?}");
     }
 }
