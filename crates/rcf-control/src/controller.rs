@@ -622,6 +622,9 @@ pub struct ControllerState {
     pub sensor_check: SensorCheck,
     /// The ground plane under the robot ([`crate::ground_plane`]; zero slopes when off).
     pub ground: GroundPlane,
+    /// The ellipse origins' heights on the last stepping tick \[m\] (horizontal frame; they move
+    /// with the ground plane).
+    pub origin_heights: [f64; 4],
 }
 
 impl ControllerState {
@@ -889,6 +892,7 @@ impl Controller {
                 torque_parts: TorqueParts::default(),
                 sensor_check: SensorCheck::default(),
                 ground: GroundPlane::default(),
+                origin_heights: origins.map(|o| o.z),
             },
             q: vec![0.0; model.nq],
             v: vec![0.0; model.nv],
@@ -1088,6 +1092,7 @@ impl Controller {
         match (self.state.status, next) {
             (Status::Standing, Status::Walking) => {
                 self.state.cpg.start_on_cycle(self.params.dt, 3.0);
+                self.state.origin_heights = std::array::from_fn(|i| self.ellipse_origin(i).z);
                 for f in &mut self.state.filters {
                     *f = LegFilter::new(Vector3::zeros());
                     f.touched_down = true;
@@ -1231,6 +1236,7 @@ impl Controller {
         let mut feet = FootTargets::still(self.nominal.origins);
         for i in 0..4 {
             let o = self.ellipse_origin(i);
+            self.hold_stance_foot_on_origin_move(i, o.z);
             let vi = stance_velocity(&self.state.velocity_command, &o);
             let (mut xp, xdp) = leg_primitive(&s, &d, i, &vi, &c);
             // The stance foot moves along the ground plane (zero rise on level ground).
@@ -1251,6 +1257,29 @@ impl Controller {
             feet.acc[i] = f.acc;
         }
         feet
+    }
+
+    /// With the ground-plane estimate: when leg `i`'s ellipse origin moves to the height `z`
+    /// \[m\] while its foot stands, the filter's output and step depth (relative to the origin)
+    /// move the other way, so that the planted foot's target and the stance's cut stay where they
+    /// are (the touchdown's step depth already holds the ground's height; moving the stance foot
+    /// with the origin would count the terrain twice: measured on the 10 cm step, where the front
+    /// legs were pulled up by the plane's rise after landing on the step). Swing feet follow the
+    /// origin. Only with the adaptive step depth: with the fixed one (`z_td = 0`, the level-ground
+    /// assumption) the plane is the only ground the stance knows, and the planted feet follow it
+    /// (measured: holding them there felled all ten 20° climbs). Nothing when the estimate is off.
+    fn hold_stance_foot_on_origin_move(&mut self, i: usize, z: f64) {
+        if !self.params.ground_plane.enabled || self.params.filter.mode != StepDepthMode::Adaptive {
+            return;
+        }
+        let dz = z - std::mem::replace(&mut self.state.origin_heights[i], z);
+        if self.state.stance[i] {
+            let f = &mut self.state.filters[i];
+            f.pos.z -= dz;
+            if f.touched_down {
+                f.z_td -= dz;
+            }
+        }
     }
 
     /// Leg `i`'s ellipse origin in the horizontal frame: the nominal one, its height moved with
