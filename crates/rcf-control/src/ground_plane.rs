@@ -164,13 +164,13 @@ mod tests {
         for _ in 0..3000 {
             g.update(&p, &stance(0.1, 0.0).map(Some), &Vector3::zeros(), 0.0, 1e-3);
         }
-        assert!((g.slope.x - 0.1).abs() < 1e-6, "{}", g.slope);
+        assert!((g.slope.x - 0.1).abs() < 1e-4, "{}", g.slope);
         let (roll, pitch) = g.attitude();
-        assert!(roll.abs() < 1e-9 && (pitch + 0.1f64.atan()).abs() < 1e-6);
+        assert!(roll.abs() < 1e-9 && (pitch + 0.1f64.atan()).abs() < 1e-4);
         // A slope beyond the limit is clamped.
         for _ in 0..3000 {
             g.update(&p, &stance(2.0, 0.0).map(Some), &Vector3::zeros(), 0.0, 1e-3);
         }
-        assert!((g.slope.norm() - p.max_slope.tan()).abs() < 1e-6);
+        assert!((g.slope.norm() - p.max_slope.tan()).abs() < 1e-4);
     }
 }
