@@ -4,17 +4,17 @@
 //! `X^b = R_b^hᵀ (X^h − X_b^h)` with `R_b^h = R_y(θ) R_x(φ)` (the horizontal frame has the trunk's
 //! yaw, so yaw does not appear). The floating horizontal frame is attached at the trunk origin, so
 //! `X_b^h = 0`. Velocities and accelerations add the `Ṙᵀ` and `R̈ᵀ` terms.
-
 //!
 //! DEVIATION (docs/paper-map.md, Sec. III-B): the paper maps every foot with the current attitude.
 //! Here a *swing* foot does (its ellipse origin must lie near the ground when it lands, the
-//! block's stated purpose), but a *stance* foot is mapped as if the trunk were level, the attitude
-//! the trunk controller asks for ([`LegAttitude`]). A planted foot mapped with the current
-//! attitude makes its joint PD follow the trunk's rotation instead of resisting it, and in a trot
-//! the trunk controller cannot replace that stiffness: two point feet exert no moment about the
-//! line through them. So that no target jumps, each phase blends from the attitude the last one
-//! ended with, over the first half of the phase ([`liftoff_blend`]): after lift-off toward the
-//! measured attitude, after touchdown toward level.
+//! block's stated purpose), but a *stance* foot is mapped as if the trunk had the attitude the
+//! trunk controller asks for (level, or parallel to the estimated ground plane) ([`LegAttitude`]).
+//! A planted foot mapped with the current attitude makes its joint PD follow the trunk's rotation
+//! instead of resisting it, and in a trot the trunk controller cannot replace that stiffness: two
+//! point feet exert no moment about the line through them. So that no target jumps, each phase
+//! blends from the attitude the last one ended with, over the first half of the phase
+//! ([`liftoff_blend`]): after lift-off toward the measured attitude, after touchdown toward the
+//! desired one.
 use nalgebra::{Matrix3, Vector3};
 
 /// Roll/pitch attitude and rates used by the adjustment.
@@ -125,9 +125,18 @@ pub struct LegAttitude {
 
 impl LegAttitude {
     /// The attitude leg `leg` is mapped with `time` \[s\] into its phase: in swing the blend from the
-    /// phase's start toward `measured`, in stance toward level, each over `blend_time` \[s\].
-    pub fn of(&self, leg: usize, stance: bool, time: f64, blend_time: f64, measured: &Attitude) -> Attitude {
-        let target = if stance { Attitude::default() } else { *measured };
+    /// phase's start toward `measured`, in stance toward `desired` (the trunk controller's target:
+    /// level, or parallel to the estimated ground), each over `blend_time` \[s\].
+    pub fn of(
+        &self,
+        leg: usize,
+        stance: bool,
+        time: f64,
+        blend_time: f64,
+        measured: &Attitude,
+        desired: &Attitude,
+    ) -> Attitude {
+        let target = if stance { *desired } else { *measured };
         blend(&self.start[leg], &target, liftoff_blend(time, blend_time))
     }
 }
@@ -214,9 +223,10 @@ mod tests {
         }
         // A swing leg ends at the measured attitude, a stance leg at level.
         let legs = LegAttitude { start: [held_a; 4] };
-        let start = legs.of(2, true, 0.0, 0.1, &meas(0.0));
+        let level = Attitude::default();
+        let start = legs.of(2, true, 0.0, 0.1, &meas(0.0), &level);
         assert_eq!((start.roll, start.pitch, start.roll_rate, start.pitch_rate), (held_a.roll, held_a.pitch, 0.0, 0.0));
-        assert_eq!(legs.of(2, true, 0.5, 0.1, &meas(0.0)), Attitude::default());
-        assert_eq!(legs.of(2, false, 0.5, 0.1, &meas(0.0)), meas(0.0));
+        assert_eq!(legs.of(2, true, 0.5, 0.1, &meas(0.0), &level), level);
+        assert_eq!(legs.of(2, false, 0.5, 0.1, &meas(0.0), &level), meas(0.0));
     }
 }
