@@ -7,7 +7,8 @@ use anyhow::Result;
 use clap::Parser;
 use rcf_control::controller::{Command, ControllerParams};
 use rcf_lab::closed_loop::hyq_on_flat_ground;
-use rcf_lab::reproduce::standing_lateral_response;
+use rcf_lab::engines::EngineChoice;
+use rcf_lab::reproduce::{standing_lateral_response, Runner};
 
 #[derive(Parser)]
 #[command(about = "The standing robot's lateral stiffness under small constant forces")]
@@ -34,7 +35,7 @@ fn main() -> Result<()> {
         (h / g).sqrt()
     );
     for &f in &a.forces {
-        let r = standing_lateral_response(f)?;
+        let r = standing_lateral_response(f, Runner { engine: EngineChoice::RcfSim, progress: false })?;
         println!(
             "F {f:5.0} N: Δy {:.4} m, Δroll {:.3}°, stiffness F/Δy {:.0} N/m (4 legs; m g / h = {:.0} N/m), slipping {}",
             r.displacement,

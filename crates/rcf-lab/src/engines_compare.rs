@@ -1,5 +1,6 @@
-//! `rcf engines-compare`: the push trials of `rcf reproduce` that MuJoCo can run (flat ground,
-//! ideal sensors), on rcf-sim and on MuJoCo with the same controller, side by side.
+//! `rcf engines-compare`: the core push trials of `rcf reproduce` (Table I from LF/RH, Fig. 6's
+//! pushes), on rcf-sim and on MuJoCo with the same controller, side by side (`rcf reproduce
+//! --engine mujoco` compares every experiment).
 //!
 //! 1. the trials ([`trials`]): Table I's yaw torques (100/200/300 N·m for 1 s, PR on and off, KA
 //!    on, from LF/RH's swing start) and the paper's lateral pushes (400/500/600 N for 1 s in the
@@ -98,7 +99,7 @@ pub fn compare(trials: &[Trial], rcf_sim: Vec<PushOutcome>, mujoco: Vec<PushOutc
 
 /// The measured quantity of a trial: |yaw change| \[°\] for a torque, lateral displacement \[cm\]
 /// for a force.
-fn measure(yaw: bool, o: &PushOutcome) -> f64 {
+pub fn measure(yaw: bool, o: &PushOutcome) -> f64 {
     if yaw {
         o.yaw_displacement.abs().to_degrees()
     } else {
@@ -108,22 +109,31 @@ fn measure(yaw: bool, o: &PushOutcome) -> f64 {
 
 /// Where the engines disagree on a row: "held vs fell", "yaw +35 %", or empty.
 pub fn disagreement(row: &Row) -> String {
-    if row.rcf_sim.fell != row.mujoco.fell {
+    outcome_disagreement(row.trial.is_yaw(), &row.rcf_sim, &row.mujoco)
+}
+
+/// Where two outcomes of a trial (yaw: a torque; else a force) disagree: "held vs fell" when one
+/// fell, "yaw +35 %" when the measured quantity ([`measure`]) of `b` is more than
+/// [`DISAGREE_FRACTION`] off `a`'s, or empty.
+pub fn outcome_disagreement(yaw: bool, a: &PushOutcome, b: &PushOutcome) -> String {
+    if a.fell != b.fell {
         let word = |o: &PushOutcome| if o.fell { "fell" } else { "held" };
-        return format!("{} vs {}", word(&row.rcf_sim), word(&row.mujoco));
+        return format!("{} vs {}", word(a), word(b));
     }
-    let yaw = row.trial.is_yaw();
-    let (a, b) = (measure(yaw, &row.rcf_sim), measure(yaw, &row.mujoco));
-    let rel = (b - a) / a.abs().max(f64::MIN_POSITIVE);
-    if rel.abs() > DISAGREE_FRACTION {
-        format!("{} {:+.0} %", if yaw { "yaw" } else { "lateral" }, 100.0 * rel)
-    } else {
-        String::new()
+    match relative_difference(measure(yaw, a), measure(yaw, b)) {
+        Some(rel) => format!("{} {:+.0} %", if yaw { "yaw" } else { "lateral" }, 100.0 * rel),
+        None => String::new(),
     }
 }
 
+/// `(b − a) / |a|` when it exceeds [`DISAGREE_FRACTION`] in size.
+pub fn relative_difference(a: f64, b: f64) -> Option<f64> {
+    let rel = (b - a) / a.abs().max(f64::MIN_POSITIVE);
+    (rel.abs() > DISAGREE_FRACTION).then_some(rel)
+}
+
 /// A cell: "held, 23.1°" / "fell at 1.23 s, 97.0°" (cm of lateral displacement for a force).
-fn cell(yaw: bool, o: &PushOutcome) -> String {
+pub fn cell(yaw: bool, o: &PushOutcome) -> String {
     let m = measure(yaw, o);
     let value = if yaw { format!("{m:.1}°") } else { format!("{m:.1} cm") };
     match o.time_to_fall {

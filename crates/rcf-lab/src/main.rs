@@ -60,6 +60,14 @@ enum Command {
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
+        /// The physics engine: rcf-sim (embedded) or mujoco (a build with `--features mujoco`,
+        /// after `eval "$(scripts/setup-mujoco.sh)"`); a MuJoCo report also runs rcf-sim and ends
+        /// with where the two engines disagree.
+        #[arg(long, value_enum, default_value_t = EngineArg::RcfSim)]
+        engine: EngineArg,
+        /// MuJoCo's contact preset: matched (rcf-sim's law) or mujoco-default.
+        #[arg(long, value_enum, default_value_t = ContactArg::Matched)]
+        contact: ContactArg,
     },
     /// Closed loop on flat ground: HyQ (or `--robot`) stands up, then walks with the given
     /// command; prints the measured speed, attitude, duty factor and step frequency (ground truth).
@@ -149,7 +157,8 @@ enum Command {
         #[arg(long)]
         quiet: bool,
         /// The physics engine: rcf-sim (embedded) or mujoco (a build with `--features mujoco`,
-        /// after `eval "$(scripts/setup-mujoco.sh)"`; flat ground, ideal sensors, no 3D replay).
+        /// after `eval "$(scripts/setup-mujoco.sh)"`; flat ground or boxes, not inclines or height
+        /// maps).
         #[arg(long, value_enum, default_value_t = EngineArg::RcfSim)]
         engine: EngineArg,
         /// MuJoCo's contact preset: matched (rcf-sim's law) or mujoco-default.
@@ -338,6 +347,13 @@ struct SweepRun {
     /// No progress bar and no summary; only errors.
     #[arg(long)]
     quiet: bool,
+    /// The physics engine: rcf-sim (embedded) or mujoco (a build with `--features mujoco`,
+    /// after `eval "$(scripts/setup-mujoco.sh)"`); named in the CSV's grid line.
+    #[arg(long, value_enum, default_value_t = EngineArg::RcfSim)]
+    engine: EngineArg,
+    /// MuJoCo's contact preset: matched (rcf-sim's law) or mujoco-default.
+    #[arg(long, value_enum, default_value_t = ContactArg::Matched)]
+    contact: ContactArg,
 }
 
 /// A `--shard` value: explicit, or from the scheduler's environment.
@@ -397,14 +413,18 @@ fn run() -> Result<()> {
             };
             out!("{}", model_report::report(&model, &q, pose_name)?);
         }
-        Command::Reproduce { out, quick, quiet, threads } => {
+        Command::Reproduce { out, quick, quiet, threads, engine, contact } => {
             if let Some(n) = threads {
                 anyhow::ensure!(n >= 1, "--threads: expected at least 1, found {n}");
                 rayon::ThreadPoolBuilder::new().num_threads(n).build_global().context("starting the thread pool")?;
             }
-            let opts = rcf_lab::reproduce::Options { quick, out, progress: !quiet };
+            let opts = rcf_lab::reproduce::Options { quick, out, progress: !quiet, engine: engine.choice(contact) };
             let r = rcf_lab::reproduce::reproduce(&opts)?;
             out!("{}", rcf_lab::reproduce::summary_table(&r.rows));
+            if let Some(c) = &r.comparison {
+                let n = c.disagreements().count();
+                outln!("\n{n} of {} measured quantities differ from rcf-sim's (listed in the report)", c.items.len());
+            }
             let n = r.rows.iter().filter(|r| r.matches).count();
             outln!(
                 "\n{n} of {} results match the paper; report: {} ({:.1} s)",
@@ -537,6 +557,7 @@ fn run_sweep(a: SweepRun) -> Result<()> {
             ModelArg::StiffStance => rcf_control::push_recovery::CaptureModel::StiffStance,
         },
         checks: a.check_below,
+        engine: a.engine.choice(a.contact),
     };
     grid.validate()?;
     let shard = match a.shard {
@@ -655,13 +676,21 @@ fn run_scenario(
     Ok(())
 }
 
-/// `rcf run` on rcf-sim: the log, the plots and the 3D replay.
+/// `rcf run` on rcf-sim.
 fn run_on_rcf_sim(
     scenario: &rcf_lab::scenario::Scenario,
     out: Option<PathBuf>,
     quiet: bool,
 ) -> Result<rcf_lab::scenario::RunSummary> {
-    let mut run = scenario.build()?;
+    run_and_write(scenario.build()?, out, quiet)
+}
+
+/// Runs a built scenario on its engine and writes the log, the plots and the 3D replay.
+fn run_and_write<E: rcf_sim::Engine>(
+    mut run: rcf_lab::scenario::ScenarioRun<E>,
+    out: Option<PathBuf>,
+    quiet: bool,
+) -> Result<rcf_lab::scenario::RunSummary> {
     let t0 = std::time::Instant::now();
     let mut replay = rcf_lab::view::ReplayRecorder::new(&run.closed_loop, run.duration())?;
     while !run.finished() {
@@ -678,7 +707,7 @@ fn run_on_rcf_sim(
     Ok(run.summary())
 }
 
-/// `rcf run --engine mujoco`: the log and the plots (the 3D replay reads rcf-sim's world).
+/// `rcf run --engine mujoco`.
 #[cfg(feature = "mujoco")]
 fn run_on_mujoco(
     scenario: &rcf_lab::scenario::Scenario,
@@ -686,13 +715,7 @@ fn run_on_mujoco(
     quiet: bool,
     preset: rcf_mujoco::ContactPreset,
 ) -> Result<rcf_lab::scenario::RunSummary> {
-    let mut run = scenario.build_on(|w| Ok(rcf_lab::engines::mujoco_world(&w, preset)?))?;
-    let t0 = std::time::Instant::now();
-    while !run.finished() {
-        run.step()?;
-    }
-    write_run(&run, out, t0.elapsed().as_secs_f64(), quiet)?;
-    Ok(run.summary())
+    run_and_write(scenario.build_on(|w| Ok(rcf_lab::engines::mujoco_world(&w, preset)?))?, out, quiet)
 }
 
 /// Without the `mujoco` feature: the error saying how to build with it.

@@ -86,6 +86,7 @@ fn grid() -> SweepGrid {
         push_recovery: false,
         capture_model: CaptureModel::Lip,
         checks: 4,
+        engine: rcf_lab::engines::EngineChoice::RcfSim,
     }
 }
 

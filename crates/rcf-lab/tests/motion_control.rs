@@ -5,7 +5,12 @@
 
 use rcf_control::controller::{Command, ControllerParams};
 use rcf_lab::closed_loop::{hyq_on_flat_ground, hyq_on_flat_ground_with};
+use rcf_lab::engines::EngineChoice;
 use rcf_sim::{Axes, Disturbance, DisturbanceKind, SensorConfig, SimConfig, Start};
+
+#[path = "support/push_recovery.rs"]
+mod support;
+use support::with_pr;
 
 /// Roll of the trunk [rad] from ground truth.
 fn roll(cl: &rcf_lab::closed_loop::ClosedLoop) -> f64 {
@@ -139,26 +144,10 @@ fn trot_catches_lateral_impulses() {
     }
 }
 
-/// The default controller with push recovery on or off (kinematic adjustment on).
-fn with_pr(enabled: bool) -> ControllerParams {
-    let mut p = ControllerParams::default();
-    p.push_recovery.enabled = enabled;
-    p
-}
-
-/// Lateral pushes of 1 s at the trunk's side centre, from the start of swing of either pair: with
-/// push recovery (and the kinematic adjustment) the trot holds 300 N; without push recovery, with or
-/// without the kinematic adjustment, it falls (`push_table lateral`: without push recovery 250 N is
-/// held with the kinematic adjustment, not without it).
+/// [`support::lateral_300_n_held_that_fells_the_trot_without_it`] on rcf-sim.
 #[test]
 fn push_recovery_holds_300_n_lateral_pushes_that_fell_the_trot_without_it() {
-    let mut neither = with_pr(false);
-    neither.kinematic_adjustment = false;
-    for pair in [0, 1] {
-        assert!(held(with_pr(true), 300.0, 1.0, pair), "PR on, pair {pair}");
-        assert!(!held(with_pr(false), 300.0, 1.0, pair), "PR off, pair {pair}");
-        assert!(!held(neither, 300.0, 1.0, pair), "PR off, KA off, pair {pair}");
-    }
+    support::lateral_300_n_held_that_fells_the_trot_without_it(EngineChoice::RcfSim);
 }
 
 /// The paper's lateral push (Fig. 6): 400 N for 1 s. Near our workspace's limit the outcome depends
@@ -183,44 +172,14 @@ fn push_recovery_holds_most_400_n_pushes_and_none_are_held_without_it() {
     assert_eq!(without, 0, "held {without} of 20 without push recovery");
 }
 
-/// Table I (issue #12's criterion): push recovery turns the trot at least 25 % less than without
-/// it under a 1 s yaw torque, at 100 N·m from both pairs' swing starts and at 150 and 200 N·m from
-/// LF–RH's (`rcf reproduce`: 3.9° / 34.0° and 1.2° / 34.1° at 100 N·m, 17.2° / 62.0° at 200). Not
-/// asserted where it is not met: 200 N·m from RF–LH (51.0° / 63.6°) and 300 N·m, whose balancing
-/// footholds lie beyond the ±0.25 m clamp.
+/// [`support::yaw_displacement_reduced_by_a_quarter`] on rcf-sim.
 #[test]
 fn push_recovery_reduces_the_yaw_displacement_by_a_quarter() {
-    for (t, pairs) in [(100.0, &[0, 1][..]), (150.0, &[0][..]), (200.0, &[0][..])] {
-        for &pair_leg in pairs {
-            let s = rcf_lab::experiments::PushSpec { pair_leg, ..rcf_lab::experiments::PushSpec::yaw(t) };
-            let on = rcf_lab::experiments::push_once(with_pr(true), &s, false).unwrap();
-            let off = rcf_lab::experiments::push_once(with_pr(false), &s, false).unwrap();
-            eprintln!(
-                "yaw {t} N·m, pair {pair_leg}: PR on {:.1}° (fell {}), off {:.1}° (fell {})",
-                on.yaw_displacement.to_degrees(),
-                on.fell,
-                off.yaw_displacement.to_degrees(),
-                off.fell
-            );
-            assert!(!on.fell && !off.fell);
-            assert!(on.yaw_displacement.abs() <= 0.75 * off.yaw_displacement.abs(), "{t} N·m, pair {pair_leg}");
-        }
-    }
+    support::yaw_displacement_reduced_by_a_quarter(EngineChoice::RcfSim);
 }
 
-/// The robustness map's forward cost is gone (issue #12): a 1 s forward push of 250 N at the
-/// trunk's rear face, from either pair's swing start, is held with push recovery (the sagittal
-/// capture point with the sustained-push term) and fells the trot without it (`push_table lateral
-/// --direction 0`, noiseless and 3 noise seeds: held 250 N in all 8 trials with, in none without;
-/// `rcf sweep --directions 8 --phases 2`, 0°: 344 N held with, 203 N without).
+/// [`support::forward_push_held_that_fells_the_trot_without_it`] on rcf-sim.
 #[test]
 fn push_recovery_holds_a_forward_push_that_fells_the_trot_without_it() {
-    for pair_leg in [0, 1] {
-        let s = rcf_lab::experiments::PushSpec { pair_leg, ..rcf_lab::experiments::PushSpec::along(250.0, 0.0) };
-        let on = rcf_lab::experiments::push_once(with_pr(true), &s, false).unwrap();
-        let off = rcf_lab::experiments::push_once(with_pr(false), &s, false).unwrap();
-        eprintln!("forward 250 N, pair {pair_leg}: fell with PR {}, without {}", on.fell, off.fell);
-        assert!(!on.fell, "PR on, pair {pair_leg}");
-        assert!(off.fell, "PR off, pair {pair_leg}");
-    }
+    support::forward_push_held_that_fells_the_trot_without_it(EngineChoice::RcfSim);
 }

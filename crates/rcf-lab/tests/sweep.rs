@@ -30,6 +30,7 @@ fn grid(directions: usize, phases: usize) -> SweepGrid {
         push_recovery: false,
         capture_model: rcf_control::push_recovery::CaptureModel::Lip,
         checks: 1,
+        engine: rcf_lab::engines::EngineChoice::RcfSim,
     }
 }
 
@@ -105,6 +106,12 @@ fn grid_header_round_trips_and_cells_are_found() {
     let stiff =
         SweepGrid { push_recovery: true, capture_model: rcf_control::push_recovery::CaptureModel::StiffStance, ..g };
     assert_eq!(SweepGrid::from_header(&stiff.header()).unwrap(), stiff);
+    assert!(!g.header().contains("engine="), "rcf-sim's grid line is unchanged: {}", g.header());
+    let mujoco = SweepGrid { engine: rcf_lab::engines::EngineChoice::Mujoco(rcf_mujoco::ContactPreset::Matched), ..g };
+    assert!(mujoco.header().ends_with(" engine=mujoco-matched"), "{}", mujoco.header());
+    assert_eq!(SweepGrid::from_header(&mujoco.header()).unwrap(), mujoco);
+    let e = SweepGrid::from_header(&(g.header() + " engine=bullet")).unwrap_err().to_string();
+    assert!(e.contains("engine=mujoco-matched or mujoco-default") && e.contains("'bullet'"), "{e}");
     let bad = g.header().replace("capture_model=lip", "capture_model=spring");
     let e = SweepGrid::from_header(&bad).unwrap_err().to_string();
     assert!(e.contains("capture_model") && e.contains("spring"), "{e}");

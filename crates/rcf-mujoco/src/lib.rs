@@ -10,6 +10,6 @@ pub mod mjcf;
 #[cfg(feature = "mujoco")]
 pub mod world;
 
-pub use mjcf::{mjcf, ContactGeom, ContactPreset, Mjcf, MjcfError, MjcfOptions};
+pub use mjcf::{mjcf, ContactGeom, ContactPreset, Mjcf, MjcfError, MjcfOptions, TerrainGeoms};
 #[cfg(feature = "mujoco")]
 pub use world::{MujocoError, MujocoWorld};

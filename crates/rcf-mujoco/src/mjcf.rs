@@ -3,10 +3,13 @@
 //! the collision primitives (foot spheres, shank cylinders and capsules, the trunk box; meshes are
 //! left out, as rcf-sim leaves them out), a torque motor per actuated joint clamped to the URDF
 //! effort, and an IMU site on the trunk (framequat, gyro, accelerometer). Only robot–floor contacts
-//! exist (no self-collision), as in rcf-sim. Pure text: no MuJoCo needed to generate it.
+//! exist (no self-collision), as in rcf-sim. The ground is rcf-sim's terrain: a plane, and for a
+//! box field its boxes as static box geoms ([`TerrainGeoms`]). Pure text: no MuJoCo needed to
+//! generate it.
 
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 use rcf_dynamics::{JointType, Model, Shape};
+use rcf_sim::Terrain;
 
 /// Appends one formatted line to a `String` (infallible, unlike `writeln!` on `fmt::Write`).
 macro_rules! w {
@@ -41,7 +44,7 @@ impl ContactPreset {
 }
 
 /// What the generated model needs beyond the robot.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct MjcfOptions {
     /// The contact preset.
     pub contact: ContactPreset,
@@ -51,11 +54,19 @@ pub struct MjcfOptions {
     pub friction: f64,
     /// IMU position in the trunk frame \[m\].
     pub imu_position: Vector3<f64>,
+    /// The ground: rcf-sim's flat plane or box field (inclines and height maps are not written).
+    pub terrain: Terrain,
 }
 
 impl Default for MjcfOptions {
     fn default() -> Self {
-        Self { contact: ContactPreset::Matched, dt: 1e-3, friction: 0.8, imu_position: Vector3::zeros() }
+        Self {
+            contact: ContactPreset::Matched,
+            dt: 1e-3,
+            friction: 0.8,
+            imu_position: Vector3::zeros(),
+            terrain: Terrain::default(),
+        }
     }
 }
 
@@ -68,6 +79,9 @@ pub enum MjcfError {
     /// A free-flyer below the root.
     #[error("MJCF: joint `{0}` is a free-flyer below the root")]
     InnerFreeFlyer(String),
+    /// A terrain the generated model does not write.
+    #[error("MJCF: the terrain must be flat or a box field, found {0} (not written as MuJoCo geoms)")]
+    Terrain(&'static str),
 }
 
 /// The name of the IMU site on the trunk.
@@ -97,16 +111,33 @@ pub struct Mjcf {
     pub geoms: Vec<ContactGeom>,
 }
 
+/// Which MuJoCo geoms are the ground: the floor plane (geom 0) and the terrain's boxes, written
+/// after the robot's geoms (geoms `n + 1 ..`, `n` the robot's contact geoms).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TerrainGeoms {
+    /// The number of robot contact geoms (geoms `1..=robot`).
+    pub robot: usize,
+}
+
+impl TerrainGeoms {
+    /// Geom `g` is part of the ground.
+    pub fn is_ground(&self, g: usize) -> bool {
+        g == 0 || g > self.robot
+    }
+}
+
 /// The MJCF of `model` with `opts`. The MuJoCo body of joint `j` is named as the joint, and body
 /// `j + 1` in MuJoCo's order is joint `j` (bodies are written in the model's depth-first joint
 /// order); the motors are in the model's joint order; the accelerometer is the only sensor.
 pub fn mjcf(model: &Model, opts: &MjcfOptions) -> Result<Mjcf, MjcfError> {
     check_tree(model)?;
+    let (base, boxes) = ground(&opts.terrain)?;
     let mut out = Mjcf { xml: String::new(), geoms: Vec::new() };
     header(&mut out.xml, model, opts);
     out.xml.push_str("  <worldbody>\n");
-    floor(&mut out.xml);
+    floor(&mut out.xml, base);
     body(&mut out, model, 0, 2, opts);
+    terrain_boxes(&mut out.xml, boxes);
     out.xml.push_str("  </worldbody>\n");
     actuators(&mut out.xml, model);
     sensors(&mut out.xml);
@@ -152,9 +183,40 @@ fn header(s: &mut String, model: &Model, opts: &MjcfOptions) {
     w!(s, "  <default>\n    <geom condim=\"3\" contype=\"1\" conaffinity=\"0\" {contact}/>\n  </default>");
 }
 
-/// The ground: the plane z = 0, colliding with every robot geom and with nothing else.
-fn floor(s: &mut String) {
-    s.push_str("    <geom name=\"floor\" type=\"plane\" size=\"0 0 1\" contype=\"0\" conaffinity=\"1\"/>\n");
+/// The floor's height and the boxes on it of a flat terrain or a box field.
+fn ground(t: &Terrain) -> Result<(f64, &[rcf_sim::terrain::Aabb]), MjcfError> {
+    match t {
+        Terrain::Flat { height } => Ok((*height, &[])),
+        Terrain::Boxes(b) => Ok((b.base(), b.boxes())),
+        Terrain::Incline(_) => Err(MjcfError::Terrain("an incline")),
+        Terrain::Heightfield(_) => Err(MjcfError::Terrain("a height map")),
+    }
+}
+
+/// The floor: the plane z = `height`, colliding with every robot geom and with nothing else.
+fn floor(s: &mut String, height: f64) {
+    w!(
+        s,
+        "    <geom name=\"floor\" type=\"plane\" size=\"0 0 1\" pos=\"0 0 {height}\" contype=\"0\" conaffinity=\"1\"/>"
+    );
+}
+
+/// The terrain's boxes as static geoms of the world body (after the robot, see [`TerrainGeoms`]),
+/// colliding like the floor.
+fn terrain_boxes(s: &mut String, boxes: &[rcf_sim::terrain::Aabb]) {
+    for b in boxes {
+        let (c, h) = ((b.min + b.max) / 2.0, (b.max - b.min) / 2.0);
+        w!(
+            s,
+            "    <geom type=\"box\" pos=\"{} {} {}\" size=\"{} {} {}\" contype=\"0\" conaffinity=\"1\"/>",
+            c.x,
+            c.y,
+            c.z,
+            h.x,
+            h.y,
+            h.z
+        );
+    }
 }
 
 /// Joint `j`'s body (its placement, joint, inertia, collision geoms, the IMU on the root) and,
@@ -280,6 +342,22 @@ mod tests {
         assert!(x.contains("solref=\"-25105 -150.6\"") && x.contains("cone=\"elliptic\""));
         let d = mjcf(&model, &MjcfOptions { contact: ContactPreset::MujocoDefault, ..Default::default() }).unwrap().xml;
         assert!(!d.contains("solref") && d.contains("cone=\"pyramidal\""));
+    }
+
+    #[test]
+    fn a_box_field_is_written_after_the_robot_and_other_terrains_are_refused() {
+        let model = rcf_dynamics::hyq::model();
+        let step = rcf_sim::terrain::Aabb::on_floor(0.75, 4.0, -1.5, 1.5, 0.0, 0.05);
+        let terrain = Terrain::boxes(0.0, vec![step]).unwrap();
+        let m = mjcf(&model, &MjcfOptions { terrain, ..Default::default() }).unwrap();
+        let last_body = m.xml.rfind("</body>").unwrap();
+        let step_geom = m.xml.find("pos=\"2.375 0 0.025\" size=\"1.625 1.5 0.025\"").expect("the step's box");
+        assert!(step_geom > last_body, "terrain geoms come after the robot's");
+        let g = TerrainGeoms { robot: m.geoms.len() };
+        assert!(g.is_ground(0) && !g.is_ground(1) && !g.is_ground(m.geoms.len()) && g.is_ground(m.geoms.len() + 1));
+        let incline = Terrain::incline(0.1, 0.0, 0.0).unwrap();
+        let e = mjcf(&model, &MjcfOptions { terrain: incline, ..Default::default() }).unwrap_err();
+        assert_eq!(e, MjcfError::Terrain("an incline"));
     }
 
     #[test]

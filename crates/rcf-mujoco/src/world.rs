@@ -1,7 +1,8 @@
 //! [`MujocoWorld`]: the generated MJCF stepped by MuJoCo 3.17.0, behind [`rcf_sim::Engine`]. The
-//! controller reads the same [`SensorReadings`] as on rcf-sim (ideal sensors: encoders, applied
-//! torques, the trunk IMU); the metrics read a [`GroundTruth`] with the base's pose and velocity
-//! and which contact geoms touch.
+//! controller reads the same [`SensorReadings`] as on rcf-sim (encoders, applied torques, the
+//! trunk IMU; ideal, or with rcf-sim's noise, bias and delay through [`SensorModel`]); the metrics
+//! read a [`GroundTruth`] with the base's pose and velocity and which contact geoms touch. The
+//! ground is rcf-sim's flat floor or box field ([`crate::mjcf`]).
 
 use std::sync::Arc;
 
@@ -9,11 +10,11 @@ use mujoco_rs::prelude::{MjData, MjModel};
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use rcf_dynamics::Model;
 use rcf_sim::{
-    Axes, ContactState, Disturbance, DisturbanceId, DisturbanceKind, Engine, GroundTruth, ImuReading, SensorReadings,
-    Start,
+    Axes, ContactState, Disturbance, DisturbanceId, DisturbanceKind, Engine, GroundTruth, SensorConfig, SensorModel,
+    SensorReadings, Start, Terrain, TrueSignals,
 };
 
-use crate::mjcf::{mjcf, ContactGeom, MjcfError, MjcfOptions};
+use crate::mjcf::{mjcf, ContactGeom, MjcfError, MjcfOptions, TerrainGeoms};
 
 /// Why MuJoCo could not be set up or stepped.
 #[derive(Debug, thiserror::Error)]
@@ -46,6 +47,14 @@ pub enum MujocoError {
     /// An unknown disturbance handle.
     #[error("MuJoCo engine: no disturbance {0}")]
     UnknownDisturbance(usize),
+    /// Sensors with an IMU elsewhere than the generated model's IMU site.
+    #[error("MuJoCo engine: the sensors' IMU is at {found:?} in the trunk frame, the model's at {expected:?}")]
+    ImuPosition {
+        /// The model's IMU position \[m\].
+        expected: [f64; 3],
+        /// The sensors' \[m\].
+        found: [f64; 3],
+    },
 }
 
 /// A registered disturbance: its MuJoCo body, the point in that body's joint frame, and when it
@@ -66,6 +75,9 @@ pub struct MujocoWorld {
     model: Model,
     data: MjData<Arc<MjModel>>,
     geoms: Vec<ContactGeom>,
+    ground: TerrainGeoms,
+    terrain: Terrain,
+    sensors: SensorModel,
     pushes: Vec<Push>,
     q: Vec<f64>,
     v: Vec<f64>,
@@ -77,7 +89,7 @@ pub struct MujocoWorld {
 
 impl MujocoWorld {
     /// Generates the MJCF of `model` with `opts`, loads it into MuJoCo, and places the robot at
-    /// rest at `q` (rcf-dynamics layout).
+    /// rest at `q` (rcf-dynamics layout), with ideal sensors.
     pub fn new(model: Model, opts: &MjcfOptions, q: &[f64]) -> Result<Self, MujocoError> {
         let doc = mjcf(&model, opts)?;
         let mj = MjModel::from_xml_string(&doc.xml).map_err(|e| MujocoError::Load(e.to_string()))?;
@@ -94,7 +106,11 @@ impl MujocoWorld {
             joint_torque: vec![0.0; nj],
             ..Default::default()
         };
+        let ideal = SensorConfig { imu_position: opts.imu_position, ..Default::default() };
         let mut w = Self {
+            ground: TerrainGeoms { robot: doc.geoms.len() },
+            terrain: opts.terrain.clone(),
+            sensors: SensorModel::new(nj, ideal, 0),
             geoms: doc.geoms,
             data,
             pushes: Vec::new(),
@@ -108,6 +124,20 @@ impl MujocoWorld {
         };
         w.set_state(q, &vec![0.0; w.model.nv])?;
         Ok(w)
+    }
+
+    /// Gives the robot rcf-sim's sensors of `config` (noise, bias, delay; the noise generator at
+    /// `seed`) and takes a first measurement of the current state into every delay slot, as a
+    /// reset does. An error if `config` puts the IMU elsewhere than the model's IMU site.
+    pub fn set_sensors(&mut self, config: SensorConfig, seed: u64) -> Result<(), MujocoError> {
+        let expected = self.sensors.config().imu_position;
+        if config.imu_position != expected {
+            let found = config.imu_position;
+            return Err(MujocoError::ImuPosition { expected: expected.into(), found: found.into() });
+        }
+        self.sensors = SensorModel::new(self.readings.joint_position.len(), config, seed);
+        self.measure_at_rest();
+        Ok(())
     }
 
     /// Sets the state: `q` and `v` in rcf-dynamics' layout (base velocity in the base frame).
@@ -125,9 +155,29 @@ impl MujocoWorld {
         qvel[3..].copy_from_slice(&v[3..]);
         self.data.forward();
         self.refresh(false)?;
-        // At rest the accelerometer reads the support of gravity (as rcf-sim's IMU after a reset).
-        self.readings.imu.linear_acceleration = -(rot.inverse() * self.model.gravity);
+        self.measure_at_rest();
         Ok(())
+    }
+
+    /// A measurement filling every delay slot, the accelerometer reading the support of gravity
+    /// (as rcf-sim's IMU after a reset).
+    fn measure_at_rest(&mut self) {
+        let specific_force = -(self.truth.base_orientation.inverse() * self.model.gravity);
+        self.measure(specific_force, true);
+    }
+
+    /// Measures the current state with the sensor model into the readings.
+    fn measure(&mut self, specific_force: Vector3<f64>, prefill: bool) {
+        let nj = self.readings.joint_position.len();
+        let signals = TrueSignals {
+            q_joints: &self.q[7..7 + nj],
+            v_joints: &self.v[6..6 + nj],
+            tau: &self.truth.joint_torque,
+            orientation: self.truth.base_orientation,
+            angular_velocity: Vector3::new(self.v[3], self.v[4], self.v[5]),
+            specific_force,
+        };
+        self.sensors.measure(&signals, self.data.ffi().time, prefill, &mut self.readings);
     }
 
     /// The generated MJCF's contact geoms (the order of [`GroundTruth::contacts`]).
@@ -136,14 +186,16 @@ impl MujocoWorld {
     }
 
     /// Writes the active disturbances into MuJoCo's applied body forces (at each body's centre of
-    /// mass, world axes). The bodies' poses are those MuJoCo computed at the start of the last
-    /// step (a step late: 1 ms).
+    /// mass, world axes) and their sum into the ground truth (force, and torque about the world
+    /// origin). The bodies' poses are those MuJoCo computed at the start of the last step (a step
+    /// late: 1 ms).
     fn apply_pushes(&mut self) {
         let t = self.data.ffi().time;
         let data = &mut self.data;
         for f in data.xfrc_applied_mut().iter_mut() {
             *f = [0.0; 6];
         }
+        let (mut total_force, mut torque_origin) = (Vector3::zeros(), Vector3::zeros());
         for p in &self.pushes {
             if !p.start.is_some_and(|s| t >= s - 1e-12 && t < s + p.duration - 1e-12) {
                 continue;
@@ -159,16 +211,20 @@ impl MujocoWorld {
                 }
                 DisturbanceKind::Torque { torque } => (Vector3::zeros(), in_world(torque)),
             };
+            total_force += force;
+            torque_origin += torque + Vector3::from(data.xipos()[b]).cross(&force);
             let x = &mut data.xfrc_applied_mut()[b];
             for k in 0..3 {
                 x[k] += force[k];
                 x[3 + k] += torque[k];
             }
         }
+        self.truth.disturbance_force = total_force;
+        self.truth.disturbance_torque_origin = torque_origin;
     }
 
-    /// Reads MuJoCo's state into rcf's layout: `q`, the sensor readings (the accelerometer when
-    /// `with_acceleration`: it is computed by a step) and the ground truth.
+    /// Reads MuJoCo's state into rcf's layout: `q`, `v` and the ground truth (its acceleration
+    /// when `with_acceleration`: after a step).
     fn refresh(&mut self, with_acceleration: bool) -> Result<(), MujocoError> {
         let t = self.data.ffi().time;
         let qpos = self.data.qpos();
@@ -185,18 +241,8 @@ impl MujocoWorld {
         self.v[..3].copy_from_slice((rot.inverse() * v_world).as_slice());
         self.v[3..].copy_from_slice(&qvel[3..]);
         let nj = self.readings.joint_position.len();
-        self.readings.time = t;
-        self.readings.joint_position.copy_from_slice(&qpos[7..7 + nj]);
-        self.readings.joint_velocity.copy_from_slice(&qvel[6..6 + nj]);
-        self.readings.joint_torque.copy_from_slice(&self.data.actuator_force()[..nj]);
-        let acc = if with_acceleration {
-            let s = self.data.sensordata();
-            Vector3::new(s[0], s[1], s[2])
-        } else {
-            self.readings.imu.linear_acceleration
-        };
-        self.readings.imu = ImuReading { orientation: rot, angular_velocity: omega_local, linear_acceleration: acc };
         let tr = &mut self.truth;
+        tr.joint_torque.copy_from_slice(&self.data.actuator_force()[..nj]);
         let v_prev = tr.base_linear_velocity;
         tr.base_linear_acceleration = if with_acceleration { (v_world - v_prev) / self.dt } else { Vector3::zeros() };
         tr.time = t;
@@ -204,12 +250,11 @@ impl MujocoWorld {
         tr.base_orientation = rot;
         tr.base_linear_velocity = v_world;
         tr.base_angular_velocity = rot * omega_local;
-        tr.joint_torque.copy_from_slice(&self.readings.joint_torque);
         self.contacts();
         Ok(())
     }
 
-    /// Which robot geoms touch the floor, with the force of the floor on them (world axes).
+    /// Which robot geoms touch the ground, with the force of the ground on them (world axes).
     fn contacts(&mut self) {
         let n = self.geoms.len();
         for c in self.truth.contacts.iter_mut() {
@@ -219,8 +264,10 @@ impl MujocoWorld {
         }
         let (mut total, mut active) = (Vector3::zeros(), 0);
         for (i, c) in self.data.contact().iter().enumerate() {
-            // The floor is geom 0 and the robot's geoms are 1..=n; the floor is always geom1 or geom2.
-            let (g, sign) = if c.geom1 == 0 { (c.geom2, 1.0) } else { (c.geom1, -1.0) };
+            // Every contact is between the ground and a robot geom (1..=n; robot geoms do not
+            // collide with each other); the normal points from geom1 to geom2.
+            let ground1 = usize::try_from(c.geom1).is_ok_and(|g| self.ground.is_ground(g));
+            let (g, sign) = if ground1 { (c.geom2, 1.0) } else { (c.geom1, -1.0) };
             let Some(k) = usize::try_from(g).ok().and_then(|g| g.checked_sub(1)).filter(|&k| k < n) else {
                 continue;
             };
@@ -281,9 +328,11 @@ impl Engine for MujocoWorld {
     fn step_count(&self) -> u64 {
         self.steps
     }
-    /// The floor is the plane z = 0.
-    fn ground_height(&self, _x: f64, _y: f64) -> f64 {
-        0.0
+    fn ground_height(&self, x: f64, y: f64) -> f64 {
+        self.terrain.height_at(x, y)
+    }
+    fn terrain(&self) -> &Terrain {
+        &self.terrain
     }
     fn contact_index(&self, link: &str) -> Option<usize> {
         self.geoms.iter().position(|g| g.link == link)
@@ -310,7 +359,10 @@ impl Engine for MujocoWorld {
         self.apply_pushes();
         self.data.step();
         self.steps += 1;
-        self.refresh(true)
+        self.refresh(true)?;
+        let s = self.data.sensordata();
+        self.measure(Vector3::new(s[0], s[1], s[2]), false);
+        Ok(())
     }
     fn add_disturbance(&mut self, d: Disturbance) -> Result<DisturbanceId, MujocoError> {
         let frame = self

@@ -3,7 +3,7 @@
 //! [`World`] implements it; so does `rcf_mujoco::MujocoWorld` (the `mujoco` feature). Callers are
 //! generic over it (static dispatch: the embedded engine's tick is unchanged).
 
-use crate::{Disturbance, DisturbanceId, GroundTruth, SensorReadings, World};
+use crate::{Disturbance, DisturbanceId, GroundTruth, SensorReadings, Terrain, World};
 
 /// A simulated robot stepped at a fixed rate with joint torques.
 pub trait Engine {
@@ -24,6 +24,8 @@ pub trait Engine {
     fn step_count(&self) -> u64;
     /// Height of the ground under the point (`x`, `y`) \[m\].
     fn ground_height(&self, x: f64, y: f64) -> f64;
+    /// The ground the robot stands on (rcf-sim's description; for scenes and replays).
+    fn terrain(&self) -> &Terrain;
     /// The first contact point (index into [`GroundTruth::contacts`]) of `link`.
     fn contact_index(&self, link: &str) -> Option<usize>;
     /// The contact points on the base's boxes (a touch is a fall).
@@ -66,6 +68,9 @@ impl Engine for World {
     }
     fn ground_height(&self, x: f64, y: f64) -> f64 {
         self.terrain().height_at(x, y)
+    }
+    fn terrain(&self) -> &Terrain {
+        World::terrain(self)
     }
     fn contact_index(&self, link: &str) -> Option<usize> {
         World::contact_index(self, link)

@@ -28,7 +28,7 @@ pub use contact::{ContactPoint, ContactShape, ContactState};
 pub use disturbance::{Axes, Disturbance, DisturbanceId, DisturbanceKind, Start};
 pub use engine::Engine;
 pub use error::{Result, SimError};
-pub use sensors::{ImuReading, SensorReadings};
+pub use sensors::{ImuReading, SensorModel, SensorReadings, TrueSignals};
 pub use terrain::{SurfaceQuery, Terrain};
 pub use truth::GroundTruth;
 pub use world::{Snapshot, World, WorldState, MAX_ROTATION_PER_STEP};

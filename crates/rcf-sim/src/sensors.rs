@@ -9,7 +9,7 @@
 
 use crate::config::{Noise, Noise3, SensorConfig};
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
-use rand::Rng;
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 /// The trunk IMU.
@@ -127,13 +127,49 @@ impl DelayLine {
 }
 
 /// The true quantities the sensors measure at one instant.
-pub(crate) struct TrueSignals<'a> {
+#[derive(Debug, Clone, Copy)]
+pub struct TrueSignals<'a> {
+    /// Joint positions \[rad\].
     pub q_joints: &'a [f64],
+    /// Joint velocities \[rad/s\].
     pub v_joints: &'a [f64],
+    /// Applied joint torques \[N·m\].
     pub tau: &'a [f64],
+    /// The trunk's orientation in the world.
     pub orientation: UnitQuaternion<f64>,
+    /// The trunk's angular velocity, trunk axes \[rad/s\].
     pub angular_velocity: Vector3<f64>,
+    /// The specific force at the IMU, trunk axes \[m/s²\].
     pub specific_force: Vector3<f64>,
+}
+
+/// rcf-sim's sensors (noise, bias and delay of [`SensorConfig`], the noise seeded) for another
+/// engine: it measures the true signals the engine gives after each step into the readings a
+/// controller gets, as rcf-sim's [`crate::World`] does with its own.
+#[derive(Debug, Clone)]
+pub struct SensorModel {
+    config: SensorConfig,
+    gauss: Gaussian,
+    pipeline: SensorPipeline,
+}
+
+impl SensorModel {
+    /// The sensors of `config` for `nj` joints, the noise generator at `seed`.
+    pub fn new(nj: usize, config: SensorConfig, seed: u64) -> Self {
+        let gauss = Gaussian { rng: ChaCha8Rng::seed_from_u64(seed), spare: None };
+        Self { pipeline: SensorPipeline::new(nj, &config), gauss, config }
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &SensorConfig {
+        &self.config
+    }
+
+    /// Measures `s` at `time` into the delay lines and writes the delayed readings into `out`;
+    /// `prefill` (a reset) fills the delay lines with this measurement.
+    pub fn measure(&mut self, s: &TrueSignals, time: f64, prefill: bool, out: &mut SensorReadings) {
+        self.pipeline.measure(&self.config, &mut self.gauss, s, time, prefill, out);
+    }
 }
 
 /// Noise, bias and delay of every channel.

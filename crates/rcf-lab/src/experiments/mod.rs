@@ -30,13 +30,39 @@ pub use warmup::{
     SWING_START_WAIT_S,
 };
 
+use crate::closed_loop::ClosedLoop;
+use crate::engines::{EngineChoice, OnEngine};
 use anyhow::Result;
 use rcf_control::controller::ControllerParams;
-use rcf_sim::SimConfig;
+use rcf_sim::{Engine, SimConfig};
 
 /// Runs one push from its own warm-up with `params` (the default simulator configuration).
 pub fn push_once(params: ControllerParams, push: &PushSpec, record: bool) -> Result<PushOutcome> {
     push_once_with(params, SimConfig::default(), push, record)
+}
+
+/// [`push_once_with`] on a physics engine: the warm-up and the push on `engine` (HyQ placed by
+/// rcf-sim with `config`, then moved to the engine, [`EngineChoice::run`]).
+pub fn push_once_on(
+    engine: EngineChoice,
+    params: ControllerParams,
+    config: SimConfig,
+    push: &PushSpec,
+) -> Result<PushOutcome> {
+    push.validate()?;
+    let start = crate::closed_loop::hyq_on_flat_ground_with(params, config)?;
+    engine.run(start, PushOn(push))
+}
+
+/// [`push_once_on`]'s work.
+struct PushOn<'a>(&'a PushSpec);
+
+impl OnEngine for PushOn<'_> {
+    type Output = PushOutcome;
+
+    fn run<E: Engine + Clone + Send + Sync>(self, cl: ClosedLoop<E>) -> Result<PushOutcome> {
+        Warmup::on(cl, self.0.pair_leg)?.push(self.0, false)
+    }
 }
 
 /// [`push_once`] with a simulator configuration.

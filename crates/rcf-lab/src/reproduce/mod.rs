@@ -8,12 +8,16 @@
 //! - [`results`]: what they measured, as named types, with the counts and verdicts;
 //! - [`summary`], [`report`], [`figures`]: the summary rows, the Markdown report, the SVGs;
 //! - [`summary_json`]: the machine-readable `summary.json`;
-//! - [`bounds`]: the static push limits the report compares with.
+//! - [`bounds`]: the static push limits the report compares with;
+//! - [`compare`]: the same experiments on two engines, and where they disagree.
 //!
-//! Every trial is independent and deterministic; the trials of an experiment run in parallel
-//! (`rayon`), so the results do not depend on the number of threads.
+//! Every experiment runs on the physics engine of [`Options::engine`] (rcf-sim by default;
+//! MuJoCo with the `mujoco` feature, [`crate::engines`]); a MuJoCo report also runs rcf-sim and
+//! ends with the comparison. Every trial is independent and deterministic; the trials of an
+//! experiment run in parallel (`rayon`), so the results do not depend on the number of threads.
 
 pub mod bounds;
+pub mod compare;
 pub mod figures;
 pub mod pushes;
 pub mod replays;
@@ -29,7 +33,9 @@ pub use results::{margin, Limits, Results, RoughRun, StepCurves, CONFIGS, TABLE_
 pub use summary::{summary_rows, summary_table, Row};
 pub use terrain::{rough_walk, step_trajectories};
 
+use crate::engines::EngineChoice;
 use anyhow::{Context, Result};
+use rcf_sim::terrain::Aabb;
 use std::path::PathBuf;
 
 /// What to run and where to write.
@@ -39,6 +45,17 @@ pub struct Options {
     pub quick: bool,
     /// Output directory (created).
     pub out: PathBuf,
+    /// Show progress bars.
+    pub progress: bool,
+    /// The physics engine of the experiments.
+    pub engine: EngineChoice,
+}
+
+/// Where the trials run: the physics engine, and whether progress bars show.
+#[derive(Debug, Clone, Copy)]
+pub struct Runner {
+    /// The physics engine.
+    pub engine: EngineChoice,
     /// Show progress bars.
     pub progress: bool,
 }
@@ -52,35 +69,61 @@ pub struct Report {
     pub results: Results,
     /// Path of the written report.
     pub report_path: PathBuf,
+    /// On another engine than rcf-sim: the comparison with rcf-sim's run.
+    pub comparison: Option<compare::Comparison>,
     /// Wall-clock seconds.
     pub seconds: f64,
 }
 
-/// Runs every experiment and writes the report and its figures.
+/// Runs every experiment and writes the report and its figures (on MuJoCo, rcf-sim's run too
+/// and the comparison).
 pub fn reproduce(opts: &Options) -> Result<Report> {
     let start = std::time::Instant::now();
-    let (quick, progress) = (opts.quick, opts.progress);
     std::fs::create_dir_all(&opts.out).with_context(|| format!("creating {}", opts.out.display()))?;
-    let scan = pushes::lateral_scan(quick);
-    let table_i = pushes::table_i(quick, progress)?;
-    let lateral = pushes::lateral_pushes(&scan, quick, progress)?;
-    let narrow = pushes::narrow_stance(quick, progress)?;
-    let beyond = pushes::beyond_the_paper(&scan, quick, progress)?;
-    let roll_response = pushes::roll_response(progress)?;
-    let (rough, obstacles) = terrain::rough_terrain(quick, progress)?;
-    let step = terrain::step_trajectories()?;
-    let limits = pushes::limits()?;
-    let results = Results { table_i, lateral, narrow, roll_response, rough, step, beyond, limits };
+    let run = Runner { engine: opts.engine, progress: opts.progress };
+    let (results, obstacles) = experiments(opts.quick, run)?;
+    let rows = summary_rows(&results, opts.quick);
+    let comparison = match opts.engine {
+        EngineChoice::RcfSim => None,
+        _ => {
+            let (sim, _) = experiments(opts.quick, Runner { engine: EngineChoice::RcfSim, ..run })
+                .context("rcf-sim's run, for the comparison")?;
+            let sim_rows = summary_rows(&sim, opts.quick);
+            Some(compare::Comparison::of(&sim, &sim_rows, &results, &rows))
+        }
+    };
 
     figures::write_figures(&opts.out, &results, &obstacles)?;
     replays::write_replays(&opts.out, &results)?;
-    let rows = summary_rows(&results, quick);
-    let run = report::RunInfo { quick, seconds: start.elapsed().as_secs_f64(), threads: rayon::current_num_threads() };
+    let info = report::RunInfo {
+        quick: opts.quick,
+        seconds: start.elapsed().as_secs_f64(),
+        threads: rayon::current_num_threads(),
+        engine: opts.engine,
+    };
     let report_path = opts.out.join("report.md");
-    crate::output::write(&report_path, report::markdown(&results, &rows, &run).as_bytes())?;
+    let mut md = report::markdown(&results, &rows, &info);
+    if let Some(c) = &comparison {
+        md += &c.markdown(opts.engine.name());
+    }
+    crate::output::write(&report_path, md.as_bytes())?;
     let json_path = opts.out.join("summary.json");
     let json =
         serde_json::to_string_pretty(&summary_json::summary(&results, &rows)).context("encoding summary.json")?;
     crate::output::write(&json_path, (json + "\n").as_bytes())?;
-    Ok(Report { rows, results, report_path, seconds: start.elapsed().as_secs_f64() })
+    Ok(Report { rows, results, report_path, comparison, seconds: start.elapsed().as_secs_f64() })
+}
+
+/// Every experiment on the runner's engine; with the first terrain seed's boxes (Fig. 8).
+fn experiments(quick: bool, run: Runner) -> Result<(Results, Vec<Aabb>)> {
+    let scan = pushes::lateral_scan(quick);
+    let table_i = pushes::table_i(quick, run)?;
+    let lateral = pushes::lateral_pushes(&scan, quick, run)?;
+    let narrow = pushes::narrow_stance(quick, run)?;
+    let beyond = pushes::beyond_the_paper(&scan, quick, run)?;
+    let roll_response = pushes::roll_response(run)?;
+    let (rough, obstacles) = terrain::rough_terrain(quick, run)?;
+    let step = terrain::step_trajectories(run.engine)?;
+    let limits = pushes::limits()?;
+    Ok((Results { table_i, lateral, narrow, roll_response, rough, step, beyond, limits }, obstacles))
 }

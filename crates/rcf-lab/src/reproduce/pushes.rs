@@ -1,18 +1,22 @@
 //! The push experiments of `rcf reproduce`: each builds its trials for the push-trial engine
-//! ([`crate::experiments`]), runs them in parallel and names their outcomes.
+//! ([`crate::experiments`]), runs them in parallel on the [`Runner`]'s physics engine and names
+//! their outcomes.
 
 use super::results::{
     params, BeyondThePaper, HeldCount, Impulse, LateralPush, LateralPushes, Limits, NarrowStance, PairScan,
     RollResponse, TableI, YawComparison, CONFIGS, TABLE_I,
 };
-use crate::experiments::{push_once_with, PushOutcome, PushSpec, Warmup};
+use super::Runner;
+use crate::closed_loop::{hyq_on_flat_ground, hyq_on_flat_ground_with, ClosedLoop};
+use crate::engines::OnEngine;
+use crate::experiments::{PushOutcome, PushSpec, Warmup};
 use crate::limits::{physical_limits, LimitSetup};
 use crate::view::{Replay, ReplayRecorder};
 use anyhow::{ensure, Context, Result};
 use rayon::prelude::*;
 use rcf_control::controller::{Controller, ControllerParams};
 use rcf_control::push_recovery::CaptureModel;
-use rcf_sim::{SensorConfig, SimConfig};
+use rcf_sim::{Engine, SensorConfig, SimConfig};
 
 /// One trial: a push from its own warm-up.
 #[derive(Debug, Clone, Copy)]
@@ -49,17 +53,17 @@ pub(super) fn bar(n: usize, msg: &str, on: bool) -> indicatif::ProgressBar {
 }
 
 /// Runs the trials in parallel; the outcomes in the jobs' order.
-fn run_pushes(jobs: &[PushJob], msg: &str, progress: bool) -> Result<Vec<PushOutcome>> {
-    Ok(run_trials(jobs, msg, progress)?.into_iter().map(|(o, _)| o).collect())
+fn run_pushes(jobs: &[PushJob], msg: &str, run: Runner) -> Result<Vec<PushOutcome>> {
+    Ok(run_trials(jobs, msg, run)?.into_iter().map(|(o, _)| o).collect())
 }
 
 /// [`run_pushes`] with, for each recorded job, the 3D replay of its trial (from the push start).
-fn run_trials(jobs: &[PushJob], msg: &str, progress: bool) -> Result<Vec<(PushOutcome, Option<Replay>)>> {
-    let b = bar(jobs.len(), msg, progress);
+fn run_trials(jobs: &[PushJob], msg: &str, run: Runner) -> Result<Vec<(PushOutcome, Option<Replay>)>> {
+    let b = bar(jobs.len(), msg, run.progress);
     let out: Result<Vec<_>> = jobs
         .par_iter()
         .map(|j| {
-            let r = run_trial(j);
+            let r = run_trial(j, run);
             b.inc(1);
             r
         })
@@ -68,28 +72,40 @@ fn run_trials(jobs: &[PushJob], msg: &str, progress: bool) -> Result<Vec<(PushOu
     out.with_context(|| format!("{msg}: a simulation step failed"))
 }
 
-/// One trial; a recorded one also records its replay (which only reads the closed loop, so the
-/// outcome is the same as without).
-fn run_trial(j: &PushJob) -> Result<(PushOutcome, Option<Replay>)> {
-    if !j.record {
-        return Ok((push_once_with(j.params, j.config, &j.spec, false)?, None));
-    }
+/// One trial, on the runner's engine, from its own warm-up.
+fn run_trial(j: &PushJob, run: Runner) -> Result<(PushOutcome, Option<Replay>)> {
     j.spec.validate()?;
-    let mut recorder: Option<ReplayRecorder> = None;
-    let mut failed: Option<anyhow::Error> = None;
-    let outcome = Warmup::new(j.params, j.config, j.spec.pair_leg)?.push_watched(&j.spec, true, |cl| {
-        let r = match recorder.as_mut() {
-            Some(rec) => rec.record_if_due(cl),
-            None => ReplayRecorder::new(cl, j.spec.observe).map(|rec| recorder = Some(rec)),
-        };
-        if let Err(e) = r {
-            failed.get_or_insert(e);
+    let start = hyq_on_flat_ground_with(j.params, j.config).context("warm-up: the robot on the ground")?;
+    run.engine.run(start, j)
+}
+
+impl OnEngine for &PushJob {
+    type Output = (PushOutcome, Option<Replay>);
+
+    /// The trial on `cl`; a recorded one also records its replay (which only reads the closed
+    /// loop, so the outcome is the same as without).
+    fn run<E: Engine + Clone + Send + Sync>(self, cl: ClosedLoop<E>) -> Result<Self::Output> {
+        let j = self;
+        let warmup = Warmup::on(cl, j.spec.pair_leg)?;
+        if !j.record {
+            return Ok((warmup.push(&j.spec, false)?, None));
         }
-    })?;
-    if let Some(e) = failed {
-        return Err(e);
+        let mut recorder: Option<ReplayRecorder> = None;
+        let mut failed: Option<anyhow::Error> = None;
+        let outcome = warmup.push_watched(&j.spec, true, |cl| {
+            let r = match recorder.as_mut() {
+                Some(rec) => rec.record_if_due(cl),
+                None => ReplayRecorder::new(cl, j.spec.observe).map(|rec| recorder = Some(rec)),
+            };
+            if let Err(e) = r {
+                failed.get_or_insert(e);
+            }
+        })?;
+        if let Some(e) = failed {
+            return Err(e);
+        }
+        Ok((outcome, recorder.map(|r| r.finish("push trial"))))
     }
-    Ok((outcome, recorder.map(|r| r.finish("push trial"))))
 }
 
 /// The jobs of a scan of lateral pushes with `params`: for each force, from LF/RH then RF/LH
@@ -126,7 +142,7 @@ pub fn lateral_scan(quick: bool) -> Vec<f64> {
 
 /// Table I: the paper's torques with push recovery on and off, with KA on and off from LF/RH's
 /// swing start, and with KA on from RF/LH's.
-pub fn table_i(quick: bool, progress: bool) -> Result<TableI> {
+pub fn table_i(quick: bool, run: Runner) -> Result<TableI> {
     let torques: Vec<f64> = if quick { vec![100.0] } else { TABLE_I.iter().map(|r| r.0).collect() };
     let variants = [(true, 0), (false, 0), (true, 1)]; // (KA, pair)
     let jobs: Vec<PushJob> = torques
@@ -138,7 +154,7 @@ pub fn table_i(quick: bool, progress: bool) -> Result<TableI> {
             })
         })
         .collect();
-    let o = run_pushes(&jobs, "Table I (yaw torque)", progress)?;
+    let o = run_pushes(&jobs, "Table I (yaw torque)", run)?;
     let mut table = TableI { lf_rh: Vec::new(), ka_off: Vec::new(), rf_lh: Vec::new() };
     // Per torque, per variant: PR on, PR off.
     for (&torque, runs) in torques.iter().zip(o.chunks_exact(2 * variants.len())) {
@@ -153,7 +169,7 @@ pub fn table_i(quick: bool, progress: bool) -> Result<TableI> {
 
 /// Fig. 6: the paper's lateral pushes in the three configurations, an unpushed control trial each,
 /// the force scan of each, and 400 N with typical sensor noise over seeds at both pairs.
-pub fn lateral_pushes(scan: &[f64], quick: bool, progress: bool) -> Result<LateralPushes> {
+pub fn lateral_pushes(scan: &[f64], quick: bool, run: Runner) -> Result<LateralPushes> {
     let forces: Vec<f64> = if quick { vec![400.0] } else { vec![400.0, 500.0, 600.0] };
     let mut jobs: Vec<PushJob> = forces
         .iter()
@@ -164,7 +180,7 @@ pub fn lateral_pushes(scan: &[f64], quick: bool, progress: bool) -> Result<Later
         jobs.extend(pair_scan_jobs(c.params(), SimConfig::default(), scan));
     }
     let (o, replays): (Vec<PushOutcome>, Vec<Option<Replay>>) =
-        run_trials(&jobs, "Fig. 6 (lateral pushes)", progress)?.into_iter().unzip();
+        run_trials(&jobs, "Fig. 6 (lateral pushes)", run)?.into_iter().unzip();
     let (pushed, rest) = o.split_at(3 * forces.len());
     let (control, scans) = rest.split_at(3);
     let pushes = forces
@@ -182,13 +198,13 @@ pub fn lateral_pushes(scan: &[f64], quick: bool, progress: bool) -> Result<Later
         pushes,
         control_fell: [0, 1, 2].map(|c| control[c].fell),
         scans: [scan_of(0), scan_of(1), scan_of(2)],
-        noisy_400: noisy_400(quick, progress)?,
+        noisy_400: noisy_400(quick, run)?,
     })
 }
 
 /// The paper's 400 N with typical sensor noise: near the workspace's limit the outcome depends on
 /// small differences, so a count over seeds and both pairs, per configuration.
-fn noisy_400(quick: bool, progress: bool) -> Result<[HeldCount; 3]> {
+fn noisy_400(quick: bool, run: Runner) -> Result<[HeldCount; 3]> {
     let seeds: Vec<u64> = if quick { vec![1] } else { (1..=10).collect() };
     let mut jobs = Vec::new();
     for c in &CONFIGS {
@@ -197,14 +213,14 @@ fn noisy_400(quick: bool, progress: bool) -> Result<[HeldCount; 3]> {
             jobs.extend(pair_scan_jobs(c.params(), cfg, &[400.0]));
         }
     }
-    let o = run_pushes(&jobs, "Fig. 6 (400 N, noisy sensors)", progress)?;
+    let o = run_pushes(&jobs, "Fig. 6 (400 N, noisy sensors)", run)?;
     let per = 2 * seeds.len();
     Ok([0, 1, 2].map(|c| HeldCount::of(&o[c * per..(c + 1) * per])))
 }
 
 /// The narrow stance (legs parallel: feet under the hip joints): a scan of lateral pushes with
 /// PR off, and Table I (from LF/RH, KA on), Fig. 6 and Fig. 7 again in that stance.
-pub fn narrow_stance(quick: bool, progress: bool) -> Result<NarrowStance> {
+pub fn narrow_stance(quick: bool, run: Runner) -> Result<NarrowStance> {
     let model = rcf_dynamics::hyq::model();
     let legs = rcf_control::leg_ik::hyq_legs(&model).context("HyQ legs")?;
     // `stance_width` is each foot's distance from the centre line; under the hip joint it is the
@@ -215,15 +231,15 @@ pub fn narrow_stance(quick: bool, progress: bool) -> Result<NarrowStance> {
     let narrow = |p: ControllerParams| ControllerParams { stance_width: width, ..p };
     let jobs: Vec<PushJob> =
         forces.iter().map(|&f| PushJob::new(narrow(params(false, true)), PushSpec::lateral(f))).collect();
-    let o = run_pushes(&jobs, "narrow stance (PR off)", progress)?;
+    let o = run_pushes(&jobs, "narrow stance (PR off)", run)?;
     let (scan, margin) = NarrowStance::scan(&forces, &o);
     Ok(NarrowStance {
         stance_width: width,
         scan,
         margin,
-        table_i: narrow_table_i(quick, &narrow, progress)?,
-        pushes: fig6_pushes(quick, &narrow, progress)?,
-        roll_response: roll_response_with(&narrow, progress)?,
+        table_i: narrow_table_i(quick, &narrow, run)?,
+        pushes: fig6_pushes(quick, &narrow, run)?,
+        roll_response: roll_response_with(&narrow, run)?,
     })
 }
 
@@ -231,14 +247,14 @@ pub fn narrow_stance(quick: bool, progress: bool) -> Result<NarrowStance> {
 fn narrow_table_i(
     quick: bool,
     adjust: &dyn Fn(ControllerParams) -> ControllerParams,
-    progress: bool,
+    run: Runner,
 ) -> Result<Vec<YawComparison>> {
     let torques: Vec<f64> = if quick { vec![100.0] } else { TABLE_I.iter().map(|r| r.0).collect() };
     let jobs: Vec<PushJob> = torques
         .iter()
         .flat_map(|&t| [true, false].map(|pr| PushJob::new(adjust(params(pr, true)), PushSpec::yaw(t))))
         .collect();
-    let o = run_pushes(&jobs, "narrow stance: Table I", progress)?;
+    let o = run_pushes(&jobs, "narrow stance: Table I", run)?;
     Ok(torques
         .iter()
         .zip(o.chunks_exact(2))
@@ -250,12 +266,12 @@ fn narrow_table_i(
 fn fig6_pushes(
     quick: bool,
     adjust: &dyn Fn(ControllerParams) -> ControllerParams,
-    progress: bool,
+    run: Runner,
 ) -> Result<Vec<LateralPush>> {
     let forces: Vec<f64> = if quick { vec![400.0] } else { vec![400.0, 500.0, 600.0] };
     let jobs: Vec<PushJob> =
         forces.iter().flat_map(|&f| CONFIGS.map(|c| PushJob::new(adjust(c.params()), PushSpec::lateral(f)))).collect();
-    let o = run_pushes(&jobs, "narrow stance: Fig. 6", progress)?;
+    let o = run_pushes(&jobs, "narrow stance: Fig. 6", run)?;
     Ok(forces
         .iter()
         .zip(o.chunks_exact(3))
@@ -268,15 +284,15 @@ fn fig6_pushes(
 }
 
 /// Fig. 7: the roll response to one lateral push, PR on and off (KA on), with traces.
-pub fn roll_response(progress: bool) -> Result<RollResponse> {
-    roll_response_with(&|p| p, progress)
+pub fn roll_response(run: Runner) -> Result<RollResponse> {
+    roll_response_with(&|p| p, run)
 }
 
 /// [`roll_response`] with the parameters `adjust` makes.
-fn roll_response_with(adjust: &dyn Fn(ControllerParams) -> ControllerParams, progress: bool) -> Result<RollResponse> {
+fn roll_response_with(adjust: &dyn Fn(ControllerParams) -> ControllerParams, run: Runner) -> Result<RollResponse> {
     let force = 200.0;
     let jobs = [true, false].map(|pr| PushJob::new(adjust(params(pr, true)), PushSpec::lateral(force)).recorded());
-    let mut o = run_trials(&jobs, "Fig. 7 (roll response)", progress)?.into_iter();
+    let mut o = run_trials(&jobs, "Fig. 7 (roll response)", run)?.into_iter();
     let (Some((pr_on, on)), Some((pr_off, off))) = (o.next(), o.next()) else {
         anyhow::bail!("Fig. 7: expected two trials");
     };
@@ -302,7 +318,7 @@ fn paper_capture_point() -> ControllerParams {
 /// Beyond the paper: short impulses, the stiff-stance capture point (lateral scan and 100 N·m of
 /// yaw), the paper's capture point alone (lateral scan and Table I's torques from LF/RH), the
 /// lateral scan on grippier ground (μ = 2), and the standing robot's lateral stiffness.
-pub fn beyond_the_paper(scan: &[f64], quick: bool, progress: bool) -> Result<BeyondThePaper> {
+pub fn beyond_the_paper(scan: &[f64], quick: bool, run: Runner) -> Result<BeyondThePaper> {
     let impulses: Vec<f64> = if quick { vec![40.0] } else { vec![20.0, 40.0, 60.0, 80.0] };
     let mut jobs: Vec<PushJob> = impulses
         .iter()
@@ -316,7 +332,7 @@ pub fn beyond_the_paper(scan: &[f64], quick: bool, progress: bool) -> Result<Bey
     jobs.extend(pair_scan_jobs(paper_capture_point(), SimConfig::default(), scan));
     let torques: Vec<f64> = if quick { vec![TABLE_I[0].0] } else { TABLE_I.iter().map(|t| t.0).collect() };
     jobs.extend(torques.iter().map(|&t| PushJob::new(paper_capture_point(), PushSpec::yaw(t))));
-    let o = run_pushes(&jobs, "impulses, stiff-stance and paper's PR", progress)?;
+    let o = run_pushes(&jobs, "impulses, stiff-stance and paper's PR", run)?;
     let (impulse_o, rest) = o.split_at(3 * impulses.len());
     let (scan_o, rest) = rest.split_at(2 * scan.len());
     let (yaw_o, rest) = rest.split_at(1);
@@ -326,7 +342,7 @@ pub fn beyond_the_paper(scan: &[f64], quick: bool, progress: bool) -> Result<Bey
     grippy.contact.friction = 2.0;
     let jobs: Vec<PushJob> =
         [false, true].iter().flat_map(|&pr| pair_scan_jobs(params(pr, true), grippy, scan)).collect();
-    let g = run_pushes(&jobs, "lateral scan at μ = 2", progress)?;
+    let g = run_pushes(&jobs, "lateral scan at μ = 2", run)?;
     let (g_off, g_on) = g.split_at(2 * scan.len());
 
     Ok(BeyondThePaper {
@@ -340,7 +356,7 @@ pub fn beyond_the_paper(scan: &[f64], quick: bool, progress: bool) -> Result<Bey
         paper_scan: PairScan::new(scan, paper_scan_o),
         paper_yaw: torques.iter().zip(paper_yaw_o).map(|(&t, o)| (t, o.clone())).collect(),
         grippy: [PairScan::new(scan, g_off), PairScan::new(scan, g_on)],
-        standing_stiffness: standing_lateral_stiffness()?,
+        standing_stiffness: standing_lateral_stiffness(run)?,
         leg_lateral_stiffness: Controller::new(rcf_dynamics::hyq::model(), ControllerParams::default())
             .context("the default controller")?
             .nominal_stance()
@@ -369,28 +385,40 @@ impl LateralResponse {
 }
 
 /// The standing robot (four feet, default controller) under a lateral force `force` \[N\] at the
-/// trunk origin from 3.5 s: the trunk's displacement from 3 s to 6 s.
-pub fn standing_lateral_response(force: f64) -> Result<LateralResponse> {
-    use rcf_sim::{Disturbance, Start};
-    let mut cl = crate::closed_loop::hyq_on_flat_ground(ControllerParams::default())?;
-    cl.run_and_measure(3.0, 3.0)?;
-    let (y0, r0) = (cl.world.truth().base_position.y, cl.world.truth().base_orientation.euler_angles().0);
-    let f = nalgebra::Vector3::new(0.0, force, 0.0);
-    cl.world.add_disturbance(Disturbance::force("trunk", nalgebra::Vector3::zeros(), f, Start::At(3.5), 10.0))?;
-    cl.run_and_measure(6.0, 6.0)?;
-    let t = cl.world.truth();
-    Ok(LateralResponse {
-        force,
-        displacement: t.base_position.y - y0,
-        roll_change: t.base_orientation.euler_angles().0 - r0,
-        slipping: t.contacts.iter().any(|c| c.slipping),
-    })
+/// trunk origin from 3.5 s on the runner's engine: the trunk's displacement from 3 s to 6 s.
+pub fn standing_lateral_response(force: f64, run: Runner) -> Result<LateralResponse> {
+    run.engine.run(hyq_on_flat_ground(ControllerParams::default())?, StandingPush(force))
+}
+
+/// [`standing_lateral_response`]'s work.
+struct StandingPush(f64);
+
+impl OnEngine for StandingPush {
+    type Output = LateralResponse;
+
+    fn run<E: Engine + Clone + Send + Sync>(self, mut cl: ClosedLoop<E>) -> Result<LateralResponse> {
+        use rcf_sim::{Disturbance, Start};
+        let force = self.0;
+        cl.run_and_measure(3.0, 3.0)?;
+        let (y0, r0) = (cl.world.truth().base_position.y, cl.world.truth().base_orientation.euler_angles().0);
+        let f = nalgebra::Vector3::new(0.0, force, 0.0);
+        let d = Disturbance::force("trunk", nalgebra::Vector3::zeros(), f, Start::At(3.5), 10.0);
+        cl.world.add_disturbance(d)?;
+        cl.run_and_measure(6.0, 6.0)?;
+        let t = cl.world.truth();
+        Ok(LateralResponse {
+            force,
+            displacement: t.base_position.y - y0,
+            roll_change: t.base_orientation.euler_angles().0 - r0,
+            slipping: t.contacts.iter().any(|c| c.slipping),
+        })
+    }
 }
 
 /// The standing robot's net lateral stiffness on four feet \[N/m\]: 50 N
 /// ([`standing_lateral_response`]).
-pub fn standing_lateral_stiffness() -> Result<f64> {
-    let r = standing_lateral_response(50.0)?;
+pub fn standing_lateral_stiffness(run: Runner) -> Result<f64> {
+    let r = standing_lateral_response(50.0, run)?;
     ensure!(r.displacement > 1e-6, "standing stiffness: the trunk did not move ({} m)", r.displacement);
     Ok(r.stiffness())
 }

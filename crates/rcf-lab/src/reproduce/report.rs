@@ -24,6 +24,8 @@ pub struct RunInfo {
     pub seconds: f64,
     /// Worker threads.
     pub threads: usize,
+    /// The physics engine.
+    pub engine: crate::engines::EngineChoice,
 }
 
 /// The robot's mass \[kg\] and gravity \[m/s²\], for the physics estimates of the prose.
@@ -40,6 +42,7 @@ pub fn markdown(res: &Results, rows: &[Row], run: &RunInfo) -> String {
     let p = ControllerParams::default();
     [
         header(rows, run),
+        engine_note(run),
         setup(res, robot),
         table_i(&res.table_i),
         fig6(&res.lateral, &res.limits, robot),
@@ -67,11 +70,45 @@ fn header(rows: &[Row], run: &RunInfo) -> String {
          command gives the same report); what was found while developing, and is not measured here, is in `docs/history.md`.\n\n\
          ## Summary: paper vs measured\n\n{}\n\
          {matched} of {} results match the paper. The differences are discussed under each experiment.\n\n",
-        if run.quick { " --quick (reduced sizes)" } else { "" },
+        command_options(run),
         run.seconds,
         run.threads,
         summary_table(rows),
         rows.len()
+    )
+}
+
+/// The options of the command that wrote the report: " --quick (reduced sizes)", " --engine mujoco".
+fn command_options(run: &RunInfo) -> String {
+    use crate::engines::EngineChoice;
+    let engine = match run.engine {
+        EngineChoice::RcfSim => "",
+        EngineChoice::Mujoco(rcf_mujoco::ContactPreset::Matched) => " --engine mujoco",
+        EngineChoice::Mujoco(rcf_mujoco::ContactPreset::MujocoDefault) => " --engine mujoco --contact mujoco-default",
+    };
+    format!("{engine}{}", if run.quick { " --quick (reduced sizes)" } else { "" })
+}
+
+/// On another engine than rcf-sim: which engine, and what differs from rcf-sim's set-up.
+fn engine_note(run: &RunInfo) -> String {
+    use crate::engines::EngineChoice;
+    let contact = match run.engine {
+        EngineChoice::RcfSim => return String::new(),
+        EngineChoice::Mujoco(rcf_mujoco::ContactPreset::Matched) => {
+            "the `matched` contact preset (rcf-sim's law as MuJoCo parameters: elliptic cone, solref (−25105, −150.6), \
+             impratio 100)"
+        }
+        EngineChoice::Mujoco(rcf_mujoco::ContactPreset::MujocoDefault) => {
+            "MuJoCo's default contact (pyramidal cone, solref (0.02, 1), impratio 1) with rcf-sim's friction"
+        }
+    };
+    format!(
+        "## Physics engine: MuJoCo\n\n\
+         Every experiment below ran on MuJoCo 3.17.0 with {contact}: the same HyQ (the MJCF generated from the URDF: \
+         foot spheres, shank cylinders, trunk box), the same controller and parameters, the same pushes, rcf-sim's \
+         sensor model (noise where an experiment asks for it), the same terrain boxes. Where the set-up below names \
+         rcf-sim's contact stiffness and damping, MuJoCo's contact is the preset's. The last section compares every \
+         result with rcf-sim's, run by the same command.\n\n"
     )
 }
 

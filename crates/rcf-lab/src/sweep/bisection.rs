@@ -6,7 +6,7 @@ use crate::experiments::{check_duration, check_phase, push_point, AfterFall, Pus
 use anyhow::{anyhow, ensure, Context, Result};
 use rcf_control::controller::ControllerParams;
 use rcf_control::push_recovery::CaptureModel;
-use rcf_sim::SimConfig;
+use rcf_sim::{Engine, SimConfig};
 use std::str::FromStr;
 
 /// How long a trial goes on after the push has ended \[s\] (with a 1 s push the trial lasts 4 s
@@ -77,15 +77,20 @@ impl PushTrial {
 /// The shared warm-up of a sweep's trials: the engine's [`Warmup`] with the default controller
 /// (push recovery on or off, with `capture_model`) and simulator, at the start of swing of LF/RH.
 pub fn warmup(push_recovery: bool, capture_model: CaptureModel) -> Result<Warmup> {
+    Warmup::new(sweep_params(push_recovery, capture_model), SimConfig::default(), 0)
+}
+
+/// The controller of a sweep: the default, push recovery on or off, with `capture_model`.
+pub fn sweep_params(push_recovery: bool, capture_model: CaptureModel) -> ControllerParams {
     let mut params = ControllerParams::default();
     params.push_recovery.enabled = push_recovery;
     params.push_recovery.model = capture_model;
-    Warmup::new(params, SimConfig::default(), 0)
+    params
 }
 
 /// Runs one push trial from a shared warm-up ([`warmup`]), which must have the same push-recovery
 /// setting and must not be past the trial's phase.
-pub fn push_trial_from(warmup: &Warmup, trial: &PushTrial) -> Result<PushOutcome> {
+pub fn push_trial_from<E: Engine + Clone>(warmup: &Warmup<E>, trial: &PushTrial) -> Result<PushOutcome> {
     trial.validate()?;
     let pr = warmup.closed_loop().controller.params().push_recovery;
     ensure!(
@@ -109,7 +114,7 @@ pub fn push_trial_from(warmup: &Warmup, trial: &PushTrial) -> Result<PushOutcome
 }
 
 /// The push-recovery switch and capture model of a warm-up's controller, for its trials.
-fn warmup_settings(warmup: &Warmup) -> (bool, CaptureModel) {
+fn warmup_settings<E: Engine + Clone>(warmup: &Warmup<E>) -> (bool, CaptureModel) {
     let pr = warmup.closed_loop().controller.params().push_recovery;
     (pr.enabled, pr.model)
 }
@@ -199,8 +204,8 @@ pub struct LargestPush {
 /// bound (fell: [`Bracket::FellAtMin`]), then the bracket is halved until it is at most
 /// `tolerance` wide. Assumes that the outcome is monotonic in the force (see the module
 /// documentation): the result is then the largest push held to within `tolerance`.
-pub fn largest_push_held(
-    warmup: &Warmup,
+pub fn largest_push_held<E: Engine + Clone>(
+    warmup: &Warmup<E>,
     direction_deg: f64,
     phase: f64,
     duration: f64,
@@ -276,8 +281,8 @@ pub const MAX_RESTARTS: usize = 32;
 /// increasing order; when one falls, bisects again between `lo` and that force. Ends when every
 /// check push is held, or after [`MAX_RESTARTS`] restarts, in which case the last bisection's
 /// result is returned unchecked. With `checks == 0` it is [`largest_push_held`].
-pub fn largest_push_held_checked(
-    warmup: &Warmup,
+pub fn largest_push_held_checked<E: Engine + Clone>(
+    warmup: &Warmup<E>,
     direction_deg: f64,
     phase: f64,
     duration: f64,

@@ -1,13 +1,16 @@
 //! The grid of a sweep (push directions × push phases), its shards, and the cells run in
 //! parallel from one shared warm-up.
 
-use super::bisection::{largest_push_held_checked, warmup, Bisection, Bracket, CheckedPush};
+use super::bisection::{largest_push_held_checked, sweep_params, Bisection, Bracket, CheckedPush};
 use super::{model_name, on_off};
+use crate::closed_loop::{hyq_on_flat_ground, ClosedLoop};
+use crate::engines::{EngineChoice, OnEngine};
 use crate::experiments::{check_duration, Warmup};
 use anyhow::{anyhow, bail, ensure, Context, Result};
 use indicatif::ProgressBar;
 use rayon::prelude::*;
 use rcf_control::push_recovery::CaptureModel;
+use rcf_sim::Engine;
 use std::fmt;
 use std::str::FromStr;
 
@@ -45,6 +48,9 @@ pub struct SweepGrid {
     /// Check pushes below the largest push held after each bisection
     /// ([`largest_push_held_checked`]; 0: plain bisection).
     pub checks: usize,
+    /// The physics engine of the trials (named in the grid line unless rcf-sim, so that shards
+    /// of different engines do not merge).
+    pub engine: EngineChoice,
 }
 
 /// One cell of a [`SweepGrid`].
@@ -147,7 +153,10 @@ impl SweepGrid {
             on_off(self.push_recovery),
             model_name(self.capture_model),
             self.checks
-        )
+        ) + &match self.engine {
+            EngineChoice::RcfSim => String::new(),
+            e => format!(" engine={}", e.key()),
+        }
     }
 
     /// Parses [`SweepGrid::header`].
@@ -184,6 +193,12 @@ impl SweepGrid {
             v => bail!("expected capture_model=lip or stiff_stance in the grid line, found '{v}'"),
         };
         let checks = num("checks_below", take("checks_below")?)?;
+        let engine = match kv.remove("engine") {
+            None => EngineChoice::RcfSim,
+            Some(k) => EngineChoice::from_key(k).ok_or_else(|| {
+                anyhow!("expected engine=mujoco-matched or mujoco-default in the grid line, found '{k}'")
+            })?,
+        };
         if let Some(k) = kv.keys().next() {
             bail!("unexpected key '{k}' in the grid line '{line}'");
         }
@@ -195,6 +210,7 @@ impl SweepGrid {
             push_recovery,
             capture_model,
             checks,
+            engine,
         };
         g.validate().with_context(|| format!("grid line '{line}'"))?;
         Ok(g)
@@ -341,18 +357,46 @@ impl CellResult {
     }
 }
 
-/// Runs the cells of `shard` of `grid` in parallel (rayon's current pool), each from one shared
-/// warm-up (stepped once to each phase), and returns their rows in cell order. `progress`
-/// advances by one per cell.
+/// Runs the cells of `shard` of `grid` in parallel (rayon's current pool) on the grid's engine,
+/// each from one shared warm-up (stepped once to each phase), and returns their rows in cell
+/// order. `progress` advances by one per cell.
 pub fn run_sweep(grid: &SweepGrid, shard: Shard, progress: &ProgressBar) -> Result<Vec<CellResult>> {
     grid.validate()?;
     shard.validate()?;
-    let base = warmup(grid.push_recovery, grid.capture_model)?;
+    let start = hyq_on_flat_ground(sweep_params(grid.push_recovery, grid.capture_model))
+        .context("warm-up: the robot on the ground")?;
+    grid.engine.run(start, Sweep { grid, shard, progress })
+}
+
+/// [`run_sweep`]'s work on an engine.
+struct Sweep<'a> {
+    grid: &'a SweepGrid,
+    shard: Shard,
+    progress: &'a ProgressBar,
+}
+
+impl OnEngine for Sweep<'_> {
+    type Output = Vec<CellResult>;
+
+    fn run<E: Engine + Clone + Send + Sync>(self, cl: ClosedLoop<E>) -> Result<Vec<CellResult>> {
+        let Sweep { grid, shard, progress } = self;
+        let base = Warmup::on(cl, 0)?;
+        run_cells(grid, shard, progress, &base)
+    }
+}
+
+/// The cells of `shard` from the warm-up `base`.
+fn run_cells<E: Engine + Clone + Send + Sync>(
+    grid: &SweepGrid,
+    shard: Shard,
+    progress: &ProgressBar,
+    base: &Warmup<E>,
+) -> Result<Vec<CellResult>> {
     let mut used = vec![false; grid.phases];
     for c in (0..grid.cell_count()).filter(|&i| shard.contains(i)) {
         used[grid.cell(c).phase_index] = true;
     }
-    let warmups: Vec<Option<Warmup>> = (0..grid.phases)
+    let warmups: Vec<Option<Warmup<E>>> = (0..grid.phases)
         .into_par_iter()
         .map(|k| used[k].then(|| base.advanced_to(grid.phase(k))).transpose())
         .collect::<Result<_>>()?;

@@ -5,6 +5,7 @@ use crate::closed_loop::ClosedLoop;
 use crate::run_log::status_name;
 use rcf_control::controller::{Fault, Status};
 use rcf_dynamics::{self as dy, Model};
+use rcf_sim::Engine;
 use serde::Serialize;
 
 /// Where each quantity sits in a sample (offsets in `f32`s); `stride` numbers per sample.
@@ -109,7 +110,7 @@ pub struct FrameCapture {
 impl FrameCapture {
     /// A capture for the robot of `cl` with the feet `feet` (frame names, the controller's leg
     /// order; feet without a simulated contact get a zero force).
-    pub fn new(cl: &ClosedLoop, feet: &[&str]) -> Self {
+    pub fn new<E: Engine>(cl: &ClosedLoop<E>, feet: &[&str]) -> Self {
         let model = cl.world.model();
         FrameCapture {
             data: dy::Data::new(model),
@@ -124,7 +125,7 @@ impl FrameCapture {
     }
 
     /// Appends one sample of the state of `cl` to `out` (`layout().stride` numbers).
-    pub fn capture(&mut self, cl: &ClosedLoop, out: &mut Vec<f32>) -> dy::Result<()> {
+    pub fn capture<E: Engine>(&mut self, cl: &ClosedLoop<E>, out: &mut Vec<f32>) -> dy::Result<()> {
         let model: &Model = cl.world.model();
         dy::forward_kinematics(model, &mut self.data, cl.world.q())?;
         let truth = cl.world.truth();

@@ -5,6 +5,7 @@ use super::{page, FrameCapture, Scene};
 use crate::closed_loop::ClosedLoop;
 use anyhow::{Context, Result};
 use rcf_dynamics::hyq::FOOT_FRAMES;
+use rcf_sim::Engine;
 use std::path::Path;
 
 /// Simulated time between two samples of a replay \[s\].
@@ -22,7 +23,7 @@ pub struct ReplayRecorder {
 impl ReplayRecorder {
     /// A recorder for a run of `cl` (from now) lasting about `duration` \[s\], with room for its
     /// samples; records the first sample.
-    pub fn new(cl: &ClosedLoop, duration: f64) -> Result<Self> {
+    pub fn new<E: Engine>(cl: &ClosedLoop<E>, duration: f64) -> Result<Self> {
         let world = &cl.world;
         let scene = Scene::new("", world.model(), &FOOT_FRAMES, world.terrain());
         let capture = FrameCapture::new(cl, &FOOT_FRAMES);
@@ -35,7 +36,7 @@ impl ReplayRecorder {
     }
 
     /// Records a sample if the world's step count is a multiple of the interval.
-    pub fn record_if_due(&mut self, cl: &ClosedLoop) -> Result<()> {
+    pub fn record_if_due<E: Engine>(&mut self, cl: &ClosedLoop<E>) -> Result<()> {
         if cl.world.step_count() % self.every == 0 {
             self.record(cl)?;
         }
@@ -43,7 +44,7 @@ impl ReplayRecorder {
     }
 
     /// Records a sample now.
-    pub fn record(&mut self, cl: &ClosedLoop) -> Result<()> {
+    pub fn record<E: Engine>(&mut self, cl: &ClosedLoop<E>) -> Result<()> {
         self.capture.capture(cl, &mut self.samples).context("computing the replay's body poses")
     }
 
