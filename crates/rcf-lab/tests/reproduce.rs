@@ -2,6 +2,7 @@
 //! direction of the results that our implementation reproduces; the ones it does not reproduce yet
 //! (push recovery) are checked to be reported as such, from the measured numbers.
 
+use rcf_lab::engines::EngineChoice;
 use rcf_lab::reproduce::results::Depth;
 use rcf_lab::reproduce::{reproduce, Options};
 
@@ -9,7 +10,8 @@ use rcf_lab::reproduce::{reproduce, Options};
 fn quick_reproduce_writes_the_report_and_the_results_point_the_right_way() {
     let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("reproduce-quick");
     let _ = std::fs::remove_dir_all(&out);
-    let r = reproduce(&Options { quick: true, out: out.clone(), progress: false }).unwrap();
+    let r =
+        reproduce(&Options { quick: true, out: out.clone(), progress: false, engine: EngineChoice::RcfSim }).unwrap();
     eprintln!("{}", rcf_lab::reproduce::summary_table(&r.rows));
     eprintln!("quick reproduce: {:.1} s", r.seconds);
 

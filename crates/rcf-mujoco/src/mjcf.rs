@@ -87,7 +87,8 @@ pub enum MjcfError {
 /// The name of the IMU site on the trunk.
 pub const IMU_SITE: &str = "imu";
 
-/// A robot geom that touches the floor, in MuJoCo's geom order after the floor (geom `k + 1`).
+/// A robot geom that touches the ground, in MuJoCo's geom order after the ground's (geom
+/// `k +` [`TerrainGeoms::count`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ContactGeom {
     /// The link whose collision shape it is.
@@ -107,22 +108,30 @@ pub struct ContactGeom {
 pub struct Mjcf {
     /// The MJCF document.
     pub xml: String,
-    /// The robot's contact geoms, in MuJoCo's order (after the floor, geom 0).
+    /// The robot's contact geoms, in MuJoCo's order (after the ground's).
     pub geoms: Vec<ContactGeom>,
+    /// The ground's geoms.
+    pub ground: TerrainGeoms,
 }
 
-/// Which MuJoCo geoms are the ground: the floor plane (geom 0) and the terrain's boxes, written
-/// after the robot's geoms (geoms `n + 1 ..`, `n` the robot's contact geoms).
+/// The ground's MuJoCo geoms: the floor plane (geom 0) and the terrain's boxes (geoms
+/// `1..count`). MuJoCo numbers the world body's geoms before every other body's, so they come
+/// first whatever their place in the document; the robot's geoms follow.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct TerrainGeoms {
-    /// The number of robot contact geoms (geoms `1..=robot`).
-    pub robot: usize,
+    /// The number of ground geoms.
+    pub count: usize,
 }
 
 impl TerrainGeoms {
     /// Geom `g` is part of the ground.
     pub fn is_ground(&self, g: usize) -> bool {
-        g == 0 || g > self.robot
+        g < self.count
+    }
+
+    /// The index into [`Mjcf::geoms`] of the robot geom `g`, or `None` for a ground geom.
+    pub fn robot_geom(&self, g: usize) -> Option<usize> {
+        g.checked_sub(self.count)
     }
 }
 
@@ -132,12 +141,12 @@ impl TerrainGeoms {
 pub fn mjcf(model: &Model, opts: &MjcfOptions) -> Result<Mjcf, MjcfError> {
     check_tree(model)?;
     let (base, boxes) = ground(&opts.terrain)?;
-    let mut out = Mjcf { xml: String::new(), geoms: Vec::new() };
+    let mut out = Mjcf { xml: String::new(), geoms: Vec::new(), ground: TerrainGeoms { count: 1 + boxes.len() } };
     header(&mut out.xml, model, opts);
     out.xml.push_str("  <worldbody>\n");
     floor(&mut out.xml, base);
-    body(&mut out, model, 0, 2, opts);
     terrain_boxes(&mut out.xml, boxes);
+    body(&mut out, model, 0, 2, opts);
     out.xml.push_str("  </worldbody>\n");
     actuators(&mut out.xml, model);
     sensors(&mut out.xml);
@@ -201,7 +210,7 @@ fn floor(s: &mut String, height: f64) {
     );
 }
 
-/// The terrain's boxes as static geoms of the world body (after the robot, see [`TerrainGeoms`]),
+/// The terrain's boxes as static geoms of the world body (geoms 1, 2, ...: [`TerrainGeoms`]),
 /// colliding like the floor.
 fn terrain_boxes(s: &mut String, boxes: &[rcf_sim::terrain::Aabb]) {
     for b in boxes {
@@ -345,16 +354,18 @@ mod tests {
     }
 
     #[test]
-    fn a_box_field_is_written_after_the_robot_and_other_terrains_are_refused() {
+    fn a_box_field_is_written_as_world_geoms_and_other_terrains_are_refused() {
         let model = rcf_dynamics::hyq::model();
         let step = rcf_sim::terrain::Aabb::on_floor(0.75, 4.0, -1.5, 1.5, 0.0, 0.05);
         let terrain = Terrain::boxes(0.0, vec![step]).unwrap();
         let m = mjcf(&model, &MjcfOptions { terrain, ..Default::default() }).unwrap();
-        let last_body = m.xml.rfind("</body>").unwrap();
+        let first_body = m.xml.find("<body ").unwrap();
         let step_geom = m.xml.find("pos=\"2.375 0 0.025\" size=\"1.625 1.5 0.025\"").expect("the step's box");
-        assert!(step_geom > last_body, "terrain geoms come after the robot's");
-        let g = TerrainGeoms { robot: m.geoms.len() };
-        assert!(g.is_ground(0) && !g.is_ground(1) && !g.is_ground(m.geoms.len()) && g.is_ground(m.geoms.len() + 1));
+        assert!(step_geom < first_body, "the world's geoms (MuJoCo numbers them first) come first");
+        let g = m.ground;
+        assert_eq!(g.count, 2, "the floor and the step");
+        assert!(g.is_ground(1) && !g.is_ground(2));
+        assert_eq!((g.robot_geom(1), g.robot_geom(2)), (None, Some(0)));
         let incline = Terrain::incline(0.1, 0.0, 0.0).unwrap();
         let e = mjcf(&model, &MjcfOptions { terrain: incline, ..Default::default() }).unwrap_err();
         assert_eq!(e, MjcfError::Terrain("an incline"));

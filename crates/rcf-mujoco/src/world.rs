@@ -108,7 +108,7 @@ impl MujocoWorld {
         };
         let ideal = SensorConfig { imu_position: opts.imu_position, ..Default::default() };
         let mut w = Self {
-            ground: TerrainGeoms { robot: doc.geoms.len() },
+            ground: doc.ground,
             terrain: opts.terrain.clone(),
             sensors: SensorModel::new(nj, ideal, 0),
             geoms: doc.geoms,
@@ -264,11 +264,12 @@ impl MujocoWorld {
         }
         let (mut total, mut active) = (Vector3::zeros(), 0);
         for (i, c) in self.data.contact().iter().enumerate() {
-            // Every contact is between the ground and a robot geom (1..=n; robot geoms do not
-            // collide with each other); the normal points from geom1 to geom2.
+            // Every contact is between the ground and a robot geom (robot geoms do not collide
+            // with each other); the normal points from geom1 to geom2.
             let ground1 = usize::try_from(c.geom1).is_ok_and(|g| self.ground.is_ground(g));
             let (g, sign) = if ground1 { (c.geom2, 1.0) } else { (c.geom1, -1.0) };
-            let Some(k) = usize::try_from(g).ok().and_then(|g| g.checked_sub(1)).filter(|&k| k < n) else {
+            let robot = usize::try_from(g).ok().and_then(|g| self.ground.robot_geom(g));
+            let Some(k) = robot.filter(|&k| k < n) else {
                 continue;
             };
             let f = self.data.contact_force(i);

@@ -107,6 +107,47 @@ fn a_yaw_torque_agrees() {
     assert_agree("100 N·m yaw torque", compare(Some(p), 2.0));
 }
 
+/// A 5 cm drop onto a 10 cm platform of rcf-sim's box terrain (written into the MJCF as a box
+/// geom): the trajectories agree as on the floor, and the four foot spheres carry the robot.
+#[test]
+fn a_drop_onto_a_terrain_box_agrees() {
+    let platform = rcf_sim::terrain::Aabb::on_floor(-1.0, 1.0, -1.0, 1.0, 0.0, 0.1);
+    let terrain = rcf_sim::Terrain::boxes(0.0, vec![platform]).unwrap();
+    let q = standing_q(0.15);
+    let model = rcf_dynamics::hyq::model();
+    let mut a = World::new(model.clone(), terrain.clone(), rcf_sim::SimConfig::default()).unwrap();
+    a.set_state(&q, &[0.0; 18]).unwrap();
+    let mut b = MujocoWorld::new(model, &MjcfOptions { terrain, ..Default::default() }, &q).unwrap();
+    let (ta, tb) = (hold_pose(&mut a, 1.5), hold_pose(&mut b, 1.5));
+    assert_agree("drop 5 cm onto a 10 cm box", largest_difference(&ta, &tb));
+    let feet: Vec<usize> = b.contact_geoms().iter().enumerate().filter(|(_, g)| g.sphere).map(|(k, _)| k).collect();
+    assert!(feet.iter().all(|&k| b.truth().contacts[k].touching), "{:?}", b.truth().contacts);
+    assert_eq!(b.truth().active_contacts, 4);
+    assert!((b.ground_height(0.0, 0.0) - 0.1).abs() < 1e-12);
+}
+
+/// rcf-sim's sensor model on MuJoCo: the typical noise on the encoders (std 1e-4 rad), the same
+/// readings for the same seed, others for another seed.
+#[test]
+fn mujoco_reads_through_rcf_sims_noisy_sensors() {
+    let q = standing_q(0.0);
+    let noisy = |seed: u64| {
+        let mut w = mujoco_at(&q, ContactPreset::Matched);
+        w.set_sensors(rcf_sim::SensorConfig::typical(), seed).unwrap();
+        hold_pose(&mut w, 0.2);
+        w
+    };
+    let (a, b, c) = (noisy(1), noisy(1), noisy(2));
+    assert_eq!(a.sensors(), b.sensors(), "same seed, same readings");
+    assert_ne!(a.sensors().joint_position, c.sensors().joint_position);
+    let err: Vec<f64> = a.sensors().joint_position.iter().zip(&a.q()[7..]).map(|(m, t)| m - t).collect();
+    let rms = (err.iter().map(|e| e * e).sum::<f64>() / err.len() as f64).sqrt();
+    assert!(rms > 2e-5 && rms < 5e-4, "encoder noise rms {rms} rad for a std of 1e-4");
+    let bad = rcf_sim::SensorConfig { imu_position: Vector3::new(0.1, 0.0, 0.0), ..Default::default() };
+    let e = mujoco_at(&q, ContactPreset::Matched).set_sensors(bad, 1).unwrap_err().to_string();
+    assert!(e.contains("IMU"), "{e}");
+}
+
 #[test]
 fn the_feet_carry_the_weight_upwards() {
     let mut b = mujoco_at(&standing_q(0.0), ContactPreset::Matched);

@@ -249,3 +249,28 @@ impl Items {
         self.value(w, "kN/m", 1, x.standing_stiffness / 1e3, y.standing_stiffness / 1e3);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn values_a_fifth_apart_and_held_counts_on_either_side_of_half_disagree() {
+        let mut i = Items::default();
+        i.value("close".into(), "N", 0, 300.0, 350.0);
+        i.value("far".into(), "N", 0, 200.0, 300.0);
+        i.value("from zero".into(), "N", 0, 0.0, 50.0);
+        i.value("both zero".into(), "N", 0, 0.0, 0.0);
+        let c = |held| HeldCount { held, tried: 20 };
+        i.count("most held on both".into(), c(20), c(17));
+        i.count("most held on one".into(), c(11), c(9));
+        i.count("many apart".into(), c(20), c(15));
+        let d: Vec<&str> = i.0.iter().map(|x| x.disagreement.as_str()).collect();
+        assert_eq!(d, ["", "+50 %", "zero on rcf-sim", "", "", "11/20 vs 9/20 held", "20/20 vs 15/20 held"]);
+        let c = Comparison { summary: Vec::new(), items: i.0 };
+        assert_eq!(c.disagreements().count(), 4);
+        let md = c.markdown("MuJoCo");
+        assert!(md.contains("4 of the 7 measured quantities below disagree"), "{md}");
+        assert!(md.contains("| far | 200 N | 300 N | +50 % |") && !md.contains("| close |"), "{md}");
+    }
+}
