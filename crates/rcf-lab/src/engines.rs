@@ -73,7 +73,7 @@ pub trait OnEngine {
 
 impl EngineChoice {
     /// Runs `work` on `start` (HyQ's rcf-sim closed loop placed at time 0, not yet stepped) on
-    /// this engine: rcf-sim's loop itself, or its MuJoCo copy ([`mujoco_world`]: same state,
+    /// this engine: rcf-sim's loop itself, or its MuJoCo copy (`mujoco_world`: same state,
     /// ground, friction and sensors) with a new controller of the same parameters.
     pub fn run<W: OnEngine>(self, start: ClosedLoop, work: W) -> anyhow::Result<W::Output> {
         match self {

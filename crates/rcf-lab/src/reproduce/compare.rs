@@ -113,9 +113,14 @@ impl Items {
         self.0.push(Item { what, rcf_sim, other, disagreement });
     }
 
-    /// A push trial (a torque when `yaw`).
+    /// A push trial (a torque when `yaw`). When both fell, a difference is in how far the fallen
+    /// robot went (the trial watches on after the fall), and is named so.
     fn outcome(&mut self, what: String, yaw: bool, a: &PushOutcome, b: &PushOutcome) {
-        self.push(what, cell(yaw, a), cell(yaw, b), outcome_disagreement(yaw, a, b));
+        let mut d = outcome_disagreement(yaw, a, b);
+        if a.fell && b.fell && !d.is_empty() {
+            d = format!("both fell; after the fall {d}");
+        }
+        self.push(what, cell(yaw, a), cell(yaw, b), d);
     }
 
     /// A number, shown with `unit` and `digits` decimals.
