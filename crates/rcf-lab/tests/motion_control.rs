@@ -5,7 +5,12 @@
 
 use rcf_control::controller::{Command, ControllerParams};
 use rcf_lab::closed_loop::{hyq_on_flat_ground, hyq_on_flat_ground_with};
+use rcf_lab::engines::EngineChoice;
 use rcf_sim::{Axes, Disturbance, DisturbanceKind, SensorConfig, SimConfig, Start};
+
+#[path = "support/push_recovery.rs"]
+mod support;
+use support::with_pr;
 
 /// Roll of the trunk [rad] from ground truth.
 fn roll(cl: &rcf_lab::closed_loop::ClosedLoop) -> f64 {
@@ -140,26 +145,10 @@ fn trot_catches_lateral_impulses() {
     }
 }
 
-/// The default controller with push recovery on or off (kinematic adjustment on).
-fn with_pr(enabled: bool) -> ControllerParams {
-    let mut p = ControllerParams::default();
-    p.push_recovery.enabled = enabled;
-    p
-}
-
-/// Lateral pushes of 1 s at the trunk's side centre, from the start of swing of either pair: with
-/// push recovery (and the kinematic adjustment) the trot holds 300 N; without push recovery, with or
-/// without the kinematic adjustment, it falls (`push_table lateral`: without push recovery 250 N is
-/// held with the kinematic adjustment, not without it).
+/// [`support::lateral_300_n_held_that_fells_the_trot_without_it`] on rcf-sim.
 #[test]
 fn push_recovery_holds_300_n_lateral_pushes_that_fell_the_trot_without_it() {
-    let mut neither = with_pr(false);
-    neither.kinematic_adjustment = false;
-    for pair in [0, 1] {
-        assert!(held(with_pr(true), 300.0, 1.0, pair), "PR on, pair {pair}");
-        assert!(!held(with_pr(false), 300.0, 1.0, pair), "PR off, pair {pair}");
-        assert!(!held(neither, 300.0, 1.0, pair), "PR off, KA off, pair {pair}");
-    }
+    support::lateral_300_n_held_that_fells_the_trot_without_it(EngineChoice::RcfSim);
 }
 
 /// The paper's lateral push (Fig. 6): 400 N for 1 s. Near our workspace's limit the outcome depends
@@ -184,52 +173,14 @@ fn push_recovery_holds_most_400_n_pushes_and_none_are_held_without_it() {
     assert_eq!(without, 0, "held {without} of 20 without push recovery");
 }
 
-/// Table I (issue #12's criterion): push recovery turns the trot at least 25 % less than without
-/// it under a 1 s yaw torque, at 100 and 200 N·m from both pairs' swing starts and at 150 N·m from
-/// LF–RH's (`rcf reproduce`: 3.4° / 33.0° and 1.5° / 33.0° at 100 N·m, 15.2° / 60.1° and 23.4° /
-/// 61.3° at 200). Not asserted where it is not met: 300 N·m, whose balancing footholds lie beyond
-/// the ±0.25 m clamp.
+/// [`support::yaw_displacement_reduced_by_a_quarter`] on rcf-sim.
 #[test]
 fn push_recovery_reduces_the_yaw_displacement_by_a_quarter() {
-    for (t, pairs) in [(100.0, &[0, 1][..]), (150.0, &[0][..]), (200.0, &[0, 1][..])] {
-        for &pair_leg in pairs {
-            let s = rcf_lab::experiments::PushSpec { pair_leg, ..rcf_lab::experiments::PushSpec::yaw(t) };
-            let on = rcf_lab::experiments::push_once(with_pr(true), &s, false).unwrap();
-            let off = rcf_lab::experiments::push_once(with_pr(false), &s, false).unwrap();
-            eprintln!(
-                "yaw {t} N·m, pair {pair_leg}: PR on {:.1}° (fell {}), off {:.1}° (fell {})",
-                on.yaw_displacement.to_degrees(),
-                on.fell,
-                off.yaw_displacement.to_degrees(),
-                off.fell
-            );
-            assert!(!on.fell && !off.fell);
-            assert!(on.yaw_displacement.abs() <= 0.75 * off.yaw_displacement.abs(), "{t} N·m, pair {pair_leg}");
-        }
-    }
+    support::yaw_displacement_reduced_by_a_quarter(EngineChoice::RcfSim);
 }
 
-/// The robustness map's forward cost is gone (issue #12): a 1 s forward push of 400 N at the
-/// trunk's rear face fells the trot without push recovery and is held in some trials with it (the
-/// sagittal capture point with the sustained-push term). Near the limit the outcome depends on
-/// small differences, so this is a count over both pairs' swing starts, ideal sensors and typical
-/// noise with seeds 1–3 (`push_table lateral --direction 0 --levels 200,250,300,350,400`: 300 N held
-/// in all 8 trials with and without; 350 N in 5 of 8 with and without; 400 N in 4 of 8 with, none
-/// without).
+/// [`support::forward_push_held_that_fells_the_trot_without_it`] on rcf-sim.
 #[test]
 fn push_recovery_holds_a_forward_push_that_fells_the_trot_without_it() {
-    let (mut with, mut without) = (0, 0);
-    for seed in 0..=3 {
-        let sensors = if seed == 0 { SensorConfig::default() } else { SensorConfig::typical() };
-        let cfg = SimConfig { sensors, seed, ..SimConfig::default() };
-        for pair_leg in [0, 1] {
-            let s = rcf_lab::experiments::PushSpec { pair_leg, ..rcf_lab::experiments::PushSpec::along(400.0, 0.0) };
-            let held = |p: ControllerParams| !rcf_lab::experiments::push_once_with(p, cfg, &s, false).unwrap().fell;
-            with += held(with_pr(true)) as usize;
-            without += held(with_pr(false)) as usize;
-        }
-    }
-    eprintln!("forward 400 N, 8 trials: held {with} with push recovery, {without} without");
-    assert!(with >= 3, "held {with} of 8 with push recovery");
-    assert_eq!(without, 0, "held {without} of 8 without push recovery");
+    support::forward_push_held_that_fells_the_trot_without_it(EngineChoice::RcfSim);
 }
