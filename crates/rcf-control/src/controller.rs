@@ -1397,7 +1397,8 @@ impl Controller {
     /// measured joint torques (Sec. III-A) with the leg's own dynamics `M q̈ + h` at the measured
     /// accelerations ([`MeasuredAcceleration`]: accelerometer, differentiated gyro and joint
     /// velocities), through the feet's Jacobians `foot_jacobians` of this tick's
-    /// [`Self::rigid_body_terms`] (same `q`, `v`; RNEA runs once more with the measured `a`).
+    /// [`Self::rigid_body_terms`] (same `q`, `v`; RNEA runs once more with the measured `a`, reusing
+    /// that call's placements and velocity terms).
     /// Also returns that `M q̈ + h` (controller order), whose base rows the push estimate reads.
     fn estimate_foot_forces(
         &mut self,
@@ -1414,7 +1415,9 @@ impl Controller {
         self.a[dynamics::BASE_ANGULAR].copy_from_slice(&acc[..3]);
         let qdd: [f64; NJ] = std::array::from_fn(|k| acc[3 + k]);
         self.a[dynamics::JOINTS].copy_from_slice(&self.binding.to_model(&qdd));
-        dy::rnea(&self.model, &mut self.data, &self.q, &self.v, &self.a)?;
+        // `q` and `v` are those of `rigid_body_terms`'s RNEA (its Jacobian calls since leave the
+        // placements and velocity terms as they are).
+        dy::rnea_at_last_state(&self.model, &mut self.data, &self.a)?;
         let b = SVector::<f64, NV>::from_fn(|k, _| self.data.tau[self.binding.velocity_index(k)]);
         Ok((std::array::from_fn(|i| foot_force_from_torques(&foot_jacobians[i], &b, &meas.joint_torque, i)), b))
     }

@@ -64,8 +64,11 @@ pub struct Data {
     pub dinv: Vec<f64>,
     /// `u = τ − Sᵀ p^A` for one-DoF joints (ABA).
     pub u: Vec<f64>,
-    /// Velocity-product acceleration `c = v × S q̇` (ABA).
+    /// Velocity-product acceleration `c\[i\] = v\[i\] × S q̇`, local frame (RNEA, ABA).
     pub c: Vec<Motion>,
+    /// Velocity-product force `v\[i\] ×* (I_i v\[i\])` of body `i`, local frame (RNEA; reused by
+    /// [`crate::rnea_at_last_state`]).
+    pub velocity_force: Vec<Force>,
     /// Mass of each subtree \[kg\] ([`crate::center_of_mass`]).
     pub subtree_mass: Vec<f64>,
     /// Centre of mass of each subtree, world frame \[m\] ([`crate::center_of_mass`]).
@@ -108,6 +111,7 @@ impl Data {
             dinv: vec![0.0; n],
             u: vec![0.0; n],
             c: vec![Motion::zero(); n],
+            velocity_force: vec![Force::zero(); n],
             subtree_mass: vec![0.0; n],
             subtree_com: vec![Vector3::zeros(); n],
             com: Vector3::zeros(),

@@ -51,6 +51,6 @@ pub use kinematics::{
 pub use model::{
     Collision, Frame, FrameId, FrameKind, Joint, JointId, JointLimits, Model, ModelBuilder, Shape, Supports,
 };
-pub use rnea::{generalized_gravity, nonlinear_effects, nonlinear_effects_at_placements, rnea};
+pub use rnea::{generalized_gravity, nonlinear_effects, nonlinear_effects_at_placements, rnea, rnea_at_last_state};
 pub use spatial::{Force, Inertia, InertiaOrigin, Motion, Se3};
 pub use urdf::{model_from_urdf_file, model_from_urdf_str, RootJoint};

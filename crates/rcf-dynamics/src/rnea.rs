@@ -56,6 +56,27 @@ pub fn nonlinear_effects_at_placements<'d>(
     Ok(&data.nle)
 }
 
+/// [`rnea`] at the state `(q, v)` of the last [`rnea`], [`nonlinear_effects`] or
+/// [`nonlinear_effects_at_placements`] call on `data`, with new accelerations `a`: the same
+/// result, to the last bit, as `rnea(q, v, a)`, reusing that call's placements, twists and
+/// velocity products (`parent_x_joint`, `v`, `c`, `velocity_force`) instead of recomputing them.
+/// Nothing may have rewritten those since (the Jacobian and frame calls do not; every other
+/// algorithm that takes `q` or `v` does). Writes `data.tau` and returns it.
+pub fn rnea_at_last_state<'d>(model: &Model, data: &'d mut Data, a: &[f64]) -> Result<&'d nalgebra::DVector<f64>> {
+    check_len("a", model.nv, a.len())?;
+    check_data(model, data)?;
+    let a_world = Motion { lin: -model.gravity, ang: Vector3::zeros() };
+    for (i, j) in model.joints.iter().enumerate() {
+        let sa = j.jtype.motion(&a[j.idx_v..j.idx_v + j.nv()]);
+        let a_parent = j.parent.map_or(a_world, |p| data.a_gf[p]);
+        let ai = data.parent_x_joint[i].inv_act_motion(&a_parent) + sa + data.c[i];
+        data.a_gf[i] = ai;
+        data.f[i] = j.inertia.mul_motion(&ai) + data.velocity_force[i];
+    }
+    backward_pass(model, data);
+    Ok(&data.tau)
+}
+
 /// Generalised gravity `g(q)` (= RNEA with `v = a = 0`). Writes `data.g`.
 pub fn generalized_gravity<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d nalgebra::DVector<f64>> {
     check_len("q", model.nq, q.len())?;
@@ -100,14 +121,23 @@ pub(crate) fn rnea_impl(
             None => (Motion::zero(), a_world),
         };
         let vi = x.inv_act_motion(&v_parent) + sm;
-        let ai = x.inv_act_motion(&a_parent) + sa + vi.cross_motion(&sm);
+        let ci = vi.cross_motion(&sm);
+        let ai = x.inv_act_motion(&a_parent) + sa + ci;
         data.v[i] = vi;
         data.joint_motion[i] = sm;
+        data.c[i] = ci;
         data.a_gf[i] = ai;
         let h = j.inertia.mul_motion(&vi);
-        data.f[i] = j.inertia.mul_motion(&ai) + vi.cross_force(&h);
+        let fv = vi.cross_force(&h);
+        data.velocity_force[i] = fv;
+        data.f[i] = j.inertia.mul_motion(&ai) + fv;
     }
-    // Backward pass: project on the joint axes, pass the rest to the parent.
+    backward_pass(model, data);
+}
+
+/// The backward pass of RNEA: each body's force `f` projected on its joint's axes (`tau`), the
+/// rest passed to the parent.
+fn backward_pass(model: &Model, data: &mut Data) {
     for i in (0..model.njoints()).rev() {
         let j = &model.joints[i];
         let fi = data.f[i];

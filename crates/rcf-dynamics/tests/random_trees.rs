@@ -183,6 +183,33 @@ fn nonlinear_effects_and_gravity_are_rnea_special_cases() {
 }
 
 #[test]
+fn rnea_at_last_state_equals_rnea_bit_for_bit() {
+    for seed in 0..SEEDS {
+        let (t, mut r) = tree(seed);
+        let m = &t.model;
+        let mut d = Data::new(m);
+        let q = random_q(m, &mut r);
+        let v = random_vec(&mut r, m.nv, 1.0);
+        let (a1, a2) = (random_vec(&mut r, m.nv, 2.0), random_vec(&mut r, m.nv, 2.0));
+        let expected = rnea(m, &mut d, &q, &v, &a2).unwrap().clone();
+        // After an rnea, an nle and an nle at placements at (q, v), and with a Jacobian call in
+        // between (it leaves the velocity terms alone): the same bits, signed zeros included.
+        let mut bits = Vec::new();
+        rnea(m, &mut d, &q, &v, &a1).unwrap();
+        bits.push(rnea_at_last_state(m, &mut d, &a2).unwrap().map(f64::to_bits));
+        nonlinear_effects(m, &mut d, &q, &v).unwrap();
+        compute_joint_jacobians_at_placements(m, &mut d).unwrap();
+        bits.push(rnea_at_last_state(m, &mut d, &a2).unwrap().map(f64::to_bits));
+        crba(m, &mut d, &q).unwrap();
+        nonlinear_effects_at_placements(m, &mut d, &v).unwrap();
+        bits.push(rnea_at_last_state(m, &mut d, &a2).unwrap().map(f64::to_bits));
+        for (k, b) in bits.iter().enumerate() {
+            assert_eq!(b, &expected.map(f64::to_bits), "seed {seed}, case {k}");
+        }
+    }
+}
+
+#[test]
 fn frame_jacobians_equal_frame_velocities_and_finite_differences() {
     let mut worst_jv = Worst::new("J v vs frame_velocity, three frames (scaled)");
     let mut worst_fd = Worst::new("LocalWorldAligned J columns vs central differences (scaled)");
