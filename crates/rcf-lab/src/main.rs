@@ -456,9 +456,15 @@ fn run() -> Result<()> {
                 cadence: if fixed { CadenceMode::Fixed } else { CadenceMode::FromSpeed },
                 ..defaults
             };
+            // The heading hold keeps a commanded straight line straight (`rcf speed` uses it too).
+            let heading_gain = Some(rcf_lab::speed::HEADING_GAIN);
             let mut cl = match &robot {
-                Some(r) => r.on_flat_ground()?,
-                None => rcf_lab::closed_loop::hyq_on_flat_ground(ControllerParams::default())?,
+                Some(r) => r.on(
+                    rcf_sim::Terrain::default(),
+                    ControllerParams { heading_gain, ..r.controller_params() },
+                    r.sim_config(),
+                )?,
+                None => rcf_lab::closed_loop::hyq_on_flat_ground(ControllerParams { heading_gain, ..Default::default() })?,
             };
             let stand = cl.run_and_measure(0.5, 2.0)?;
             outln!("standing up 2 s: height {:.4} m, fell {}", stand.mean_height, stand.fell);
