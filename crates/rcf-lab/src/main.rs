@@ -464,7 +464,9 @@ fn run() -> Result<()> {
                     ControllerParams { heading_gain, ..r.controller_params() },
                     r.sim_config(),
                 )?,
-                None => rcf_lab::closed_loop::hyq_on_flat_ground(ControllerParams { heading_gain, ..Default::default() })?,
+                None => {
+                    rcf_lab::closed_loop::hyq_on_flat_ground(ControllerParams { heading_gain, ..Default::default() })?
+                }
             };
             let stand = cl.run_and_measure(0.5, 2.0)?;
             outln!("standing up 2 s: height {:.4} m, fell {}", stand.mean_height, stand.fell);
