@@ -74,39 +74,7 @@ enum Command {
     /// Without `--frequency`, `--duty-factor` and `--step-height` the cadence follows the speed
     /// (rcf_control::cadence: the paper's trot up to 0.35 m/s, the flying trot at 1.3 m/s, a
     /// running trot at 3 m/s); with any of them it is fixed, the others at their defaults.
-    Walk {
-        /// A shipped robot (hyq, anymal_c, a1, solo12) or a robot file (*.toml). Its defaults of
-        /// `--vx`, `--frequency` and `--step-height` are HyQ's scaled by Froude number.
-        #[arg(long)]
-        robot: Option<String>,
-        /// Gait: trot, walk, pace or bound.
-        #[arg(long, default_value = "trot")]
-        gait: String,
-        /// Forward velocity (m/s) [default: 0.35, HyQ's; scaled for `--robot`].
-        #[arg(long)]
-        vx: Option<f64>,
-        /// Lateral velocity (m/s).
-        #[arg(long, default_value_t = 0.0)]
-        vy: f64,
-        /// Yaw rate (rad/s).
-        #[arg(long, default_value_t = 0.0)]
-        yaw_rate: f64,
-        /// Step frequency (Hz) [default: from the speed; with another cadence flag 1.604, HyQ's,
-        /// scaled for `--robot`].
-        #[arg(long)]
-        frequency: Option<f64>,
-        /// Duty factor [default: from the speed; with another cadence flag 0.55].
-        #[arg(long)]
-        duty_factor: Option<f64>,
-        /// Step height (m) [default: from the speed; with another cadence flag 0.08, HyQ's,
-        /// scaled for `--robot`].
-        #[arg(long)]
-        step_height: Option<f64>,
-        /// Seconds of walking, in (2, 3600] (the metrics are measured from t = 4 s, 2 s into the
-        /// walk).
-        #[arg(long, default_value_t = 20.0)]
-        duration: f64,
-    },
+    Walk(WalkArgs),
     /// The speed table: HyQ trots on flat ground at each commanded forward velocity with the
     /// cadence following the speed; prints and writes DIR/speed.md (speed, tracking error,
     /// roll/pitch, velocity-estimate error, slip, cost of transport) and DIR/speed.svg.
@@ -201,6 +169,42 @@ enum Command {
         #[arg(long, default_value_t = 8080)]
         port: u16,
     },
+}
+
+/// The options of `rcf walk`.
+#[derive(Args)]
+struct WalkArgs {
+    /// A shipped robot (hyq, anymal_c, a1, solo12) or a robot file (*.toml). Its defaults of
+    /// `--vx`, `--frequency` and `--step-height` are HyQ's scaled by Froude number.
+    #[arg(long)]
+    robot: Option<String>,
+    /// Gait: trot, walk, pace or bound.
+    #[arg(long, default_value = "trot")]
+    gait: String,
+    /// Forward velocity (m/s) [default: 0.35, HyQ's; scaled for `--robot`].
+    #[arg(long)]
+    vx: Option<f64>,
+    /// Lateral velocity (m/s).
+    #[arg(long, default_value_t = 0.0)]
+    vy: f64,
+    /// Yaw rate (rad/s).
+    #[arg(long, default_value_t = 0.0)]
+    yaw_rate: f64,
+    /// Step frequency (Hz) [default: from the speed; with another cadence flag 1.604, HyQ's,
+    /// scaled for `--robot`].
+    #[arg(long)]
+    frequency: Option<f64>,
+    /// Duty factor [default: from the speed; with another cadence flag 0.55].
+    #[arg(long)]
+    duty_factor: Option<f64>,
+    /// Step height (m) [default: from the speed; with another cadence flag 0.08, HyQ's,
+    /// scaled for `--robot`].
+    #[arg(long)]
+    step_height: Option<f64>,
+    /// Seconds of walking, in (2, 3600] (the metrics are measured from t = 4 s, 2 s into the
+    /// walk).
+    #[arg(long, default_value_t = 20.0)]
+    duration: f64,
 }
 
 #[derive(Args)]
@@ -390,6 +394,74 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
     e.chain().any(|c| c.downcast_ref::<std::io::Error>().is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe))
 }
 
+/// `rcf walk`: stand up, walk with the command, print the measured gait.
+fn walk(args: WalkArgs) -> Result<()> {
+    use rcf_control::cadence::CadenceMode;
+    use rcf_control::controller::{Command as Cmd, ControllerParams};
+    let WalkArgs { robot, gait, vx, vy, yaw_rate, frequency, duty_factor, step_height, duration } = args;
+    anyhow::ensure!(
+            duration.is_finite() && duration > 2.0 && duration <= 3600.0,
+            "--duration: expected a walking time in (2, 3600] s (the metrics are measured from t = 4 s, 2 s into the walk), found {duration}"
+        );
+    let gait = rcf_control::cpg::Gait::from_name(&gait)?;
+    let robot = robot.map(|r| rcf_lab::robot::Robot::named_or_file(&r)).transpose()?;
+    let defaults = robot.as_ref().map_or(Cmd::default(), |r| r.command());
+    let fixed = frequency.is_some() || duty_factor.is_some() || step_height.is_some();
+    let cmd = Cmd {
+        walk: true,
+        gait,
+        step_height: step_height.unwrap_or(defaults.step_height),
+        duty_factor: duty_factor.unwrap_or(defaults.duty_factor),
+        step_frequency_hz: frequency.unwrap_or(defaults.step_frequency_hz),
+        forward_velocity: vx.unwrap_or_else(|| robot.as_ref().map_or(0.35, |r| r.froude_speed(0.35))),
+        lateral_velocity: vy,
+        yaw_rate,
+        cadence: if fixed { CadenceMode::Fixed } else { CadenceMode::FromSpeed },
+        ..defaults
+    };
+    // The heading hold keeps a commanded straight line straight (`rcf speed` uses it too).
+    let heading_gain = Some(rcf_lab::speed::HEADING_GAIN);
+    let mut cl = match &robot {
+        Some(r) => r.on(
+            rcf_sim::Terrain::default(),
+            ControllerParams { heading_gain, ..r.controller_params() },
+            r.sim_config(),
+        )?,
+        None => rcf_lab::closed_loop::hyq_on_flat_ground(ControllerParams { heading_gain, ..Default::default() })?,
+    };
+    let stand = cl.run_and_measure(0.5, 2.0)?;
+    outln!("standing up 2 s: height {:.4} m, fell {}", stand.mean_height, stand.fell);
+    cl.controller.set_command(cmd)?;
+    // The cadence walked at the target speed (the rule's, once the velocity has ramped up).
+    let target = cmd.with_cadence_at(
+        rcf_control::cadence::command_speed(
+            cmd.forward_velocity,
+            vy,
+            yaw_rate,
+            cl.controller.params().command_limits.yaw_lever_arm,
+        ),
+        cl.controller.params().stance_height,
+    );
+    let (duty_factor, frequency) = (target.duty_factor, target.step_frequency_hz);
+    let t0 = std::time::Instant::now();
+    let m = cl.run_and_measure(4.0, 2.0 + duration)?;
+    let wall = t0.elapsed().as_secs_f64();
+    outln!("walking {duration} s ({gait:?}), measured from t = 4 s:");
+    outln!("  fell:             {}", m.fell);
+    outln!(
+        "  speed:            forward {:.3} m/s, lateral {:.3} m/s, yaw {:.3} rad/s",
+        m.mean_forward_speed,
+        m.mean_lateral_speed,
+        m.mean_yaw_rate
+    );
+    outln!("  max |roll|/|pitch|: {:.2} / {:.2} deg", m.max_roll.to_degrees(), m.max_pitch.to_degrees());
+    outln!("  duty factor:      {:.3} (commanded {duty_factor})", m.duty_factor);
+    outln!("  step frequency:   {:.3} Hz (commanded {frequency:.3})", m.step_frequency_hz);
+    outln!("  base height:      {:.4} ± {:.4} m", m.mean_height, m.height_std);
+    outln!("  wall time:        {wall:.2} s ({:.0}x real time)", duration / wall);
+    Ok(())
+}
+
 fn run() -> Result<()> {
     let cli = Cli::parse();
     match cli.command {
@@ -433,72 +505,7 @@ fn run() -> Result<()> {
                 r.seconds
             );
         }
-        Command::Walk { robot, gait, vx, vy, yaw_rate, frequency, duty_factor, step_height, duration } => {
-            use rcf_control::cadence::CadenceMode;
-            use rcf_control::controller::{Command as Cmd, ControllerParams};
-            anyhow::ensure!(
-                duration.is_finite() && duration > 2.0 && duration <= 3600.0,
-                "--duration: expected a walking time in (2, 3600] s (the metrics are measured from t = 4 s, 2 s into the walk), found {duration}"
-            );
-            let gait = rcf_control::cpg::Gait::from_name(&gait)?;
-            let robot = robot.map(|r| rcf_lab::robot::Robot::named_or_file(&r)).transpose()?;
-            let defaults = robot.as_ref().map_or(Cmd::default(), |r| r.command());
-            let fixed = frequency.is_some() || duty_factor.is_some() || step_height.is_some();
-            let cmd = Cmd {
-                walk: true,
-                gait,
-                step_height: step_height.unwrap_or(defaults.step_height),
-                duty_factor: duty_factor.unwrap_or(defaults.duty_factor),
-                step_frequency_hz: frequency.unwrap_or(defaults.step_frequency_hz),
-                forward_velocity: vx.unwrap_or_else(|| robot.as_ref().map_or(0.35, |r| r.froude_speed(0.35))),
-                lateral_velocity: vy,
-                yaw_rate,
-                cadence: if fixed { CadenceMode::Fixed } else { CadenceMode::FromSpeed },
-                ..defaults
-            };
-            // The heading hold keeps a commanded straight line straight (`rcf speed` uses it too).
-            let heading_gain = Some(rcf_lab::speed::HEADING_GAIN);
-            let mut cl = match &robot {
-                Some(r) => r.on(
-                    rcf_sim::Terrain::default(),
-                    ControllerParams { heading_gain, ..r.controller_params() },
-                    r.sim_config(),
-                )?,
-                None => {
-                    rcf_lab::closed_loop::hyq_on_flat_ground(ControllerParams { heading_gain, ..Default::default() })?
-                }
-            };
-            let stand = cl.run_and_measure(0.5, 2.0)?;
-            outln!("standing up 2 s: height {:.4} m, fell {}", stand.mean_height, stand.fell);
-            cl.controller.set_command(cmd)?;
-            // The cadence walked at the target speed (the rule's, once the velocity has ramped up).
-            let target = cmd.with_cadence_at(
-                rcf_control::cadence::command_speed(
-                    cmd.forward_velocity,
-                    vy,
-                    yaw_rate,
-                    cl.controller.params().command_limits.yaw_lever_arm,
-                ),
-                cl.controller.params().stance_height,
-            );
-            let (duty_factor, frequency) = (target.duty_factor, target.step_frequency_hz);
-            let t0 = std::time::Instant::now();
-            let m = cl.run_and_measure(4.0, 2.0 + duration)?;
-            let wall = t0.elapsed().as_secs_f64();
-            outln!("walking {duration} s ({gait:?}), measured from t = 4 s:");
-            outln!("  fell:             {}", m.fell);
-            outln!(
-                "  speed:            forward {:.3} m/s, lateral {:.3} m/s, yaw {:.3} rad/s",
-                m.mean_forward_speed,
-                m.mean_lateral_speed,
-                m.mean_yaw_rate
-            );
-            outln!("  max |roll|/|pitch|: {:.2} / {:.2} deg", m.max_roll.to_degrees(), m.max_pitch.to_degrees());
-            outln!("  duty factor:      {:.3} (commanded {duty_factor})", m.duty_factor);
-            outln!("  step frequency:   {:.3} Hz (commanded {frequency:.3})", m.step_frequency_hz);
-            outln!("  base height:      {:.4} ± {:.4} m", m.mean_height, m.height_std);
-            outln!("  wall time:        {wall:.2} s ({:.0}x real time)", duration / wall);
-        }
+        Command::Walk(args) => walk(args)?,
         Command::Speed { speeds, duration, out } => {
             anyhow::ensure!(
                 duration.is_finite() && duration > 2.0 && duration <= 3600.0,
