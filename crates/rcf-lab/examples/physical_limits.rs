@@ -19,6 +19,14 @@ fn main() -> anyhow::Result<()> {
     println!("  without the flywheel credit {:.0} N", l.lateral_push_without_flywheel_n);
     println!("  diagonal estimate (not a bound) {:.0} N", l.lateral_push_diagonal_n);
     println!("  held for ever on the best single foothold {:.0} N", l.static_push_n);
+    if let (Some(c), Some(d), Some(w)) =
+        (l.lateral_push_clamped_n, l.lateral_push_clamped_diagonal_n, setup.step_workspace)
+    {
+        println!(
+            "  footholds inside the controller's step workspace (±{:.2} m lateral, ±{:.2} m sagittal, ≥ {:.2} m from the centre line): {c:.0} N, diagonal estimate {d:.0} N",
+            w.lateral, w.sagittal, w.min_midline_distance
+        );
+    }
     let a = l.lateral_at_limit;
     println!(
         "  at the limit: {:?} {:.2} s after the push start; travel {:.2} m, peak speed {:.2} m/s, longest step {:.2} m",

@@ -6,7 +6,7 @@ use rcf_control::controller::ControllerParams;
 use rcf_dynamics::hyq;
 use rcf_lab::experiments::{trotting_in_place, PushSpec, Warmup};
 use rcf_lab::limits::geometry::StandingGeometry;
-use rcf_lab::limits::{physical_limits, reach, LimitError, LimitSetup, PhysicalLimits, FALL_ROLL};
+use rcf_lab::limits::{physical_limits, reach, LimitError, LimitSetup, PhysicalLimits, StepWorkspace, FALL_ROLL};
 
 fn hyq_limits(setup: &LimitSetup) -> PhysicalLimits {
     physical_limits(&hyq::model(), setup).unwrap()
@@ -41,6 +41,33 @@ fn hyq_limits_hang_together() {
     // footholds.
     let (stance, furthest) = (l.stance_radius_m.iter().fold(0.0f64, |a, &b| a.max(b)), l.max_radius_m);
     assert!(l.yaw_torque_1s_nm > l.friction_force_n * stance && l.yaw_torque_1s_nm < l.friction_force_n * furthest);
+}
+
+#[test]
+fn the_step_workspace_only_takes_footholds_away() {
+    let setup = LimitSetup::hyq(&hyq::model());
+    let l = hyq_limits(&setup);
+    let (clamped, clamped_diagonal) = (l.lateral_push_clamped_n.unwrap(), l.lateral_push_clamped_diagonal_n.unwrap());
+    eprintln!(
+        "clamped {clamped:.1} N (bound {:.1}), diagonal {clamped_diagonal:.1} N ({:.1})",
+        l.lateral_push_1s_n, l.lateral_push_diagonal_n
+    );
+    // The controller's clamps cut the reach: both variants fall, each below its unclamped one.
+    assert!(clamped < l.lateral_push_1s_n - 1.0);
+    assert!(clamped_diagonal < l.lateral_push_diagonal_n - 1.0);
+    assert!(clamped_diagonal < clamped);
+    // A workspace wider than the legs' reach (bar the centre line) lies between the two.
+    let wide = StepWorkspace { lateral: 5.0, sagittal: f64::INFINITY, min_midline_distance: 0.0 };
+    let w = hyq_limits(&LimitSetup { step_workspace: Some(wide), ..setup.clone() });
+    let (wc, wd) = (w.lateral_push_clamped_n.unwrap(), w.lateral_push_clamped_diagonal_n.unwrap());
+    eprintln!("wide: {wc:.1} N, diagonal {wd:.1} N");
+    assert!(clamped < wc && wc <= l.lateral_push_1s_n + 0.02, "{wc}");
+    assert!(clamped_diagonal < wd && wd <= l.lateral_push_diagonal_n + 0.02, "{wd}");
+    // None: not computed; a negative clamp: a clear error.
+    assert_eq!(hyq_limits(&LimitSetup { step_workspace: None, ..setup.clone() }).lateral_push_clamped_n, None);
+    let bad = StepWorkspace { lateral: -0.1, ..wide };
+    let err = physical_limits(&hyq::model(), &LimitSetup { step_workspace: Some(bad), ..setup }).unwrap_err();
+    assert!(err.to_string().contains("step_workspace.lateral"), "{err}");
 }
 
 #[test]

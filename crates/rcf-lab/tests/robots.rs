@@ -325,6 +325,7 @@ fn the_mass_scaled_push_is_far_below_every_robots_physical_limit() {
             friction: r.sim_config().contact.friction,
             push_point,
             push_duration: 0.8,
+            step_workspace: None,
         };
         let l = physical_limits(&r.model, &setup).unwrap();
         let ratio = 100.0 * r.scale.mass / l.lateral_push_1s_n;

@@ -69,6 +69,10 @@
 //! 6. **Slow recoveries count.** The velocity may take up to ten seconds to reach zero (the
 //!    simulator watches for four).
 //!
+//! The **clamped variants** (`lateral_push_clamped_n`, `lateral_push_clamped_diagonal_n`) keep
+//! every foothold inside the controller's capture-step box ([`StepWorkspace`]): they bound what
+//! the push-recovery block's own clamps leave, not what the robot can do.
+//!
 //! The **diagonal estimate** (`lateral_push_diagonal_n`) is the same model (credit included)
 //! with each pair's centre of pressure held on its diagonal at the centre of mass's forward
 //! coordinate — no pitching and no forward motion, as in a trot in place — at the furthest point
@@ -106,6 +110,8 @@
 //! | lateral push, 1 s (either pair's swing start) | **797 N** |
 //! | — without the flywheel credit | 752 N |
 //! | — diagonal estimate (not a bound) | 516 N |
+//! | — footholds inside the push-recovery clamps (±0.25 m lateral, ±0.2 m sagittal, ≥ 0.03 m from the centre line) | 728 N |
+//! | — the same, diagonal estimate | 377 N |
 //! | yaw torque, 1 s, rotation stopped within the push | **557 N·m** |
 //! | m, z_0, ω | 86.8 kg, 0.554 m, 4.21 rad/s |
 //! | period, first touchdown after the push start | 0.623 s, 0.281 s |
@@ -212,6 +218,52 @@ pub struct LimitSetup {
     pub push_point: Vector3<f64>,
     /// Push duration \[s\].
     pub push_duration: f64,
+    /// The controller's capture-step workspace, for the clamped variants of the lateral limit
+    /// (`None`: they are not computed).
+    pub step_workspace: Option<StepWorkspace>,
+}
+
+/// The box a capture step may land in, as the controller clamps it
+/// ([`rcf_control::push_recovery::PushRecoveryParams`]): around each nominal foothold, at most
+/// `lateral` \[m\] sideways and `sagittal` \[m\] forward or back, and at least
+/// `min_midline_distance` \[m\] from the centre line on the foot's own side (measured here from
+/// the centre of mass's line, which is the centre line for a left–right symmetric robot).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepWorkspace {
+    /// Largest lateral offset from the nominal foothold \[m\] (`max_offset`).
+    pub lateral: f64,
+    /// Largest forward or backward offset \[m\] (`sagittal_max_offset`; infinite when off).
+    pub sagittal: f64,
+    /// Smallest distance from the centre line \[m\] (`min_midline_distance`).
+    pub min_midline_distance: f64,
+}
+
+impl StepWorkspace {
+    /// The controller's default clamps (HyQ's: ±0.25 m lateral, ±0.2 m sagittal, 0.03 m).
+    pub fn controller_default() -> Self {
+        let p = rcf_control::push_recovery::PushRecoveryParams::default();
+        Self {
+            lateral: p.max_offset,
+            sagittal: p.sagittal_max_offset.unwrap_or(f64::INFINITY),
+            min_midline_distance: p.min_midline_distance,
+        }
+    }
+
+    /// The lateral interval (from the centre of mass) of the box around `nominal` `[x, y]`.
+    fn lateral_interval(&self, nominal: &[f64; 2]) -> Interval {
+        let (lo, hi) = (nominal[1] - self.lateral, nominal[1] + self.lateral);
+        if nominal[1] >= 0.0 {
+            Interval { min: lo.max(self.min_midline_distance), max: hi }
+        } else {
+            Interval { min: lo, max: hi.min(-self.min_midline_distance) }
+        }
+    }
+
+    /// Whether the foothold `p` lies in the box around `nominal`.
+    fn contains(&self, nominal: &[f64; 2], p: &[f64; 2]) -> bool {
+        let i = self.lateral_interval(nominal);
+        (p[0] - nominal[0]).abs() <= self.sagittal && i.min <= p[1] && p[1] <= i.max
+    }
 }
 
 impl LimitSetup {
@@ -235,6 +287,7 @@ impl LimitSetup {
             friction: rcf_sim::SimConfig::default().contact.friction,
             push_point: push.point,
             push_duration: push.duration,
+            step_workspace: Some(StepWorkspace::controller_default()),
         }
     }
 
@@ -250,6 +303,18 @@ impl LimitSetup {
         check("foot_radius", self.foot_radius, self.foot_radius >= 0.0, "≥ 0 m")?;
         for xy in self.stance.iter().flatten() {
             check("stance", *xy, true, "finite")?;
+        }
+        if let Some(w) = &self.step_workspace {
+            check("step_workspace.lateral", w.lateral, w.lateral >= 0.0, "≥ 0 m")?;
+            // Infinite: no sagittal clamp.
+            let sagittal = if w.sagittal == f64::INFINITY { 0.0 } else { w.sagittal };
+            check("step_workspace.sagittal", sagittal, sagittal >= 0.0, "≥ 0 m or infinite")?;
+            check(
+                "step_workspace.min_midline_distance",
+                w.min_midline_distance,
+                w.min_midline_distance >= 0.0,
+                "≥ 0 m",
+            )?;
         }
         check("push_duration", self.push_duration, self.push_duration > 0.0, "> 0 s")
     }
@@ -274,6 +339,12 @@ pub struct PhysicalLimits {
     pub diagonal_reach_m: [f64; 2],
     /// The lateral limit without the flywheel credit \[N\].
     pub lateral_push_without_flywheel_n: f64,
+    /// The lateral limit with every foothold inside the controller's capture-step workspace
+    /// ([`LimitSetup::step_workspace`]; `None` without one) \[N\]: not a bound on physics but on
+    /// what the push-recovery block's clamps leave, in the same optimistic model.
+    pub lateral_push_clamped_n: Option<f64>,
+    /// The diagonal estimate with the footholds inside that workspace \[N\].
+    pub lateral_push_clamped_diagonal_n: Option<f64>,
     /// The largest push held for ever on the best single foothold, `m g min(μ, b / z_0)` \[N\].
     pub static_push_n: f64,
     /// The largest 1 s yaw torque (N·m) whose rotation any foot placement can stop within the
@@ -328,7 +399,7 @@ pub fn physical_limits(model: &Model, setup: &LimitSetup) -> Result<PhysicalLimi
     let reach = [0, 1, 2, 3].map(|j| workspaces[j].reach);
     let schedule = TrotSchedule::new(setup.step_frequency_hz, setup.duty_factor)?;
     let lateral = lateral_model(&geometry, &reach, schedule, setup);
-    let lat = lateral_limits(&lateral, &workspaces, &setup.stance)?;
+    let lat = lateral_limits(&lateral, &workspaces, &setup.stance, setup.step_workspace.as_ref())?;
     let yaw = yaw_model(&geometry, &reach, schedule, setup);
     let yaw_torque_by_pair_nm = [yaw.heading_hold_limit(0), yaw.heading_hold_limit(1)];
     let lateral_reach_m = reach.iter().map(|r| r.lateral_max).fold(f64::NEG_INFINITY, f64::max);
@@ -340,6 +411,8 @@ pub fn physical_limits(model: &Model, setup: &LimitSetup) -> Result<PhysicalLimi
         lateral_push_diagonal_n: lat.diagonal,
         diagonal_reach_m: lat.diagonal_reach,
         lateral_push_without_flywheel_n: lat.without_flywheel,
+        lateral_push_clamped_n: lat.clamped.map(|c| c[0]),
+        lateral_push_clamped_diagonal_n: lat.clamped.map(|c| c[1]),
         static_push_n: m * g * setup.friction.min(lateral_reach_m / z0),
         yaw_torque_1s_nm: yaw_torque_by_pair_nm[0].max(yaw_torque_by_pair_nm[1]),
         yaw_torque_by_pair_nm,
@@ -369,26 +442,71 @@ struct LateralLimits {
     diagonal: f64,
     diagonal_reach: [f64; 2],
     without_flywheel: f64,
+    /// With the step workspace: the limit and its diagonal estimate.
+    clamped: Option<[f64; 2]>,
 }
 
-/// Step 4: the lateral limit per push timing, the run at the limit, and the two variants (the
-/// diagonal estimate, and the bound without the flywheel credit).
+/// Step 4: the lateral limit per push timing, the run at the limit, and the variants (the
+/// diagonal estimate, the bound without the flywheel credit, and with a step workspace both of
+/// the first two with the footholds inside it).
 fn lateral_limits(
     lateral: &LateralModel,
     workspaces: &[Workspace],
     stance: &[[f64; 2]; 4],
+    step_workspace: Option<&StepWorkspace>,
 ) -> Result<LateralLimits, LimitError> {
     let larger = |m: &LateralModel| -> Result<f64, LimitError> { Ok(m.largest_push(0)?.max(m.largest_push(1)?)) };
     let by_pair = [lateral.largest_push(0)?, lateral.largest_push(1)?];
     let first = if by_pair[0] >= by_pair[1] { 0 } else { 1 };
     let (diagonal, diagonal_reach) = diagonal_model(lateral, workspaces, stance);
+    let clamped = match step_workspace {
+        Some(w) => {
+            let (model, inside) = clamped_model(lateral, workspaces, stance, w);
+            Some([larger(&model)?, larger(&diagonal_model(&model, &inside, stance).0)?])
+        }
+        None => None,
+    };
     Ok(LateralLimits {
         by_pair,
         at_limit: lateral.simulate(by_pair[first], first),
         diagonal: larger(&diagonal)?,
         diagonal_reach,
         without_flywheel: larger(&LateralModel { flywheel_credit: 0.0, ..lateral.clone() })?,
+        clamped,
     })
+}
+
+/// Step 4's clamped variant: `lateral` with each foot's reach cut to the step workspace around
+/// its nominal foothold, and the workspaces' footholds inside it (for the diagonal estimate). A
+/// foot whose workspace and box do not meet keeps its nominal foothold only.
+fn clamped_model(
+    lateral: &LateralModel,
+    workspaces: &[Workspace],
+    stance: &[[f64; 2]; 4],
+    w: &StepWorkspace,
+) -> (LateralModel, Vec<Workspace>) {
+    let mut m = lateral.clone();
+    let inside: Vec<Workspace> = workspaces
+        .iter()
+        .zip(stance)
+        .enumerate()
+        .map(|(j, (ws, nominal))| {
+            let b = w.lateral_interval(nominal);
+            let r = lateral.reach[j];
+            m.reach[j] = if r.max < b.min || b.max < r.min {
+                Interval { min: nominal[1], max: nominal[1] }
+            } else {
+                Interval { min: r.min.max(b.min), max: r.max.min(b.max) }
+            };
+            let mut footholds: Vec<[f64; 2]> =
+                ws.footholds.iter().copied().filter(|p| w.contains(nominal, p)).collect();
+            if footholds.is_empty() {
+                footholds.push(*nominal);
+            }
+            Workspace { reach: ws.reach, footholds }
+        })
+        .collect();
+    (m, inside)
 }
 
 /// Step 2: each foot's workspace at its standing height.

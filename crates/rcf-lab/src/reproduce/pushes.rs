@@ -127,6 +127,10 @@ pub fn limits() -> Result<Limits> {
         lateral_push_1s_n: l.lateral_push_1s_n,
         lateral_push_by_pair_n: l.lateral_push_by_pair_n,
         lateral_push_diagonal_n: l.lateral_push_diagonal_n,
+        lateral_push_clamped_n: match (l.lateral_push_clamped_n, l.lateral_push_clamped_diagonal_n) {
+            (Some(c), Some(d)) => [c, d],
+            _ => anyhow::bail!("the physical limits: HyQ's setup has a step workspace, but no clamped limit came back"),
+        },
         yaw_torque_1s_nm: l.yaw_torque_1s_nm,
     })
 }

@@ -316,12 +316,17 @@ fn physical_limit(l: &LateralPushes, limits: &Limits) -> String {
          trunk's side centre): no controller on this robot and trot can recover a 1 s lateral push above \
          {:.0} N (from LF/RH's swing start {:.0} N, from RF/LH's {:.0} N; with each pair's centre of pressure \
          kept on its diagonal, an estimate and not a bound, {:.0} N), nor stop within the push the rotation of \
-         a 1 s yaw torque above {:.0} N·m. Measured margins over the limit: {}.\n\n",
+         a 1 s yaw torque above {:.0} N·m. The same model with every foothold inside the push-recovery \
+         block's clamps (`PushRecoveryParams`: max_offset, sagittal_max_offset, min_midline_distance) gives \
+         {:.0} N, and its diagonal estimate {:.0} N: the clamps cost the bound little, the diagonal a lot. \
+         Measured margins over the limit: {}.\n\n",
         limits.lateral_push_1s_n,
         limits.lateral_push_by_pair_n[0],
         limits.lateral_push_by_pair_n[1],
         limits.lateral_push_diagonal_n,
         limits.yaw_torque_1s_nm,
+        limits.lateral_push_clamped_n[0],
+        limits.lateral_push_clamped_n[1],
         ratios.join("; ")
     )
 }

@@ -40,6 +40,9 @@ pub struct Limits {
     /// An estimate, not a bound: the lateral limit with each pair's centre of pressure on its
     /// diagonal \[N\].
     pub lateral_push_diagonal_n: f64,
+    /// The lateral limit with the footholds inside the controller's capture-step workspace (its
+    /// clamps), and its diagonal estimate \[N\]: what the block's clamps leave, not physics.
+    pub lateral_push_clamped_n: [f64; 2],
     /// The largest 1 s yaw torque whose rotation any foot placement can stop within the push
     /// \[N·m\].
     pub yaw_torque_1s_nm: f64,

@@ -73,6 +73,10 @@ pub struct LimitsEntry {
     pub lateral_push_by_pair_n: [f64; 2],
     /// An estimate, not a bound: the centre of pressure kept on the diagonals \[N\].
     pub lateral_push_diagonal_n: f64,
+    /// The lateral limit with the footholds inside the push-recovery clamps \[N\].
+    pub lateral_push_clamped_n: f64,
+    /// Its diagonal estimate \[N\].
+    pub lateral_push_clamped_diagonal_n: f64,
 }
 
 /// The pairs, in the order of the results' per-pair arrays.
@@ -124,6 +128,8 @@ pub fn summary(res: &Results, rows: &[Row]) -> Summary {
             yaw_torque_1s_nm: lim.yaw_torque_1s_nm,
             lateral_push_by_pair_n: lim.lateral_push_by_pair_n,
             lateral_push_diagonal_n: lim.lateral_push_diagonal_n,
+            lateral_push_clamped_n: lim.lateral_push_clamped_n[0],
+            lateral_push_clamped_diagonal_n: lim.lateral_push_clamped_n[1],
         },
         stances: {
             let [splayed, narrow] = res.stance_fits();

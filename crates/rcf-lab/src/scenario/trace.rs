@@ -279,6 +279,17 @@ fn write_legs<W: Write>(
     Ok(())
 }
 
+/// The ground's moment about the vertical through the centre of mass `com` \[N·m\] from the
+/// simulated contacts, and the largest one friction `mu` allows them with their normal forces,
+/// `μ Σ f_n r` (`r` each point's horizontal distance from `com`): how much of its yaw grip the
+/// robot uses (ground truth, for a trace only).
+pub fn ground_yaw_moment(contacts: &[rcf_sim::ContactState], com: &Vector3<f64>, mu: f64) -> (f64, f64) {
+    contacts.iter().filter(|c| c.touching).fold((0.0, 0.0), |(m, cap), c| {
+        let r = c.point - com;
+        (m + r.x * c.force.y - r.y * c.force.x, cap + mu * c.normal_force * r.x.hypot(r.y))
+    })
+}
+
 /// `contacts`: the simulated contact points in world — the four feet always (a negative
 /// penetration is the clearance), every other point while it touches.
 fn write_contacts<W: Write>(out: &mut W, run: &ScenarioRun, feet: &[Option<usize>; 4]) -> io::Result<()> {
@@ -299,6 +310,11 @@ fn write_contacts<W: Write>(out: &mut W, run: &ScenarioRun, feet: &[Option<usize
             u8::from(c.slipping)
         )?;
     }
+    let (moment, capacity) = ground_yaw_moment(contacts, &w.truth().com, w.config().contact.friction);
+    writeln!(
+        out,
+        "    ground yaw moment about the CoM {moment:+.0} N·m; friction allows at most μ Σ f_n r = {capacity:.0} N·m"
+    )?;
     Ok(())
 }
 
@@ -341,4 +357,31 @@ fn write_torque_sources<W: Write>(out: &mut W, run: &ScenarioRun, legs: &[LegGeo
         writeln!(out, " N")?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rcf_sim::ContactState;
+
+    #[test]
+    fn the_ground_yaw_moment_is_taken_about_the_com_and_counts_touching_points_only() {
+        let com = Vector3::new(1.0, 2.0, 0.5);
+        let at = |x: f64, y: f64, f: Vector3<f64>, touching: bool| ContactState {
+            touching,
+            force: f,
+            normal_force: f.z,
+            point: com + Vector3::new(x, y, -0.5),
+            ..ContactState::default()
+        };
+        let contacts = [
+            // 0.5 m ahead pushing left: +50 N·m; 0.4 m to the left pushing forward: −40 N·m.
+            at(0.5, 0.0, Vector3::new(0.0, 100.0, 300.0), true),
+            at(0.0, 0.4, Vector3::new(100.0, 0.0, 200.0), true),
+            at(3.0, 0.0, Vector3::new(0.0, 1000.0, 1000.0), false),
+        ];
+        let (m, cap) = ground_yaw_moment(&contacts, &com, 0.8);
+        assert!((m - 10.0).abs() < 1e-12, "{m}");
+        assert!((cap - 0.8 * (300.0 * 0.5 + 200.0 * 0.4)).abs() < 1e-12, "{cap}");
+    }
 }
