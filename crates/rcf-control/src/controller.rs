@@ -995,7 +995,7 @@ impl Controller {
         self.state.heading_correction = self.hold_heading(&meas.imu);
         // Push recovery (Sec. IV-B, Eqs. 28–29) feeds the CPG's Δy_c.
         self.state.capture_offsets = self.capture_offsets(att.yaw_rate);
-        self.state.sagittal_offsets = self.sagittal_offsets();
+        self.state.sagittal_offsets = self.sagittal_offsets(att.yaw_rate);
         // Motion generation (Sec. III): CPG and output filters (Eqs. 1–9), kinematic adjustment
         // (III-B) and k⁻¹.
         let feet = self.foot_targets(meas.time)?;
@@ -1158,7 +1158,9 @@ impl Controller {
         let g = self.model.gravity.norm();
         let t_static: [f64; 4] = std::array::from_fn(|j| (-self.nominal.origins[j].z / g).max(0.0) * pr.gain);
         let (v, e) = (&self.state.base_velocity_h, &self.state.disturbance);
-        let motion = TrunkMotion { lateral_velocity: v.y, yaw_rate, lateral_disturbance: e.y, yaw_disturbance: e.z };
+        // With the stance balancing the sustained yaw torque, no foothold is asked to.
+        let yaw_disturbance = if pr.stance_yaw_balance { 0.0 } else { e.z };
+        let motion = TrunkMotion { lateral_velocity: v.y, yaw_rate, lateral_disturbance: e.y, yaw_disturbance };
         let d = capture_offsets_with(&motion, &t, &t_static, self.nominal.yaw_lever, pr.max_offset);
         let mut offsets = self.state.capture_offsets;
         for i in 0..4 {
@@ -1176,23 +1178,38 @@ impl Controller {
     /// The sagittal capture-point offsets of the swing legs (stance legs keep theirs), see
     /// [`PushRecoveryParams::sagittal_max_offset`]: `√(−z_0j/g)` times the estimated forward
     /// velocity less the commanded one, plus `h_j/g` times the sustained forward push
-    /// ([`PushRecoveryParams::disturbance_tau`]). Zero when push recovery or the option is off, or
-    /// not stepping.
-    fn sagittal_offsets(&self) -> [f64; 4] {
+    /// ([`PushRecoveryParams::disturbance_tau`]), plus the forward part of the yaw step at the
+    /// yaw rate `yaw_rate` \[rad/s\]. Zero when push recovery or the option is off, or not
+    /// stepping.
+    ///
+    /// DEVIATION (beyond Eqs. 28–29, docs/paper-map.md): the yaw capture step points along the
+    /// circle the leg's hip moves on about the trunk's vertical axis, not only sideways: the
+    /// paper's `Δy_yaw,j = ±√(−z_0j/g) I_bz/(m_b r) ψ̇` is its lateral part and
+    /// `Δx_yaw,j = −(y_j/x_j) Δy_yaw,j` its forward part (`x_j`, `y_j` the nominal foothold). A
+    /// sideways-only step moves one diagonal pair's feet toward each other (for a positive yaw
+    /// rate RF and LH both step toward the centre line) and shrinks the couple its tangential
+    /// forces make; a step along the circle moves every foot away from the centre. Measured
+    /// (Table I, 300 N·m from RF/LH's swing start, with the stance's yaw balance): sideways only,
+    /// the robot fell; along the circle, 77° (`examples/push_table.rs yaw`).
+    fn sagittal_offsets(&self, yaw_rate: f64) -> [f64; 4] {
         let pr = &self.params.push_recovery;
         let Some(max) = pr.sagittal_max_offset.filter(|_| self.stepping() && pr.enabled) else {
             return [0.0; 4];
         };
         let g = self.model.gravity.norm();
         let dv = self.state.base_velocity_h.x - self.state.velocity_command.x;
-        let a = self.state.disturbance.x;
+        let e = &self.state.disturbance;
+        let yaw_disturbance = if pr.stance_yaw_balance { 0.0 } else { e.z };
         std::array::from_fn(|j| {
             if self.state.stance[j] {
-                self.state.sagittal_offsets[j]
-            } else {
-                let h_over_g = (-self.nominal.origins[j].z / g).max(0.0);
-                ((h_over_g.sqrt() * dv + h_over_g * a) * pr.gain).clamp(-max, max)
+                return self.state.sagittal_offsets[j];
             }
+            let h_over_g = (-self.nominal.origins[j].z / g).max(0.0);
+            let o = &self.nominal.origins[j];
+            // −(y_j / x_j) times the yaw part of Δy_j (its sign: + front, − hind, that of x_j).
+            let along = -o.y / o.x.abs().max(1e-6);
+            let yaw = along * self.nominal.yaw_lever * (self.capture_factor(j) * yaw_rate + h_over_g * yaw_disturbance);
+            ((h_over_g.sqrt() * dv + h_over_g * e.x + yaw) * pr.gain).clamp(-max, max)
         })
     }
 
@@ -1514,15 +1531,37 @@ impl Controller {
     }
 
     /// The trunk acceleration the inverse dynamics asks for (`[linear, angular]` in the base
-    /// frame, the order of [`crate::coords::dynamics::BASE`]): while stepping with the
-    /// [`StanceModel::Pendulum`], the lateral and yaw acceleration of the paper's stance model
+    /// frame, the order of [`crate::coords::dynamics::BASE`]): while stepping, with the
+    /// [`StanceModel::Pendulum`] the lateral and yaw acceleration of the paper's stance model
     /// (Eqs. 18–23) for the stance feet at the joint positions `q` and the trunk rotation `rot`
-    /// (the base origin's acceleration, from the CoM's); zero otherwise.
+    /// (the base origin's acceleration, from the CoM's), and the stance's balance of a sustained
+    /// yaw torque ([`Self::yaw_balance`]); zero otherwise.
     fn base_acceleration(&self, q: &[f64; NJ], rot: &BaseRotation) -> [f64; 6] {
-        if !(self.stepping() && self.params.stance_model == StanceModel::Pendulum) {
+        if !self.stepping() {
             return [0.0; 6];
         }
         let r = &rot.r;
+        let com = r * Vector3::new(self.nominal.offset[0], self.nominal.offset[1], 0.0);
+        let pendulum = match self.params.stance_model {
+            StanceModel::Pendulum => self.pendulum_acceleration(q, r, &com),
+            StanceModel::Rigid => None,
+        };
+        let balance = self.yaw_balance();
+        if pendulum.is_none() && balance == 0.0 {
+            return [0.0; 6];
+        }
+        let (ay, yaw_acc) = pendulum.unwrap_or((0.0, 0.0));
+        // The CoM accelerates by (0, ÿ, 0); the trunk origin by that minus ψ̈ ẑ × (com − origin).
+        let angular = Vector3::new(0.0, 0.0, yaw_acc + balance);
+        let linear = Vector3::new(0.0, ay, 0.0) - angular.cross(&com);
+        let (lin_b, ang_b) = (r.transpose() * linear, r.transpose() * angular);
+        [lin_b.x, lin_b.y, lin_b.z, ang_b.x, ang_b.y, ang_b.z]
+    }
+
+    /// The paper's stance model (Eqs. 18–20): the CoM's lateral and the trunk's yaw acceleration
+    /// for the stance feet at `q`, the trunk rotation `r` and the CoM `com` (horizontal frame,
+    /// from the trunk origin). `None` with fewer than two stance legs.
+    fn pendulum_acceleration(&self, q: &[f64; NJ], r: &Matrix3<f64>, com: &Vector3<f64>) -> Option<(f64, f64)> {
         let feet: [Vector3<f64>; 4] = std::array::from_fn(|i| r * self.legs[i].forward(&leg_values(q, i)));
         // DEVIATION from Eqs. (18)–(20): each leg pivots above its ellipse origin (its nominal
         // foothold), at the hips' height, not at its hip. The paper's model stands on feet under
@@ -1535,18 +1574,22 @@ impl Controller {
             let o = self.nominal.origins[i];
             Vector3::new(o.x, o.y, (r * self.legs[i].hip).z)
         });
-        let com = r * Vector3::new(self.nominal.offset[0], self.nominal.offset[1], 0.0);
         let g = self.model.gravity.norm();
-        let Some((ay, yaw_acc)) =
-            pendulum_acceleration(&feet, &hips, &self.state.stance, &com, self.mass, self.nominal.yaw_inertia, g)
-        else {
-            return [0.0; 6];
-        };
-        // The CoM accelerates by (0, ÿ, 0); the trunk origin by that minus ψ̈ ẑ × (com − origin).
-        let angular = Vector3::new(0.0, 0.0, yaw_acc);
-        let linear = Vector3::new(0.0, ay, 0.0) - angular.cross(&com);
-        let (lin_b, ang_b) = (r.transpose() * linear, r.transpose() * angular);
-        [lin_b.x, lin_b.y, lin_b.z, ang_b.x, ang_b.y, ang_b.z]
+        pendulum_acceleration(&feet, &hips, &self.state.stance, com, self.mass, self.nominal.yaw_inertia, g)
+    }
+
+    /// The yaw acceleration \[rad/s²\] the stance adds to cancel the estimated sustained yaw
+    /// torque, `−α` ([`PushRecoveryParams::stance_yaw_balance`]; the external acceleration of
+    /// the last tick): with push recovery, its sustained-push estimate and the balance on, and at
+    /// least two stance legs (a couple); zero otherwise.
+    fn yaw_balance(&self) -> f64 {
+        let pr = &self.params.push_recovery;
+        let active = pr.enabled && pr.stance_yaw_balance && pr.disturbance_tau.is_some();
+        if active && self.state.stance.iter().filter(|&&s| s).count() >= 2 {
+            -self.state.disturbance.z
+        } else {
+            0.0
+        }
     }
 
     /// The rigid-body terms for the inverse dynamics and the touchdown estimate, in the
@@ -1937,18 +1980,18 @@ mod tests {
         c.state.sagittal_offsets = [0.01; 4];
         // On by default with the lab's ±0.2 m; `None` switches it off.
         assert_eq!(c.params.push_recovery.sagittal_max_offset, Some(0.2));
-        let d = c.sagittal_offsets();
+        let d = c.sagittal_offsets(0.0);
         let h_over_g = 0.58f64 / c.model.gravity.norm();
         assert_eq!((d[0], d[3]), (0.01, 0.01), "stance legs keep theirs");
         assert!((d[1] - 0.4 * h_over_g.sqrt()).abs() < 1e-12 && d[1] == d[2], "{d:?}");
         // A sustained forward push adds its balancing foothold, h/g per m/s².
         c.state.disturbance.x = 1.0;
-        let d = c.sagittal_offsets();
+        let d = c.sagittal_offsets(0.0);
         assert!((d[1] - 0.4 * h_over_g.sqrt() - h_over_g).abs() < 1e-12, "{d:?}");
         c.state.base_velocity_h.x = 5.0;
-        assert_eq!(c.sagittal_offsets()[1], 0.2, "clamped");
+        assert_eq!(c.sagittal_offsets(0.0)[1], 0.2, "clamped");
         c.params.push_recovery.sagittal_max_offset = None;
-        assert_eq!(c.sagittal_offsets(), [0.0; 4]);
+        assert_eq!(c.sagittal_offsets(0.0), [0.0; 4]);
     }
 
     #[test]

@@ -55,6 +55,20 @@ pub struct PushRecoveryParams {
     /// fall at one of four phases of its Froude-scaled push (`tests/robots.rs`); 0.2 s holds them
     /// all (`examples/push_table.rs --disturbance-tau`). A chosen number, not a derived one.
     pub disturbance_tau: Option<f64>,
+    /// DEVIATION (beyond the paper, docs/paper-map.md): the stance legs balance the sustained yaw
+    /// torque (default true; needs [`Self::disturbance_tau`]). A yaw moment about the vertical
+    /// is a couple of the stance feet's tangential forces: it needs no shift of the centre of
+    /// pressure, only friction, so the inverse dynamics can ask for it directly — its trunk yaw
+    /// acceleration gets `−α` (the estimated external yaw acceleration) beside the pendulum's of
+    /// Eqs. (18)–(20) — and the yaw capture point then drops its sustained-push term (the
+    /// foothold that would balance `α` through the legs' inclination: 0.55 m at 300 N·m, beyond
+    /// the ±0.25 m clamp). A lateral push cannot be balanced so: the ground force it needs acts
+    /// below the centre of mass, and its moment about a trot's support line needs the centre of
+    /// pressure moved, which only the foothold (the capture point) does. Measured (`rcf trace
+    /// --contacts`, Table I's 300 N·m from LF/RH's swing start): without it the ground returned
+    /// 197 N·m on average during the push with push recovery, 258 N·m without (of about 330–390
+    /// N·m friction allows): the capture steps at their clamp cost grip.
+    pub stance_yaw_balance: bool,
 }
 
 /// The model behind the capture point.
@@ -114,6 +128,7 @@ impl Default for PushRecoveryParams {
             leg_lateral_stiffness: None,
             sagittal_max_offset: Some(0.2),
             disturbance_tau: Some(0.2),
+            stance_yaw_balance: true,
         }
     }
 }

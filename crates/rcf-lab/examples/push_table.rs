@@ -56,13 +56,18 @@ struct Args {
     #[arg(long)]
     max_offset: Option<f64>,
     /// The time constant of the sustained-push estimate [s]
-    /// (`PushRecoveryParams::disturbance_tau`; default 0.1; 0: the paper's velocity-only capture
+    /// (`PushRecoveryParams::disturbance_tau`; default 0.2; 0: the paper's velocity-only capture
     /// point).
     #[arg(long)]
     disturbance_tau: Option<f64>,
     /// Push recovery without its yaw term.
     #[arg(long)]
     no_yaw_pr: bool,
+    /// Push recovery without the stance's balance of the sustained yaw torque
+    /// (`PushRecoveryParams::stance_yaw_balance`; the yaw capture point keeps its sustained-push
+    /// term instead).
+    #[arg(long)]
+    no_stance_yaw_balance: bool,
     /// Stance joint P gain [N·m/rad].
     #[arg(long)]
     kp_stance: Option<f64>,
@@ -121,6 +126,7 @@ impl Args {
         if self.no_yaw_pr {
             p.push_recovery.yaw_lever = Some(0.0);
         }
+        p.push_recovery.stance_yaw_balance = !self.no_stance_yaw_balance;
         if let Some(k) = self.ka_gain {
             p.kinematic_adjustment_gain = k;
         }

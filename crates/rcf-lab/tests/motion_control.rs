@@ -6,6 +6,7 @@
 use rcf_control::controller::{Command, ControllerParams};
 use rcf_lab::closed_loop::{hyq_on_flat_ground, hyq_on_flat_ground_with};
 use rcf_lab::engines::EngineChoice;
+use rcf_lab::experiments::{push_once_on, PushSpec};
 use rcf_sim::{Axes, Disturbance, DisturbanceKind, SensorConfig, SimConfig, Start};
 
 #[path = "support/push_recovery.rs"]
@@ -183,4 +184,43 @@ fn push_recovery_reduces_the_yaw_displacement_by_a_quarter() {
 #[test]
 fn push_recovery_holds_a_forward_push_that_fells_the_trot_without_it() {
     support::forward_push_held_that_fells_the_trot_without_it(EngineChoice::RcfSim);
+}
+
+/// Table I's 300 N·m (issue #12), on rcf-sim: the stance's yaw balance and the yaw step along the
+/// hip's circle (`PushRecoveryParams::stance_yaw_balance`, the sagittal capture point) keep the
+/// trot up and turn it less than without push recovery. Near the friction limit (the ground can
+/// return about 330–390 N·m, `rcf trace --contacts`) the outcome depends on small differences, so
+/// this runs both pairs' swing starts with ideal sensors and typical noise (seeds 1–3), and asks
+/// the issue's 25 % of Table I's own trials (ideal sensors) and 15 % over all eight. Measured
+/// (this test; LF/RH, RF/LH): with push recovery 95.7°/87.8° (ideal), 159.5°/135.4°,
+/// 175.4°/77.4°, 142.9°/124.8° (seeds 1–3); without 170.6°/161.9°, 164.4°/148.0°, 169.2°/163.2°,
+/// 166.4°/149.3°: 23 % less in all. Before the change push recovery fell from LF/RH's start (ideal
+/// sensors) and turned more than without from RF/LH's.
+#[test]
+fn push_recovery_turns_less_under_300_nm_without_falling() {
+    let (mut on_total, mut off_total) = (0.0, 0.0);
+    for seed in 0..=3 {
+        let sensors = if seed == 0 { SensorConfig::default() } else { SensorConfig::typical() };
+        let cfg = SimConfig { sensors, seed, ..SimConfig::default() };
+        for pair_leg in [0, 1] {
+            let s = PushSpec { pair_leg, ..PushSpec::yaw(300.0) };
+            let on = push_once_on(EngineChoice::RcfSim, with_pr(true), cfg, &s).unwrap();
+            let off = push_once_on(EngineChoice::RcfSim, with_pr(false), cfg, &s).unwrap();
+            eprintln!(
+                "300 N·m, seed {seed}, pair {pair_leg}: PR on {:.1}° (fell {}), off {:.1}° (fell {})",
+                on.yaw_displacement.to_degrees(),
+                on.fell,
+                off.yaw_displacement.to_degrees(),
+                off.fell
+            );
+            assert!(!on.fell, "fell with push recovery: seed {seed}, pair {pair_leg}");
+            if seed == 0 {
+                // Table I's own trials (ideal sensors): the issue's 25 %.
+                assert!(on.yaw_displacement.abs() <= 0.75 * off.yaw_displacement.abs(), "pair {pair_leg}");
+            }
+            on_total += on.yaw_displacement.abs();
+            off_total += off.yaw_displacement.abs();
+        }
+    }
+    assert!(on_total <= 0.85 * off_total, "{on_total} vs {off_total}");
 }

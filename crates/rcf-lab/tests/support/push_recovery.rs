@@ -21,9 +21,9 @@ pub fn push(engine: EngineChoice, params: ControllerParams, spec: &PushSpec) -> 
 
 /// Table I (issue #12's criterion): push recovery turns the trot at least 25 % less than without
 /// it under a 1 s yaw torque, at 100 and 200 N·m from both pairs' swing starts and at 150 N·m from
-/// LF–RH's (`rcf reproduce` on rcf-sim: 4.0° / 34.1° and 1.2° / 33.8° at 100 N·m, 15.7° / 61.9°
-/// and 22.7° / 63.5° at 200). Not asserted where it is not met: 300 N·m, whose balancing footholds
-/// lie beyond the ±0.25 m clamp.
+/// LF–RH's (`rcf reproduce` on rcf-sim: 0.5° / 34.1° and 0.1° / 33.8° at 100 N·m, 5.6° / 61.9°
+/// and 5.2° / 63.5° at 200). 300 N·m, near the friction limit, is rcf-sim's
+/// `push_recovery_turns_less_under_300_nm_without_falling` (a count over sensor seeds).
 pub fn yaw_displacement_reduced_by_a_quarter(engine: EngineChoice) {
     for (t, pairs) in [(100.0, &[0, 1][..]), (150.0, &[0][..]), (200.0, &[0, 1][..])] {
         for &pair_leg in pairs {
