@@ -497,6 +497,9 @@ fn the_sagittal_capture_point_reaches_the_controller_and_a_bad_one_is_named() {
     assert_eq!(params("").push_recovery.disturbance_tau, Some(0.2));
     let paper = params("[controller]\npush_recovery_disturbance = false\n");
     assert_eq!(paper.push_recovery.disturbance_tau, None);
+    // The stance's yaw balance: on by default, and a switch.
+    assert!(params("").push_recovery.stance_yaw_balance);
+    assert!(!params("[controller]\npush_recovery_yaw_balance = false\n").push_recovery.stance_yaw_balance);
     let e = parse_err("[controller]\npush_recovery_sagittal_offset = -0.1\n");
     assert_points_at(&e, "controller.push_recovery_sagittal_offset", 2, "-0.1");
 }

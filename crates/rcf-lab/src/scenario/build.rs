@@ -275,6 +275,7 @@ impl Scenario {
         if let Some(false) = c.push_recovery_disturbance {
             p.push_recovery.disturbance_tau = None;
         }
+        set(&mut p.push_recovery.stance_yaw_balance, c.push_recovery_yaw_balance);
         if let Some(x) = c.push_recovery_sagittal_offset {
             p.push_recovery.sagittal_max_offset = Some(x);
         }

@@ -374,6 +374,10 @@ pub struct ControllerSwitches {
     /// offsets add the foothold that balances the estimated external acceleration; false: the
     /// paper's velocity-only capture point of Eqs. 28–29; `push_recovery.disturbance_tau`).
     pub push_recovery_disturbance: Option<bool>,
+    /// The stance legs balance the estimated sustained yaw torque, beyond the paper (true, the
+    /// default; false: the yaw capture point balances it with its foothold instead;
+    /// `push_recovery.stance_yaw_balance`).
+    pub push_recovery_yaw_balance: Option<bool>,
     /// A sagittal capture point beyond the paper, clamped to ± this \[m\], > 0
     /// (`push_recovery.sagittal_max_offset`; default 0.2 m, the lab's x clamp).
     pub push_recovery_sagittal_offset: Option<f64>,
