@@ -199,9 +199,7 @@ fn push_recovery_holds_a_forward_push_that_fells_the_trot_without_it() {
 #[test]
 fn push_recovery_turns_less_under_300_nm_without_falling() {
     let (mut on_total, mut off_total) = (0.0, 0.0);
-    for seed in 0..=3 {
-        let sensors = if seed == 0 { SensorConfig::default() } else { SensorConfig::typical() };
-        let cfg = SimConfig { sensors, seed, ..SimConfig::default() };
+    for (seed, cfg) in support::ideal_and_noisy_sensors() {
         for pair_leg in [0, 1] {
             let s = PushSpec { pair_leg, ..PushSpec::yaw(300.0) };
             let on = push_once_on(EngineChoice::RcfSim, with_pr(true), cfg, &s).unwrap();

@@ -14,6 +14,15 @@ pub fn with_pr(enabled: bool) -> ControllerParams {
     p
 }
 
+/// The sensor configurations the count tests run over, with their seeds: ideal sensors (seed 0)
+/// and typical noise with seeds 1–3.
+pub fn ideal_and_noisy_sensors() -> impl Iterator<Item = (u64, SimConfig)> {
+    (0..=3).map(|seed| {
+        let sensors = if seed == 0 { SensorConfig::default() } else { SensorConfig::typical() };
+        (seed, SimConfig { sensors, seed, ..SimConfig::default() })
+    })
+}
+
 /// One push trial on `engine` (the default simulator configuration).
 pub fn push(engine: EngineChoice, params: ControllerParams, spec: &PushSpec) -> PushOutcome {
     push_once_on(engine, params, SimConfig::default(), spec).unwrap()
@@ -53,9 +62,7 @@ pub fn yaw_displacement_reduced_by_a_quarter(engine: EngineChoice) {
 /// with, none without).
 pub fn forward_push_held_that_fells_the_trot_without_it(engine: EngineChoice) {
     let (mut with, mut without) = (0, 0);
-    for seed in 0..=3 {
-        let sensors = if seed == 0 { SensorConfig::default() } else { SensorConfig::typical() };
-        let cfg = SimConfig { sensors, seed, ..SimConfig::default() };
+    for (_, cfg) in ideal_and_noisy_sensors() {
         for pair_leg in [0, 1] {
             let s = PushSpec { pair_leg, ..PushSpec::along(400.0, 0.0) };
             let held = |p: ControllerParams| !push_once_on(engine, p, cfg, &s).unwrap().fell;
