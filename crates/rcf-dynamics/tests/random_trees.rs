@@ -26,6 +26,15 @@ fn tree(seed: u64) -> (RandomTree, rand_chacha::ChaCha8Rng) {
     (t, r)
 }
 
+/// The tree of `seed` with its random state: a configuration `q` and velocities `v` within ±1
+/// (drawn in that order from the tree's generator, which goes on for the test's other draws).
+fn tree_state(seed: u64) -> (RandomTree, rand_chacha::ChaCha8Rng, Vec<f64>, Vec<f64>) {
+    let (t, mut r) = tree(seed);
+    let q = random_q(&t.model, &mut r);
+    let v = random_vec(&mut r, t.model.nv, 1.0);
+    (t, r, q, v)
+}
+
 fn scaled(err: f64, reference: f64) -> f64 {
     err / reference.max(1.0)
 }
@@ -93,11 +102,9 @@ fn aba_inverts_rnea() {
     let mut worst_abs = 0.0f64;
     let mut worst_tau = Worst::new("RNEA(ABA(tau)) - tau (scaled)");
     for seed in 0..SEEDS {
-        let (t, mut r) = tree(seed);
+        let (t, mut r, q, v) = tree_state(seed);
         let m = &t.model;
         let mut d = Data::new(m);
-        let q = random_q(m, &mut r);
-        let v = random_vec(&mut r, m.nv, 1.0);
         let a = random_vec(&mut r, m.nv, 2.0);
         let tau = rnea(m, &mut d, &q, &v, &a).unwrap().clone();
         let a2 = aba(m, &mut d, &q, &v, tau.as_slice(), None).unwrap().clone();
@@ -123,11 +130,9 @@ fn aba_inverts_rnea() {
 fn aba_with_external_forces_equals_mass_matrix_solve() {
     let mut worst = Worst::new("ABA(fext) vs M⁻¹(τ + Σ Jᵀf − nle), relative to cond(M)");
     for seed in 0..SEEDS {
-        let (t, mut r) = tree(seed);
+        let (t, mut r, q, v) = tree_state(seed);
         let m = &t.model;
         let mut d = Data::new(m);
-        let q = random_q(m, &mut r);
-        let v = random_vec(&mut r, m.nv, 1.0);
         let tau = random_vec(&mut r, m.nv, 10.0);
         forward_kinematics(m, &mut d, &q).unwrap();
         update_frame_placements(m, &mut d).unwrap();
@@ -163,11 +168,9 @@ fn aba_with_external_forces_equals_mass_matrix_solve() {
 fn nonlinear_effects_and_gravity_are_rnea_special_cases() {
     let mut worst = Worst::new("nle / g vs RNEA (scaled)");
     for seed in 0..SEEDS {
-        let (t, mut r) = tree(seed);
+        let (t, _, q, v) = tree_state(seed);
         let m = &t.model;
         let mut d = Data::new(m);
-        let q = random_q(m, &mut r);
-        let v = random_vec(&mut r, m.nv, 1.0);
         let zero = vec![0.0; m.nv];
         let nle = nonlinear_effects(m, &mut d, &q, &v).unwrap().clone();
         let tau = rnea(m, &mut d, &q, &v, &zero).unwrap().clone();
@@ -185,11 +188,9 @@ fn nonlinear_effects_and_gravity_are_rnea_special_cases() {
 #[test]
 fn rnea_at_last_state_equals_rnea_bit_for_bit() {
     for seed in 0..SEEDS {
-        let (t, mut r) = tree(seed);
+        let (t, mut r, q, v) = tree_state(seed);
         let m = &t.model;
         let mut d = Data::new(m);
-        let q = random_q(m, &mut r);
-        let v = random_vec(&mut r, m.nv, 1.0);
         let (a1, a2) = (random_vec(&mut r, m.nv, 2.0), random_vec(&mut r, m.nv, 2.0));
         let expected = rnea(m, &mut d, &q, &v, &a2).unwrap().clone();
         // After an rnea, an nle and an nle at placements at (q, v), and with a Jacobian call in
@@ -219,11 +220,9 @@ fn frame_jacobians_equal_frame_velocities_and_finite_differences() {
     let h = 1e-5;
     let fd_tol = 1e-8;
     for seed in 0..SEEDS {
-        let (t, mut r) = tree(seed);
+        let (t, _, q, v) = tree_state(seed);
         let m = &t.model;
         let mut d = Data::new(m);
-        let q = random_q(m, &mut r);
-        let v = random_vec(&mut r, m.nv, 1.0);
         forward_kinematics_vel(m, &mut d, &q, &v).unwrap();
         let vel: Vec<[Motion; 3]> = t
             .frames
@@ -286,11 +285,9 @@ fn jacobian_drift_equals_derivative_of_jacobian_times_velocity() {
     // quantities whose derivatives are O(10); 1e-8 is the margin.
     let h = 1e-5;
     for seed in 0..SEEDS {
-        let (t, mut r) = tree(seed);
+        let (t, _, q, v) = tree_state(seed);
         let m = &t.model;
         let mut d = Data::new(m);
-        let q = random_q(m, &mut r);
-        let v = random_vec(&mut r, m.nv, 1.0);
         let vv = DVector::from_column_slice(&v);
         let zero = vec![0.0; m.nv];
         let qp = integrate_scaled(m, &q, &v, h);
@@ -456,11 +453,9 @@ fn generalized_gravity_is_the_gradient_of_potential_energy() {
 fn kinetic_energy_is_half_v_m_v() {
     let mut worst = Worst::new("kinetic_energy vs ½ vᵀ M v (relative)");
     for seed in 0..SEEDS {
-        let (t, mut r) = tree(seed);
+        let (t, _, q, v) = tree_state(seed);
         let m = &t.model;
         let mut d = Data::new(m);
-        let q = random_q(m, &mut r);
-        let v = random_vec(&mut r, m.nv, 1.0);
         let mm: DMatrix<f64> = crba(m, &mut d, &q).unwrap().clone();
         let vv = DVector::from_column_slice(&v);
         let reference = 0.5 * vv.dot(&(&mm * &vv));
