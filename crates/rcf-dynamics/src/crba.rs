@@ -63,10 +63,7 @@ fn mass_matrix_rows(model: &Model, data: &mut Data) {
         if let JointType::FreeFlyer = ja.jtype {
             free_flyer_block(m, nv, r, &data.ycrb[a]);
             for (c, f) in data.root_forces.iter().enumerate().take(end).skip(r + 6) {
-                for k in 0..3 {
-                    set_symmetric(m, nv, r + k, c, f.lin[k]);
-                    set_symmetric(m, nv, r + 3 + k, c, f.ang[k]);
-                }
+                set_free_flyer_rows(m, nv, r, c, f);
             }
         } else {
             let s = data.root_columns[r];
@@ -74,6 +71,17 @@ fn mass_matrix_rows(model: &Model, data: &mut Data) {
                 set_symmetric(m, nv, r, c, s.dot(f));
             }
         }
+    }
+}
+
+/// `M[b + k][c] = M[c][b + k] = [f.lin; f.ang][k]` for the six rows `b..b + 6` of a free-flyer:
+/// one contiguous run of column `c`, then row by row.
+#[inline(always)]
+fn set_free_flyer_rows(m: &mut [f64], nv: usize, b: usize, c: usize, f: &Force) {
+    let six = [f.lin.x, f.lin.y, f.lin.z, f.ang.x, f.ang.y, f.ang.z];
+    m[c * nv + b..c * nv + b + 6].copy_from_slice(&six);
+    for (k, &x) in six.iter().enumerate() {
+        m[(b + k) * nv + c] = x;
     }
 }
 
@@ -176,13 +184,7 @@ pub fn crba_local<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'
             loop {
                 let jm = &model.joints[jj];
                 match jm.jtype {
-                    JointType::FreeFlyer => {
-                        let b = jm.idx_v;
-                        for r in 0..3 {
-                            set_symmetric(m, nv, b + r, col, f.lin[r]);
-                            set_symmetric(m, nv, b + 3 + r, col, f.ang[r]);
-                        }
-                    }
+                    JointType::FreeFlyer => set_free_flyer_rows(m, nv, jm.idx_v, col, &f),
                     _ => set_symmetric(m, nv, jm.idx_v, col, jm.jtype.project_force_1(&f)),
                 }
                 match jm.parent {
