@@ -132,13 +132,29 @@ fn weight_inv(c: usize, p: &TrunkParams) -> f64 {
 
 /// `J W⁻¹ Jᵀ + δ I` of Eq. (17) with `J W⁻¹`; the unused rows beyond `rows` get 1 on the diagonal
 /// (their zero rows would make the matrix singular).
+///
+/// Only the `rows × rows` block of `J W⁻¹ Jᵀ` is computed (a third of the work with two stance
+/// legs): the rows of `J` beyond `rows` are zero, and each stance row has zero columns (the other
+/// legs' joints), so every entry outside the block is `+0` exactly. The block's entries are the
+/// same sums in the same order as nalgebra's product `jw * jᵀ` (its `gemm` for fixed sizes adds
+/// the column products `jw[(i, c)] j[(k, c)]` for `c = 0, 1, …` in turn), so the matrix is the
+/// same to the last bit (`gram_block_equals_the_full_product_bit_for_bit`).
 fn weighted_gram(
     j: &SMatrix<f64, MAX_ROWS, NV>,
     rows: usize,
     p: &TrunkParams,
 ) -> (SMatrix<f64, MAX_ROWS, NV>, SMatrix<f64, MAX_ROWS, MAX_ROWS>) {
     let jw = SMatrix::<f64, MAX_ROWS, NV>::from_fn(|r, c| j[(r, c)] * weight_inv(c, p));
-    let mut a = jw * j.transpose();
+    let mut a = SMatrix::<f64, MAX_ROWS, MAX_ROWS>::zeros();
+    for k in 0..rows {
+        for i in 0..rows {
+            let mut s = jw[(i, 0)] * j[(k, 0)];
+            for c in 1..NV {
+                s += jw[(i, c)] * j[(k, c)];
+            }
+            a[(i, k)] = s;
+        }
+    }
     for k in 0..MAX_ROWS {
         a[(k, k)] += if k < rows { p.damping } else { 1.0 };
     }
@@ -278,6 +294,35 @@ mod tests {
         let legs = hyq_legs(&model).unwrap();
         let q = [-0.2, 0.75, -1.5, -0.1, 0.8, -1.4, -0.2, -0.75, 1.5, -0.25, -0.7, 1.6];
         (legs, q)
+    }
+
+    /// `weighted_gram`'s block product is nalgebra's full `jw * jᵀ` to the last bit (signed
+    /// zeros included), for every stance set of two to four legs, at several joint positions
+    /// and attitudes: the closed loop's run logs depend on it.
+    #[test]
+    fn gram_block_equals_the_full_product_bit_for_bit() {
+        let (legs, q0) = setup();
+        let p = TrunkParams::default();
+        for step in 0..5 {
+            let s = step as f64;
+            let q = q0.map(|x| x + 0.05 * s * (x * 7.0).sin());
+            let rot = BaseRotation::new(0.03 * s - 0.05, 0.02 - 0.01 * s, 0.3 * s);
+            for mask in 0..16u32 {
+                let stance = [0, 1, 2, 3].map(|i| mask & (1 << i) != 0);
+                let (j, rows) = stance_jacobian(&legs, &q, &rot, &stance);
+                if rows < 6 {
+                    continue;
+                }
+                let (jw, a) = weighted_gram(&j, rows, &p);
+                let mut full = jw * j.transpose();
+                for k in 0..MAX_ROWS {
+                    full[(k, k)] += if k < rows { p.damping } else { 1.0 };
+                }
+                for (x, y) in a.iter().zip(full.iter()) {
+                    assert_eq!(x.to_bits(), y.to_bits(), "stance {stance:?}, step {step}: {x} vs {y}");
+                }
+            }
+        }
     }
 
     /// Eq. (10) by finite differences: X_f^h = X_b^h + R(Φ) k(q).
