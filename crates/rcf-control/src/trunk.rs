@@ -198,13 +198,33 @@ pub fn trunk_torques(
         winv_up[k] *= p.base_weight_inv;
     }
     let (_, a) = weighted_gram(j, rows, p);
-    let mut y = a.cholesky()?.solve(&(j * winv_up));
+    let chol = match rows {
+        6 => gram_factor::<6>(&a),
+        9 => gram_factor::<9>(&a),
+        _ => gram_factor::<MAX_ROWS>(&a),
+    }?;
+    let mut y = j * winv_up;
+    chol.solve_lower_triangular_unchecked_mut(&mut y);
+    chol.ad_solve_lower_triangular_unchecked_mut(&mut y);
     for k in rows..MAX_ROWS {
         y[k] = 0.0;
     }
     let proj = upsilon - j.transpose() * y;
     let tau = SVector::<f64, NJ>::from_fn(|r, _| proj[trunk::JOINTS.start + r]);
     tau.iter().all(|x| x.is_finite()).then_some(tau)
+}
+
+/// The Cholesky factor of `weighted_gram`'s matrix `a` with `R` stance rows, the same matrix to
+/// the last bit as nalgebra's `a.cholesky()` holds (`unpack_dirty`: the lower triangle is `L`),
+/// factorised on the `R × R` block only: outside it `a` is the identity with `+0` off the diagonal,
+/// so nalgebra's column steps leave its `+0`s and ones as they are, and inside it they are the
+/// same operations on the same entries (`trunk_torques_equal_nalgebra_s_full_solve_bit_for_bit`).
+/// `None` when the block is not positive definite (then neither is `a`).
+fn gram_factor<const R: usize>(a: &SMatrix<f64, MAX_ROWS, MAX_ROWS>) -> Option<SMatrix<f64, MAX_ROWS, MAX_ROWS>> {
+    let block = a.fixed_view::<R, R>(0, 0).into_owned().cholesky()?.unpack_dirty();
+    let mut chol = *a;
+    chol.fixed_view_mut::<R, R>(0, 0).copy_from(&block);
+    Some(chol)
 }
 
 /// Eq. (30): the trunk's translational velocity in the horizontal frame from leg odometry,
@@ -319,6 +339,49 @@ mod tests {
                     full[(k, k)] += if k < rows { p.damping } else { 1.0 };
                 }
                 for (x, y) in a.iter().zip(full.iter()) {
+                    assert_eq!(x.to_bits(), y.to_bits(), "stance {stance:?}, step {step}: {x} vs {y}");
+                }
+            }
+        }
+    }
+
+    /// `trunk_torques` (block Gram product, block factorisation, nalgebra's triangular solves)
+    /// equals the full computation it replaced, `J W⁻¹ Jᵀ` and `cholesky().solve` on all 12 × 12,
+    /// to the last bit, for every stance set of two to four legs and several states.
+    #[test]
+    fn trunk_torques_equal_nalgebra_s_full_solve_bit_for_bit() {
+        let (legs, q0) = setup();
+        let p = TrunkParams::default();
+        let full = |j: &SMatrix<f64, MAX_ROWS, NV>, rows: usize, ups: &SVector<f64, NV>| {
+            let mut winv_up = *ups;
+            for k in trunk::BASE {
+                winv_up[k] *= p.base_weight_inv;
+            }
+            let jw = SMatrix::<f64, MAX_ROWS, NV>::from_fn(|r, c| j[(r, c)] * weight_inv(c, &p));
+            let mut a = jw * j.transpose();
+            for k in 0..MAX_ROWS {
+                a[(k, k)] += if k < rows { p.damping } else { 1.0 };
+            }
+            let mut y = a.cholesky().unwrap().solve(&(j * winv_up));
+            for k in rows..MAX_ROWS {
+                y[k] = 0.0;
+            }
+            let proj = ups - j.transpose() * y;
+            SVector::<f64, NJ>::from_fn(|r, _| proj[trunk::JOINTS.start + r])
+        };
+        for step in 0..5 {
+            let s = step as f64;
+            let q = q0.map(|x| x - 0.04 * s * (x * 5.0).cos());
+            let rot = BaseRotation::new(0.02 * s - 0.04, 0.03 - 0.01 * s, -0.2 * s);
+            let ups = SVector::<f64, NV>::from_fn(|k, _| if k >= 12 { 40.0 * ((k as f64) * 1.3 + s).sin() } else { 0.0 });
+            for mask in 0..16u32 {
+                let stance = [0, 1, 2, 3].map(|i| mask & (1 << i) != 0);
+                let (j, rows) = stance_jacobian(&legs, &q, &rot, &stance);
+                if rows < 6 {
+                    continue;
+                }
+                let tau = trunk_torques(&j, rows, &ups, &p).unwrap();
+                for (x, y) in tau.iter().zip(full(&j, rows, &ups).iter()) {
                     assert_eq!(x.to_bits(), y.to_bits(), "stance {stance:?}, step {step}: {x} vs {y}");
                 }
             }
