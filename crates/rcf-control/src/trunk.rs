@@ -144,21 +144,16 @@ fn weighted_gram(
     rows: usize,
     p: &TrunkParams,
 ) -> (SMatrix<f64, MAX_ROWS, NV>, SMatrix<f64, MAX_ROWS, MAX_ROWS>) {
-    let mut jw = SMatrix::<f64, MAX_ROWS, NV>::zeros();
-    for c in 0..NV {
-        let w = weight_inv(c, p);
-        jw.column_mut(c).iter_mut().zip(j.column(c).iter()).for_each(|(x, &y)| *x = y * w);
-    }
+    let jw = SMatrix::<f64, MAX_ROWS, NV>::from_fn(|r, c| j[(r, c)] * weight_inv(c, p));
     let mut a = SMatrix::<f64, MAX_ROWS, MAX_ROWS>::zeros();
     for k in 0..rows {
-        // Column k: the first column product, then the others added in turn (nalgebra's order).
-        let mut col = [0.0; MAX_ROWS];
-        let jk = j.row(k);
-        col.iter_mut().zip(jw.column(0).iter()).take(rows).for_each(|(x, &w)| *x = w * jk[0]);
-        for c in 1..NV {
-            col.iter_mut().zip(jw.column(c).iter()).take(rows).for_each(|(x, &w)| *x += w * jk[c]);
+        for i in 0..rows {
+            let mut s = jw[(i, 0)] * j[(k, 0)];
+            for c in 1..NV {
+                s += jw[(i, c)] * j[(k, c)];
+            }
+            a[(i, k)] = s;
         }
-        a.column_mut(k).iter_mut().zip(col).take(rows).for_each(|(x, y)| *x = y);
     }
     for k in 0..MAX_ROWS {
         a[(k, k)] += if k < rows { p.damping } else { 1.0 };
