@@ -373,7 +373,8 @@ mod tests {
             let s = step as f64;
             let q = q0.map(|x| x - 0.04 * s * (x * 5.0).cos());
             let rot = BaseRotation::new(0.02 * s - 0.04, 0.03 - 0.01 * s, -0.2 * s);
-            let ups = SVector::<f64, NV>::from_fn(|k, _| if k >= 12 { 40.0 * ((k as f64) * 1.3 + s).sin() } else { 0.0 });
+            let ups =
+                SVector::<f64, NV>::from_fn(|k, _| if k >= 12 { 40.0 * ((k as f64) * 1.3 + s).sin() } else { 0.0 });
             for mask in 0..16u32 {
                 let stance = [0, 1, 2, 3].map(|i| mask & (1 << i) != 0);
                 let (j, rows) = stance_jacobian(&legs, &q, &rot, &stance);
