@@ -25,6 +25,7 @@ use crate::push_recovery::{
     TrunkMotion,
 };
 use crate::robot::{LegNames, RobotBinding};
+use crate::stumble::{is_side_strike, ReflexInput, StumbleParams, StumbleReflex};
 use crate::touchdown::{foot_force_from_torques, load_timer, MeasuredAcceleration, TouchdownParams};
 use crate::trunk::{fuse_velocity, leg_odometry, stance_jacobian, trunk_torques, BaseRotation, TrunkParams};
 use nalgebra::{DMatrix, Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
@@ -318,6 +319,8 @@ pub struct ControllerParams {
     /// The ground plane from the stance feet, beyond the paper ([`crate::ground_plane`]; default
     /// off).
     pub ground_plane: GroundPlaneParams,
+    /// Side strikes of swing feet and the stumble reflex, beyond the paper ([`crate::stumble`]).
+    pub stumble: StumbleParams,
 }
 
 /// The size of the commands the controller accepts: the robot-relative bounds of
@@ -395,6 +398,7 @@ impl Default for ControllerParams {
             plausibility: PlausibilityParams::default(),
             command_limits: CommandLimits::default(),
             ground_plane: GroundPlaneParams::default(),
+            stumble: StumbleParams::default(),
         }
     }
 }
@@ -468,6 +472,13 @@ impl ControllerParams {
         if let Some(k) = self.heading_gain {
             positive("heading_gain", k)?;
         }
+        let st = &self.stumble;
+        non_negative("stumble.side_ratio", st.side_ratio)?;
+        non_negative("stumble.confirm_time", st.confirm_time)?;
+        non_negative("stumble.retract", st.retract)?;
+        non_negative("stumble.raise", st.raise)?;
+        non_negative("stumble.retract_time", st.retract_time)?;
+        positive("stumble.omega", st.omega)?;
         non_negative("odometry_settle_time", self.odometry_settle_time)?;
         positive("velocity_filter_tau", self.velocity_filter_tau)?;
         let s = &self.plausibility;
@@ -650,6 +661,16 @@ pub struct ControllerState {
     pub heading_correction: f64,
     /// The ground plane under the robot ([`crate::ground_plane`]; zero slopes when off).
     pub ground: GroundPlane,
+    /// A swing foot struck from the side this tick, per leg ([`crate::stumble::is_side_strike`]).
+    pub strike: [bool; 4],
+    /// How long each swing foot has been struck from the side without a break \[s\]; the reflex
+    /// answers once it reaches [`StumbleParams::confirm_time`].
+    pub strike_timer: [f64; 4],
+    /// Each leg's step direction (the unit horizontal direction its swing travels, zero when
+    /// it does not), horizontal frame.
+    pub step_direction: [Vector3<f64>; 4],
+    /// The stumble reflex's offsets of the swing feet ([`crate::stumble::StumbleReflex`]).
+    pub stumble: [StumbleReflex; 4],
     /// The ellipse origins' heights on the last stepping tick \[m\] (horizontal frame; they move
     /// with the ground plane).
     pub origin_heights: [f64; 4],
@@ -925,6 +946,10 @@ impl Controller {
                 sensor_check: SensorCheck::default(),
                 ground: GroundPlane::default(),
                 origin_heights: origins.map(|o| o.z),
+                strike: [false; 4],
+                strike_timer: [0.0; 4],
+                step_direction: [Vector3::zeros(); 4],
+                stumble: [StumbleReflex::default(); 4],
             },
             q: vec![0.0; model.nq],
             v: vec![0.0; model.nv],
@@ -1012,7 +1037,7 @@ impl Controller {
         let (foot_forces, b_meas) = self.estimate_foot_forces(&meas, &rb.foot_jacobians)?;
         let foot_force_z = foot_forces.map(|f| f.z);
         self.state.disturbance = self.estimate_disturbance(&meas, &b_meas, &rb.foot_jacobians, &foot_forces);
-        self.detect_contact_events(&feet.swing, &foot_force_z);
+        self.detect_contact_events(&feet.swing, &foot_forces, &meas.imu);
         let tau_ff = self.feed_forward(&rb, &foot_force_z);
         self.state.foot_force_z = foot_force_z;
         let tau = self.joint_control(&meas, &joints, &tau_ff, &tau_tc.unwrap_or([0.0; NJ]));
@@ -1308,15 +1333,17 @@ impl Controller {
             self.hold_stance_foot_on_origin_move(i, o.z);
             let v = self.state.velocity_command + Vector3::new(0.0, 0.0, self.state.heading_correction);
             let vi = stance_velocity(&v, &o);
-            let (mut xp, xdp) = leg_primitive(&s, &d, i, &vi, &c);
+            let (mut xp, mut xdp) = leg_primitive(&s, &d, i, &vi, &c);
             // The stance foot moves along the ground plane (zero rise on level ground).
             let v_ground = vi + Vector3::z() * self.state.ground.rise(vi.x, vi.y);
             // The sagittal offset moves the primitive; the output filter smooths it in swing and
             // holds it in stance.
             xp.x += self.state.sagittal_offsets[i];
+            let zd_phase = xdp.z;
+            self.stumble_reflex(i, &vi, &mut xp, &mut xdp);
             let f = &mut self.state.filters[i];
             if fp.mode == StepDepthMode::Adaptive {
-                f.adapt(xp.z, xdp.z, c.step_height, self.state.touchdown[i], self.state.unloaded[i], fp.search_depth);
+                f.adapt(xp.z, zd_phase, c.step_height, self.state.touchdown[i], self.state.unloaded[i], fp.search_depth);
             }
             f.step(&fp, dt, &xp, &xdp, c.step_height, &v_ground);
             let z_td = if fp.mode == StepDepthMode::Fixed { 0.0 } else { f.z_td };
@@ -1327,6 +1354,40 @@ impl Controller {
             feet.acc[i] = f.acc;
         }
         feet
+    }
+
+    /// The stumble reflex ([`crate::stumble`]) of leg `i`, whose stance velocity is `vi`: records
+    /// the leg's step direction for the strike check, advances the reflex (engaged by last
+    /// tick's strike, released in stance) and adds its offset to the primitive `xp` and its rate
+    /// to `xdp`. In an adaptive stance the step depth moves with the offset's height, so that the
+    /// cut stays where the foot touched down while the offset returns to zero. Nothing when the
+    /// reflex is off or idle.
+    fn stumble_reflex(&mut self, i: usize, vi: &Vector3<f64>, xp: &mut Vector3<f64>, xdp: &mut Vector3<f64>) {
+        let p = self.params.stumble;
+        if !p.enabled {
+            return;
+        }
+        let speed = vi.norm();
+        self.state.step_direction[i] = if speed > 1e-6 { vi / speed } else { Vector3::zeros() };
+        let strike = self.state.strike_timer[i] >= p.confirm_time - 0.5 * self.params.dt;
+        let r = &mut self.state.stumble[i];
+        if r.is_idle() && !strike {
+            return;
+        }
+        let input = ReflexInput {
+            dir: self.state.step_direction[i],
+            stance: self.state.stance[i],
+            strike,
+            foot: self.state.filters[i].pos,
+            primitive: *xp,
+        };
+        let dz = r.update(&p, self.params.dt, &input);
+        *xp += r.offset;
+        *xdp += r.rate;
+        let f = &mut self.state.filters[i];
+        if f.touched_down {
+            f.z_td += dz;
+        }
     }
 
     /// With the ground-plane estimate: when leg `i`'s ellipse origin moves to the height `z`
@@ -1640,24 +1701,49 @@ impl Controller {
         previous + (raw - previous) * (self.params.dt / (tau + self.params.dt))
     }
 
-    /// Touchdown detection (Sec. III-A), per leg, from the estimated vertical foot forces
-    /// `foot_force_z` \[N\] and this tick's `swing` legs: updates the load timers, then flags a
-    /// touchdown (while stepping, a swing leg whose foot target descends and whose foot has been
-    /// loaded above the threshold for the confirmation time) and a false touchdown (a stance leg
+    /// Touchdown detection (Sec. III-A), per leg, from the estimated foot forces `foot_forces`
+    /// \[N\] (world axes; the IMU `imu` gives their horizontal frame) and this tick's `swing`
+    /// legs: updates the load timers, then flags a touchdown (while stepping, a swing leg whose
+    /// foot target descends, whose foot has been loaded above the threshold for the confirmation
+    /// time and is not struck from the side, [`Self::detect_side_strikes`]) and a false touchdown (a stance leg
     /// younger than [`TouchdownParams::bounce_time`] whose foot has carried no more than the
     /// threshold for the confirmation time). The output filters act on both at the next tick
     /// ([`LegFilter::adapt`]).
-    fn detect_contact_events(&mut self, swing: &[bool; 4], foot_force_z: &[f64; 4]) {
+    fn detect_contact_events(&mut self, swing: &[bool; 4], foot_forces: &[Vector3<f64>; 4], imu: &Imu) {
         let (stepping, td, dt) = (self.stepping(), self.params.touchdown, self.params.dt);
         // Half a tick of slack: the timer sums `dt` and must reach the window in whole ticks.
         let confirmed = td.confirm_time - 0.5 * dt;
+        self.detect_side_strikes(swing, foot_forces, imu);
         for i in 0..4 {
-            let timer = load_timer(self.state.load_timer[i], foot_force_z[i], td.force_threshold, dt);
+            let timer = load_timer(self.state.load_timer[i], foot_forces[i].z, td.force_threshold, dt);
             let descending = self.state.filters[i].vel.z < 0.0;
             self.state.load_timer[i] = timer;
-            self.state.touchdown[i] = stepping && swing[i] && descending && timer >= confirmed;
+            let landed = !self.state.strike[i];
+            self.state.touchdown[i] = stepping && swing[i] && descending && landed && timer >= confirmed;
             let young = self.state.stance_time[i] <= td.bounce_time;
             self.state.unloaded[i] = stepping && !swing[i] && young && timer <= -confirmed;
+        }
+    }
+
+    /// The swing feet struck from the side this tick ([`crate::stumble::is_side_strike`]; while
+    /// stepping, with the reflex on): the estimated foot forces `foot_forces` (world axes) turned
+    /// into the horizontal frame by the IMU's yaw, against each leg's step direction.
+    fn detect_side_strikes(&mut self, swing: &[bool; 4], foot_forces: &[Vector3<f64>; 4], imu: &Imu) {
+        let p = self.params.stumble;
+        if !p.enabled || !self.stepping() {
+            self.state.strike = [false; 4];
+            self.state.strike_timer = [0.0; 4];
+            return;
+        }
+        let r = imu.orientation.to_rotation_matrix().into_inner();
+        let (s, c) = r[(1, 0)].atan2(r[(0, 0)]).sin_cos();
+        for i in 0..4 {
+            let f = &foot_forces[i];
+            let f_h = Vector3::new(c * f.x + s * f.y, -s * f.x + c * f.y, f.z);
+            let dir = &self.state.step_direction[i];
+            let strike = swing[i] && is_side_strike(&f_h, dir, self.params.touchdown.force_threshold, p.side_ratio);
+            self.state.strike[i] = strike;
+            self.state.strike_timer[i] = if strike { self.state.strike_timer[i] + self.params.dt } else { 0.0 };
         }
     }
 
@@ -1960,19 +2046,52 @@ mod tests {
         c.state.status = Status::Walking;
         c.state.filters[0].vel.z = -0.2; // LF's target descends
         let swing = [true, false, false, false];
-        let loaded = [80.0, 300.0, 300.0, 300.0];
+        let imu = standing_measurement().imu;
+        let loaded = [80.0, 300.0, 300.0, 300.0].map(|z| Vector3::new(0.0, 0.0, z));
         for tick in 1..=3 {
-            c.detect_contact_events(&swing, &loaded);
+            c.detect_contact_events(&swing, &loaded, &imu);
             assert_eq!(c.state.touchdown[0], tick == 3, "tick {tick}");
         }
         // A young stance (RF) that carries nothing for the window is a false touchdown; an old
         // one (LH) is left alone.
         c.state.stance_time = [0.0, 0.01, 0.2, 0.2];
-        let unloaded = [80.0, 0.0, 0.0, 300.0];
+        let unloaded = [80.0, 0.0, 0.0, 300.0].map(|z| Vector3::new(0.0, 0.0, z));
         for _ in 0..3 {
-            c.detect_contact_events(&swing, &unloaded);
+            c.detect_contact_events(&swing, &unloaded, &imu);
         }
         assert_eq!(c.state.unloaded, [false, true, false, false]);
+    }
+
+    #[test]
+    fn a_swing_foot_struck_from_the_side_is_no_touchdown() {
+        let mut c = hyq(ControllerParams::default());
+        c.state.status = Status::Walking;
+        c.state.filters[0].vel.z = -0.2; // LF's target descends
+        c.state.step_direction[0] = Vector3::x();
+        let swing = [true, false, false, false];
+        // The IMU turned by 90° of yaw: the trunk walks along the world's y, and a riser's face
+        // pushes the foot back along −y.
+        let mut imu = standing_measurement().imu;
+        imu.orientation = UnitQuaternion::from_euler_angles(0.0, 0.0, std::f64::consts::FRAC_PI_2);
+        let riser = [Vector3::new(0.0, -200.0, 60.0), Vector3::new(0.0, 0.0, 300.0), Vector3::zeros(), Vector3::zeros()];
+        for _ in 0..5 {
+            c.detect_contact_events(&swing, &riser, &imu);
+            assert!(c.state.strike[0] && !c.state.touchdown[0], "{:?}", c.state.strike);
+        }
+        // Stance legs are never struck; the foot once on top (load mostly vertical) lands.
+        assert_eq!(c.state.strike[1..], [false; 3]);
+        let top = [Vector3::new(0.0, -60.0, 200.0), riser[1], riser[2], riser[3]];
+        c.detect_contact_events(&swing, &top, &imu);
+        assert!(!c.state.strike[0] && c.state.touchdown[0]);
+        // With the reflex off, the strike is a touchdown (the paper's load-only rule).
+        let mut off = ControllerParams::default();
+        off.stumble.enabled = false;
+        let mut c = hyq(off);
+        c.state.status = Status::Walking;
+        c.state.filters[0].vel.z = -0.2;
+        c.state.step_direction[0] = Vector3::x();
+        c.detect_contact_events(&swing, &riser, &imu);
+        assert!(!c.state.strike[0] && c.state.touchdown[0]);
     }
 
     #[test]

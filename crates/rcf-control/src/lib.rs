@@ -17,5 +17,6 @@ pub mod output_filter;
 pub mod plausibility;
 pub mod push_recovery;
 pub mod robot;
+pub mod stumble;
 pub mod touchdown;
 pub mod trunk;

@@ -390,6 +390,9 @@ pub struct ControllerSwitches {
     /// default off): the ellipse origins, the stance feet and the trunk's attitude and height
     /// follow the slope (`rcf_control::ground_plane`).
     pub ground_plane: Option<bool>,
+    /// Side strikes of swing feet are no touchdowns and trigger the stumble reflex, beyond the
+    /// paper (`stumble.enabled`; default on; `rcf_control::stumble`).
+    pub stumble_reflex: Option<bool>,
     /// Lateral distance of the ellipse origins from the trunk's centre line \[m\], in (0, 0.5]
     /// (default 0.33; smaller for the narrow-stance experiment).
     pub stance_width: Option<f64>,

@@ -242,8 +242,8 @@ fn true_joints(run: &ScenarioRun) -> (&[f64], &[f64]) {
 }
 
 /// `legs`: per leg, foot position and velocity (base frame, from the true joints) against the
-/// targets (from the controller's desired joints), the filter's `z_td` and height, the simulated
-/// foot force (world) and slip.
+/// targets (from the controller's desired joints), the filter's `z_td` and height, the stumble
+/// reflex's offset (and `STRIKE` on a side strike), the simulated foot force (world) and slip.
 fn write_legs<W: Write>(
     out: &mut W,
     run: &ScenarioRun,
@@ -262,14 +262,16 @@ fn write_legs<W: Write>(
         let f = &st.filters[i];
         write!(
             out,
-            "    {} foot {} target {} m | vel {} target {} m/s | z_td {:+.3} filter z {:+.3} m",
+            "    {} foot {} target {} m | vel {} target {} m/s | z_td {:+.3} filter z {:+.3} m | reflex {} m{}",
             LEG_NAMES[i],
             vec3(&leg.forward(&qi), 3),
             vec3(&leg.forward(&qt), 3),
             vec3(&vel, 2),
             vec3(&vel_target, 2),
             f.z_td,
-            f.pos.z
+            f.pos.z,
+            vec3(&st.stumble[i].offset, 3),
+            if st.strike[i] { " STRIKE" } else { "" }
         )?;
         match feet[i].map(|k| truth.contacts[k]) {
             Some(c) => writeln!(out, " | force {} N slip {}", vec3(&c.force, 0), u8::from(c.slipping))?,
