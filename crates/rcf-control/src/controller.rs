@@ -620,6 +620,8 @@ pub struct ControllerState {
     pub load_timer: [f64; 4],
     /// Estimated vertical foot force \[N\], per leg.
     pub foot_force_z: [f64; 4],
+    /// Estimated foot force \[N\], per leg, world axes (its `z` is [`Self::foot_force_z`]).
+    pub foot_force: [Vector3<f64>; 4],
     /// The measured accelerations the foot-force estimate uses (Sec. III-A).
     pub measured_acceleration: MeasuredAcceleration,
     /// The sustained push the capture point balances, as the robot's low-passed external
@@ -929,6 +931,7 @@ impl Controller {
                 unloaded: [false; 4],
                 load_timer: [0.0; 4],
                 foot_force_z: [0.0; 4],
+                foot_force: [Vector3::zeros(); 4],
                 measured_acceleration: MeasuredAcceleration::default(),
                 disturbance: Vector3::zeros(),
                 base_velocity_h: Vector3::zeros(),
@@ -1040,6 +1043,7 @@ impl Controller {
         self.detect_contact_events(&feet.swing, &foot_forces, &meas.imu);
         let tau_ff = self.feed_forward(&rb, &foot_force_z);
         self.state.foot_force_z = foot_force_z;
+        self.state.foot_force = foot_forces;
         let tau = self.joint_control(&meas, &joints, &tau_ff, &tau_tc.unwrap_or([0.0; NJ]));
         Ok(self.finish(tau, &joints, fault))
     }

@@ -60,7 +60,7 @@ impl Default for StumbleParams {
 /// force.
 pub fn is_side_strike(force: &Vector3<f64>, dir: &Vector3<f64>, threshold: f64, side_ratio: f64) -> bool {
     let back = -(force.x * dir.x + force.y * dir.y);
-    back > threshold && back > side_ratio * force.z.max(0.0)
+    back > threshold && force.z.abs() < side_ratio * back
 }
 
 /// What the reflex of one leg reads each tick (horizontal frame, relative to the leg's ellipse
@@ -100,15 +100,14 @@ impl StumbleReflex {
     }
 
     /// Advances the reflex by `dt` (module docs) and returns the change of the offset's height
-    /// over the tick \[m\]. In stance the offset returns to zero. In swing a strike (the first,
-    /// or one after the last retraction) holds the foot `retract` behind where its target was,
+    /// over the tick \[m\]. In stance the offset returns to zero. In swing the first strike holds the foot `retract` behind where its target was,
     /// against the primitive's forward motion, for `retract_time`, and raises it `raise` above the
     /// primitive; then the foot continues forward with the primitive, still raised, until its
     /// stance.
     pub fn update(&mut self, p: &StumbleParams, dt: f64, input: &ReflexInput) -> f64 {
         if input.stance {
             self.since_strike = None;
-        } else if input.strike && self.since_strike.is_none_or(|t| t >= p.retract_time) {
+        } else if input.strike && self.since_strike.is_none() {
             self.hold = input.foot - input.dir * p.retract;
             self.since_strike = Some(0.0);
         } else if let Some(t) = self.since_strike.as_mut() {
@@ -142,6 +141,8 @@ mod tests {
         assert!(is_side_strike(&Vector3::new(-200.0, 0.0, 40.0), &dir, th, ratio));
         // A landing on level ground that slides forward: friction at μ = 0.8 of the load.
         assert!(!is_side_strike(&Vector3::new(-160.0, 0.0, 200.0), &dir, th, ratio));
+        // The lift-off transient of a fast swing: a "pull" no contact can give.
+        assert!(!is_side_strike(&Vector3::new(-200.0, 0.0, -476.0), &dir, th, ratio));
         // A push forward (a foot struck from behind) and a small backward force are no strikes.
         assert!(!is_side_strike(&Vector3::new(200.0, 0.0, 10.0), &dir, th, ratio));
         assert!(!is_side_strike(&Vector3::new(-40.0, 0.0, 0.0), &dir, th, ratio));

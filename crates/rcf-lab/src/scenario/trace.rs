@@ -243,7 +243,7 @@ fn true_joints(run: &ScenarioRun) -> (&[f64], &[f64]) {
 
 /// `legs`: per leg, foot position and velocity (base frame, from the true joints) against the
 /// targets (from the controller's desired joints), the filter's `z_td` and height, the stumble
-/// reflex's offset (and `STRIKE` on a side strike), the simulated foot force (world) and slip.
+/// reflex's offset (and `STRIKE` on a side strike), the estimated foot force (world), the simulated foot force (world) and slip.
 fn write_legs<W: Write>(
     out: &mut W,
     run: &ScenarioRun,
@@ -262,7 +262,7 @@ fn write_legs<W: Write>(
         let f = &st.filters[i];
         write!(
             out,
-            "    {} foot {} target {} m | vel {} target {} m/s | z_td {:+.3} filter z {:+.3} m | reflex {} m{}",
+            "    {} foot {} target {} m | vel {} target {} m/s | z_td {:+.3} filter z {:+.3} m | reflex {} m{} est {} N",
             LEG_NAMES[i],
             vec3(&leg.forward(&qi), 3),
             vec3(&leg.forward(&qt), 3),
@@ -271,7 +271,8 @@ fn write_legs<W: Write>(
             f.z_td,
             f.pos.z,
             vec3(&st.stumble[i].offset, 3),
-            if st.strike[i] { " STRIKE" } else { "" }
+            if st.strike[i] { " STRIKE" } else { "" },
+            vec3(&st.foot_force[i], 0)
         )?;
         match feet[i].map(|k| truth.contacts[k]) {
             Some(c) => writeln!(out, " | force {} N slip {}", vec3(&c.force, 0), u8::from(c.slipping))?,
