@@ -668,6 +668,9 @@ pub struct ControllerState {
     /// How long each swing foot has been struck from the side without a break \[s\]; the reflex
     /// answers once it reaches [`StumbleParams::confirm_time`].
     pub strike_timer: [f64; 4],
+    /// Each foot's measured position at its last side strike, relative to its ellipse origin
+    /// (horizontal frame) \[m\].
+    pub struck_foot: [Vector3<f64>; 4],
     /// Each leg's step direction (the unit horizontal direction its swing travels, zero when
     /// it does not), horizontal frame.
     pub step_direction: [Vector3<f64>; 4],
@@ -951,6 +954,7 @@ impl Controller {
                 origin_heights: origins.map(|o| o.z),
                 strike: [false; 4],
                 strike_timer: [0.0; 4],
+                struck_foot: [Vector3::zeros(); 4],
                 step_direction: [Vector3::zeros(); 4],
                 stumble: [StumbleReflex::default(); 4],
             },
@@ -1040,7 +1044,8 @@ impl Controller {
         let (foot_forces, b_meas) = self.estimate_foot_forces(&meas, &rb.foot_jacobians)?;
         let foot_force_z = foot_forces.map(|f| f.z);
         self.state.disturbance = self.estimate_disturbance(&meas, &b_meas, &rb.foot_jacobians, &foot_forces);
-        self.detect_contact_events(&feet.swing, &foot_forces, &meas.imu);
+        self.detect_side_strikes(&feet.swing, &foot_forces, &meas, &att);
+        self.detect_contact_events(&feet.swing, &foot_forces);
         let tau_ff = self.feed_forward(&rb, &foot_force_z);
         self.state.foot_force_z = foot_force_z;
         self.state.foot_force = foot_forces;
@@ -1382,7 +1387,7 @@ impl Controller {
             dir: self.state.step_direction[i],
             stance: self.state.stance[i],
             strike,
-            foot: self.state.filters[i].pos,
+            foot: self.state.struck_foot[i],
             primitive: *xp,
         };
         let dz = r.update(&p, self.params.dt, &input);
@@ -1706,18 +1711,17 @@ impl Controller {
     }
 
     /// Touchdown detection (Sec. III-A), per leg, from the estimated foot forces `foot_forces`
-    /// \[N\] (world axes; the IMU `imu` gives their horizontal frame) and this tick's `swing`
-    /// legs: updates the load timers, then flags a touchdown (while stepping, a swing leg whose
-    /// foot target descends, whose foot has been loaded above the threshold for the confirmation
-    /// time and is not struck from the side, [`Self::detect_side_strikes`]) and a false touchdown (a stance leg
+    /// \[N\] (world axes; their `z`) and this tick's `swing` legs: updates the load timers, then
+    /// flags a touchdown (while stepping, a swing leg whose foot target descends, whose foot has
+    /// been loaded above the threshold for the confirmation time and is not struck from the side
+    /// this tick, [`Self::detect_side_strikes`]) and a false touchdown (a stance leg
     /// younger than [`TouchdownParams::bounce_time`] whose foot has carried no more than the
     /// threshold for the confirmation time). The output filters act on both at the next tick
     /// ([`LegFilter::adapt`]).
-    fn detect_contact_events(&mut self, swing: &[bool; 4], foot_forces: &[Vector3<f64>; 4], imu: &Imu) {
+    fn detect_contact_events(&mut self, swing: &[bool; 4], foot_forces: &[Vector3<f64>; 4]) {
         let (stepping, td, dt) = (self.stepping(), self.params.touchdown, self.params.dt);
         // Half a tick of slack: the timer sums `dt` and must reach the window in whole ticks.
         let confirmed = td.confirm_time - 0.5 * dt;
-        self.detect_side_strikes(swing, foot_forces, imu);
         for i in 0..4 {
             let timer = load_timer(self.state.load_timer[i], foot_forces[i].z, td.force_threshold, dt);
             let descending = self.state.filters[i].vel.z < 0.0;
@@ -1731,8 +1735,12 @@ impl Controller {
 
     /// The swing feet struck from the side this tick ([`crate::stumble::is_side_strike`]; while
     /// stepping, with the reflex on): the estimated foot forces `foot_forces` (world axes) turned
-    /// into the horizontal frame by the IMU's yaw, against each leg's step direction.
-    fn detect_side_strikes(&mut self, swing: &[bool; 4], foot_forces: &[Vector3<f64>; 4], imu: &Imu) {
+    /// into the horizontal frame by the IMU's yaw, against each leg's step direction. A struck
+    /// foot's measured position (leg kinematics at the encoders of `meas`, turned by the IMU's
+    /// roll and pitch in `att`; relative to its ellipse origin) is kept for the reflex: it holds
+    /// the foot back from where the foot is, not from where its target has gone on to.
+    fn detect_side_strikes(&mut self, swing: &[bool; 4], foot_forces: &[Vector3<f64>; 4], meas: &Measurement, att: &TrunkAttitude) {
+        let imu = &meas.imu;
         let p = self.params.stumble;
         if !p.enabled || !self.stepping() {
             self.state.strike = [false; 4];
@@ -1748,6 +1756,10 @@ impl Controller {
             let strike = swing[i] && is_side_strike(&f_h, dir, self.params.touchdown.force_threshold, p.side_ratio);
             self.state.strike[i] = strike;
             self.state.strike_timer[i] = if strike { self.state.strike_timer[i] + self.params.dt } else { 0.0 };
+            if strike {
+                let foot = att.rotation.r * self.legs[i].forward(&leg_values(&meas.joint_position, i));
+                self.state.struck_foot[i] = foot - self.ellipse_origin(i);
+            }
         }
     }
 
@@ -2050,10 +2062,9 @@ mod tests {
         c.state.status = Status::Walking;
         c.state.filters[0].vel.z = -0.2; // LF's target descends
         let swing = [true, false, false, false];
-        let imu = standing_measurement().imu;
         let loaded = [80.0, 300.0, 300.0, 300.0].map(|z| Vector3::new(0.0, 0.0, z));
         for tick in 1..=3 {
-            c.detect_contact_events(&swing, &loaded, &imu);
+            c.detect_contact_events(&swing, &loaded);
             assert_eq!(c.state.touchdown[0], tick == 3, "tick {tick}");
         }
         // A young stance (RF) that carries nothing for the window is a false touchdown; an old
@@ -2061,40 +2072,46 @@ mod tests {
         c.state.stance_time = [0.0, 0.01, 0.2, 0.2];
         let unloaded = [80.0, 0.0, 0.0, 300.0].map(|z| Vector3::new(0.0, 0.0, z));
         for _ in 0..3 {
-            c.detect_contact_events(&swing, &unloaded, &imu);
+            c.detect_contact_events(&swing, &unloaded);
         }
         assert_eq!(c.state.unloaded, [false, true, false, false]);
     }
 
     #[test]
     fn a_swing_foot_struck_from_the_side_is_no_touchdown() {
-        let mut c = hyq(ControllerParams::default());
-        c.state.status = Status::Walking;
-        c.state.filters[0].vel.z = -0.2; // LF's target descends
-        c.state.step_direction[0] = Vector3::x();
-        let swing = [true, false, false, false];
+        let events = |c: &mut Controller, f: &[Vector3<f64>; 4], m: &Measurement| {
+            let (swing, att) = ([true, false, false, false], TrunkAttitude::from_imu(&m.imu));
+            c.detect_side_strikes(&swing, f, m, &att);
+            c.detect_contact_events(&swing, f);
+        };
+        let walking = |p: ControllerParams| {
+            let mut c = hyq(p);
+            c.state.status = Status::Walking;
+            c.state.filters[0].vel.z = -0.2; // LF's target descends
+            c.state.step_direction[0] = Vector3::x();
+            c
+        };
+        let mut c = walking(ControllerParams::default());
         // The IMU turned by 90° of yaw: the trunk walks along the world's y, and a riser's face
         // pushes the foot back along −y.
-        let mut imu = standing_measurement().imu;
-        imu.orientation = UnitQuaternion::from_euler_angles(0.0, 0.0, std::f64::consts::FRAC_PI_2);
+        let mut m = standing_measurement();
+        m.imu.orientation = UnitQuaternion::from_euler_angles(0.0, 0.0, std::f64::consts::FRAC_PI_2);
         let riser = [Vector3::new(0.0, -200.0, 60.0), Vector3::new(0.0, 0.0, 300.0), Vector3::zeros(), Vector3::zeros()];
         for _ in 0..5 {
-            c.detect_contact_events(&swing, &riser, &imu);
+            events(&mut c, &riser, &m);
             assert!(c.state.strike[0] && !c.state.touchdown[0], "{:?}", c.state.strike);
         }
+        assert!((c.state.strike_timer[0] - 0.005).abs() < 1e-12, "{}", c.state.strike_timer[0]);
         // Stance legs are never struck; the foot once on top (load mostly vertical) lands.
         assert_eq!(c.state.strike[1..], [false; 3]);
         let top = [Vector3::new(0.0, -60.0, 200.0), riser[1], riser[2], riser[3]];
-        c.detect_contact_events(&swing, &top, &imu);
-        assert!(!c.state.strike[0] && c.state.touchdown[0]);
+        events(&mut c, &top, &m);
+        assert!(!c.state.strike[0] && c.state.touchdown[0] && c.state.strike_timer[0] == 0.0);
         // With the reflex off, the strike is a touchdown (the paper's load-only rule).
         let mut off = ControllerParams::default();
         off.stumble.enabled = false;
-        let mut c = hyq(off);
-        c.state.status = Status::Walking;
-        c.state.filters[0].vel.z = -0.2;
-        c.state.step_direction[0] = Vector3::x();
-        c.detect_contact_events(&swing, &riser, &imu);
+        let mut c = walking(off);
+        events(&mut c, &riser, &m);
         assert!(!c.state.strike[0] && c.state.touchdown[0]);
     }
 
