@@ -1389,6 +1389,7 @@ impl Controller {
             strike,
             foot: self.state.struck_foot[i],
             primitive: *xp,
+            primitive_rate: *xdp,
         };
         let dz = r.update(&p, self.params.dt, &input);
         *xp += r.offset;

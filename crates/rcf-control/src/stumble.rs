@@ -77,6 +77,8 @@ pub struct ReflexInput {
     pub foot: Vector3<f64>,
     /// The primitive before the reflex's offset \[m\].
     pub primitive: Vector3<f64>,
+    /// Its rate \[m/s\].
+    pub primitive_rate: Vector3<f64>,
 }
 
 /// One leg's reflex: the offset added to the swing foot's primitive (horizontal frame).
@@ -113,17 +115,21 @@ impl StumbleReflex {
         } else if let Some(t) = self.since_strike.as_mut() {
             *t += dt;
         }
-        let target = match self.since_strike {
-            None => Vector3::zeros(),
-            Some(t) if t < p.retract_time => {
-                let back = self.hold - input.primitive;
-                Vector3::new(back.x, back.y, p.raise)
-            }
-            Some(_) => Vector3::new(0.0, 0.0, p.raise),
-        };
         let z = self.offset.z;
-        // Critically damped: ẍ = ω² (target − x) − 2 ω ẋ (semi-implicit Euler).
-        let acc = (target - self.offset) * (p.omega * p.omega) - self.rate * (2.0 * p.omega);
+        let holding = self.since_strike.is_some_and(|t| t < p.retract_time);
+        let raise = if self.since_strike.is_some() { p.raise } else { 0.0 };
+        // Critically damped, ẍ = ω² (target − x) − 2 ω ẋ (semi-implicit Euler): the height and,
+        // after the hold, the horizontal offset toward their targets relative to the primitive;
+        // while holding, the foot target itself (primitive plus offset) toward the hold point,
+        // so that it stops from the primitive's speed instead of lagging it.
+        let (w2, w) = (p.omega * p.omega, 2.0 * p.omega);
+        let mut acc = Vector3::new(-self.offset.x, -self.offset.y, raise - self.offset.z) * w2 - self.rate * w;
+        if holding {
+            for k in 0..2 {
+                let (pos, vel) = (input.primitive[k] + self.offset[k], input.primitive_rate[k] + self.rate[k]);
+                acc[k] = (self.hold[k] - pos) * w2 - vel * w;
+            }
+        }
         self.rate += acc * dt;
         self.offset += self.rate * dt;
         self.offset.z - z
@@ -160,7 +166,8 @@ mod tests {
         // A primitive moving forward at 0.5 m/s; the foot on it.
         let at = |k: usize, stance: bool, strike: bool| {
             let x = 0.5 * k as f64 * dt;
-            ReflexInput { dir: Vector3::x(), stance, strike, foot: Vector3::new(x, 0.0, 0.1), primitive: Vector3::new(x, 0.0, 0.1) }
+            let (foot, rate) = (Vector3::new(x, 0.0, 0.1), Vector3::new(0.5, 0.0, 0.0));
+            ReflexInput { dir: Vector3::x(), stance, strike, foot, primitive: foot, primitive_rate: rate }
         };
         let mut r = StumbleReflex::default();
         assert_eq!(r.update(&p, dt, &at(0, false, false)), 0.0, "idle without a strike");
