@@ -475,6 +475,7 @@ impl ControllerParams {
         let st = &self.stumble;
         non_negative("stumble.side_ratio", st.side_ratio)?;
         non_negative("stumble.confirm_time", st.confirm_time)?;
+        non_negative("stumble.min_lag", st.min_lag)?;
         non_negative("stumble.retract", st.retract)?;
         non_negative("stumble.raise", st.raise)?;
         non_negative("stumble.retract_time", st.retract_time)?;
@@ -1044,7 +1045,7 @@ impl Controller {
         let (foot_forces, b_meas) = self.estimate_foot_forces(&meas, &rb.foot_jacobians)?;
         let foot_force_z = foot_forces.map(|f| f.z);
         self.state.disturbance = self.estimate_disturbance(&meas, &b_meas, &rb.foot_jacobians, &foot_forces);
-        self.detect_side_strikes(&feet.swing, &foot_forces, &meas, &att);
+        self.detect_side_strikes(&feet, &foot_forces, &meas, &att);
         self.detect_contact_events(&feet.swing, &foot_forces);
         let tau_ff = self.feed_forward(&rb, &foot_force_z);
         self.state.foot_force_z = foot_force_z;
@@ -1734,32 +1735,35 @@ impl Controller {
         }
     }
 
-    /// The swing feet struck from the side this tick ([`crate::stumble::is_side_strike`]; while
-    /// stepping, with the reflex on): the estimated foot forces `foot_forces` (world axes) turned
-    /// into the horizontal frame by the IMU's yaw, against each leg's step direction. A struck
-    /// foot's measured position (leg kinematics at the encoders of `meas`, turned by the IMU's
-    /// roll and pitch in `att`; relative to its ellipse origin) is kept for the reflex: it holds
-    /// the foot back from where the foot is, not from where its target has gone on to.
-    fn detect_side_strikes(&mut self, swing: &[bool; 4], foot_forces: &[Vector3<f64>; 4], meas: &Measurement, att: &TrunkAttitude) {
-        let imu = &meas.imu;
+    /// The swing feet struck from the side this tick (while stepping, with the reflex on): the
+    /// estimated foot force `foot_forces[i]` (world axes, turned into the horizontal frame by the
+    /// IMU's yaw) pushes the foot back against its step direction
+    /// ([`crate::stumble::is_side_strike`]) *and* the foot lags its target `feet.pos[i]` along
+    /// that direction by more than [`StumbleParams::min_lag`]: it is held back, not swinging
+    /// freely (the measured position from the leg kinematics at the encoders of `meas`, turned
+    /// by the IMU's roll and pitch in `att`). A struck foot's measured position (relative to its
+    /// ellipse origin) is kept for the reflex: it holds the foot back from where the foot is, not
+    /// from where its target has gone on to.
+    fn detect_side_strikes(&mut self, feet: &FootTargets, foot_forces: &[Vector3<f64>; 4], meas: &Measurement, att: &TrunkAttitude) {
         let p = self.params.stumble;
         if !p.enabled || !self.stepping() {
             self.state.strike = [false; 4];
             self.state.strike_timer = [0.0; 4];
             return;
         }
-        let r = imu.orientation.to_rotation_matrix().into_inner();
+        let r = meas.imu.orientation.to_rotation_matrix().into_inner();
         let (s, c) = r[(1, 0)].atan2(r[(0, 0)]).sin_cos();
         for i in 0..4 {
             let f = &foot_forces[i];
             let f_h = Vector3::new(c * f.x + s * f.y, -s * f.x + c * f.y, f.z);
-            let dir = &self.state.step_direction[i];
-            let strike = swing[i] && is_side_strike(&f_h, dir, self.params.touchdown.force_threshold, p.side_ratio);
+            let dir = self.state.step_direction[i];
+            let pushed = feet.swing[i] && is_side_strike(&f_h, &dir, self.params.touchdown.force_threshold, p.side_ratio);
+            let foot = pushed.then(|| att.rotation.r * self.legs[i].forward(&leg_values(&meas.joint_position, i)));
+            let strike = foot.is_some_and(|x| (feet.pos[i] - x).dot(&dir) > p.min_lag);
             self.state.strike[i] = strike;
             self.state.strike_timer[i] = if strike { self.state.strike_timer[i] + self.params.dt } else { 0.0 };
-            if strike {
-                let foot = att.rotation.r * self.legs[i].forward(&leg_values(&meas.joint_position, i));
-                self.state.struck_foot[i] = foot - self.ellipse_origin(i);
+            if let Some(x) = foot.filter(|_| strike) {
+                self.state.struck_foot[i] = x - self.ellipse_origin(i);
             }
         }
     }
@@ -2080,10 +2084,18 @@ mod tests {
 
     #[test]
     fn a_swing_foot_struck_from_the_side_is_no_touchdown() {
-        let events = |c: &mut Controller, f: &[Vector3<f64>; 4], m: &Measurement| {
-            let (swing, att) = ([true, false, false, false], TrunkAttitude::from_imu(&m.imu));
-            c.detect_side_strikes(&swing, f, m, &att);
-            c.detect_contact_events(&swing, f);
+        // LF swings; its target is `lag` ahead of the measured foot along the step direction.
+        let targets = |c: &Controller, m: &Measurement, lag: f64| {
+            let att = TrunkAttitude::from_imu(&m.imu);
+            let foot = att.rotation.r * c.legs[0].forward(&leg_values(&m.joint_position, 0));
+            let mut feet = FootTargets::still([foot + Vector3::x() * lag; 4]);
+            feet.swing = [true, false, false, false];
+            feet
+        };
+        let events = |c: &mut Controller, f: &[Vector3<f64>; 4], m: &Measurement, lag: f64| {
+            let (feet, att) = (targets(c, m, lag), TrunkAttitude::from_imu(&m.imu));
+            c.detect_side_strikes(&feet, f, m, &att);
+            c.detect_contact_events(&feet.swing, f);
         };
         let walking = |p: ControllerParams| {
             let mut c = hyq(p);
@@ -2098,21 +2110,26 @@ mod tests {
         let mut m = standing_measurement();
         m.imu.orientation = UnitQuaternion::from_euler_angles(0.0, 0.0, std::f64::consts::FRAC_PI_2);
         let riser = [Vector3::new(0.0, -200.0, 60.0), Vector3::new(0.0, 0.0, 300.0), Vector3::zeros(), Vector3::zeros()];
+        // The foot on its target (swinging freely): the force alone is no strike (an estimate
+        // misread during a fast swing).
+        events(&mut c, &riser, &m, 0.0);
+        assert!(!c.state.strike[0] && c.state.touchdown[0]);
+        let mut c = walking(ControllerParams::default());
         for _ in 0..5 {
-            events(&mut c, &riser, &m);
+            events(&mut c, &riser, &m, 0.05);
             assert!(c.state.strike[0] && !c.state.touchdown[0], "{:?}", c.state.strike);
         }
         assert!((c.state.strike_timer[0] - 0.005).abs() < 1e-12, "{}", c.state.strike_timer[0]);
         // Stance legs are never struck; the foot once on top (load mostly vertical) lands.
         assert_eq!(c.state.strike[1..], [false; 3]);
         let top = [Vector3::new(0.0, -60.0, 200.0), riser[1], riser[2], riser[3]];
-        events(&mut c, &top, &m);
+        events(&mut c, &top, &m, 0.05);
         assert!(!c.state.strike[0] && c.state.touchdown[0] && c.state.strike_timer[0] == 0.0);
         // With the reflex off, the strike is a touchdown (the paper's load-only rule).
         let mut off = ControllerParams::default();
         off.stumble.enabled = false;
         let mut c = walking(off);
-        events(&mut c, &riser, &m);
+        events(&mut c, &riser, &m, 0.05);
         assert!(!c.state.strike[0] && c.state.touchdown[0]);
     }
 

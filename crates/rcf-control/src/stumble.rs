@@ -6,7 +6,8 @@
 //! swing's motion; taken as a touchdown, the stance starts on the obstacle's edge or face and the
 //! foot slides off (measured on the 15 cm step: every run stuck at the riser). Here:
 //!
-//! 1. [`is_side_strike`]: a swing foot whose estimated ground force (from the joint torques,
+//! 1. [`is_side_strike`] and a tracking check: a swing foot that lags its target along its step
+//!    direction by more than `min_lag` (encoders) and whose estimated ground force (from the joint torques,
 //!    [`crate::touchdown::foot_force_from_torques`]) pushes it back against its step direction
 //!    by more than the touchdown threshold and by more than `side_ratio` times its vertical part
 //!    (with `side_ratio` ≥ the friction coefficient, a landing on level ground, whose friction is
@@ -31,6 +32,12 @@ pub struct StumbleParams {
     /// at least the contact's friction coefficient, 0.8 in rcf-sim, so that the friction of a
     /// landing on level ground is never taken for a strike).
     pub side_ratio: f64,
+    /// A foot pushed back is struck only if it also lags its target along the step direction by
+    /// more than this \[m\] (default 0.02: a foot blocked by a face falls behind its target
+    /// within a few milliseconds, by 5–10 cm in the traces; a free swing tracks its target within
+    /// millimetres, while its force estimate can read ±200 N from the trunk's accelerations on a
+    /// step down).
+    pub min_lag: f64,
     /// How long a strike must last before the reflex answers it \[s\] (default 0.005: the
     /// estimate of a swing leg's force reads its own accelerations for a few milliseconds when
     /// it starts or stops quickly — measured, a single-sample rule fired in the air). A single
@@ -50,7 +57,7 @@ pub struct StumbleParams {
 
 impl Default for StumbleParams {
     fn default() -> Self {
-        Self { enabled: true, side_ratio: 1.0, confirm_time: 0.005, retract: 0.04, raise: 0.10, retract_time: 0.06, omega: 60.0 }
+        Self { enabled: true, side_ratio: 1.0, min_lag: 0.02, confirm_time: 0.005, retract: 0.04, raise: 0.10, retract_time: 0.06, omega: 60.0 }
     }
 }
 

@@ -227,14 +227,27 @@ pub struct SuiteRun {
     pub body_contacts: usize,
 }
 
-/// One blind walk over `terrain`'s variant `seed` with the adaptive (`adaptive`) or the fixed
-/// step depth: Fig. 8's gait for `walk_time` seconds after 2 s of standing up, the default
-/// parameters with the ground-plane estimate on.
-pub fn suite_walk(terrain: SuiteTerrain, seed: u64, adaptive: bool, walk_time: f64) -> Result<SuiteRun> {
-    let ground = terrain.build(seed)?;
+/// The suite's one parameter set: the defaults (with the stumble reflex,
+/// `rcf_control::stumble`) and the ground-plane estimate on, with the adaptive (`adaptive`) or
+/// the fixed step depth.
+pub fn suite_params(adaptive: bool) -> ControllerParams {
     let mut p = ControllerParams::default();
     p.filter.mode = if adaptive { StepDepthMode::Adaptive } else { StepDepthMode::Fixed };
     p.ground_plane.enabled = true;
+    p
+}
+
+/// One blind walk over `terrain`'s variant `seed` with the adaptive (`adaptive`) or the fixed
+/// step depth: Fig. 8's gait for `walk_time` seconds after 2 s of standing up, with
+/// [`suite_params`].
+pub fn suite_walk(terrain: SuiteTerrain, seed: u64, adaptive: bool, walk_time: f64) -> Result<SuiteRun> {
+    suite_walk_with(terrain, seed, suite_params(adaptive), walk_time)
+}
+
+/// [`suite_walk`] with the controller's parameters `p` (for comparisons: a switch changed from
+/// [`suite_params`]).
+pub fn suite_walk_with(terrain: SuiteTerrain, seed: u64, p: ControllerParams, walk_time: f64) -> Result<SuiteRun> {
+    let ground = terrain.build(seed)?;
     let mut cl = hyq_on(ground.clone(), p, SimConfig::default())?;
     cl.run_and_measure(2.0, 2.0)?;
     cl.controller.set_command(rough_walk_command()).context("suite command")?;

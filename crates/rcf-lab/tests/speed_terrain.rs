@@ -88,3 +88,20 @@ fn the_suite_walks_up_and_down_10_degree_ramps_with_the_ground_plane() {
         assert!(c.runs[0].success, "{c:?}");
     }
 }
+
+#[test]
+fn the_stumble_reflex_climbs_the_15_cm_step_that_stops_the_trot_without_it() {
+    use rcf_lab::terrain_suite::{suite_params, suite_walk_with};
+    // Blind, adaptive step depth, three variants of the step (its edge at 0.8–1.1 m). Without
+    // the side-strike check and the reflex (the paper's load-only touchdown) every walk stays
+    // at the riser: its face is taken for a touchdown and the foot slides off (main before the
+    // reflex: 0/20).
+    for seed in 1..=3 {
+        let with = suite_walk_with(SuiteTerrain::StepUp15, seed, suite_params(true), 18.0).unwrap();
+        assert!(with.success, "seed {seed} with the reflex: {with:?}");
+        let mut p = suite_params(true);
+        p.stumble.enabled = false;
+        let without = suite_walk_with(SuiteTerrain::StepUp15, seed, p, 18.0).unwrap();
+        assert!(!without.success && without.distance < 1.2, "seed {seed} without the reflex: {without:?}");
+    }
+}
