@@ -1353,7 +1353,14 @@ impl Controller {
             self.stumble_reflex(i, &vi, &mut xp, &mut xdp);
             let f = &mut self.state.filters[i];
             if fp.mode == StepDepthMode::Adaptive {
-                f.adapt(xp.z, zd_phase, c.step_height, self.state.touchdown[i], self.state.unloaded[i], fp.search_depth);
+                f.adapt(
+                    xp.z,
+                    zd_phase,
+                    c.step_height,
+                    self.state.touchdown[i],
+                    self.state.unloaded[i],
+                    fp.search_depth,
+                );
             }
             f.step(&fp, dt, &xp, &xdp, c.step_height, &v_ground);
             let z_td = if fp.mode == StepDepthMode::Fixed { 0.0 } else { f.z_td };
@@ -1744,7 +1751,13 @@ impl Controller {
     /// by the IMU's roll and pitch in `att`). A struck foot's measured position (relative to its
     /// ellipse origin) is kept for the reflex: it holds the foot back from where the foot is, not
     /// from where its target has gone on to.
-    fn detect_side_strikes(&mut self, feet: &FootTargets, foot_forces: &[Vector3<f64>; 4], meas: &Measurement, att: &TrunkAttitude) {
+    fn detect_side_strikes(
+        &mut self,
+        feet: &FootTargets,
+        foot_forces: &[Vector3<f64>; 4],
+        meas: &Measurement,
+        att: &TrunkAttitude,
+    ) {
         let p = self.params.stumble;
         if !p.enabled || !self.stepping() {
             self.state.strike = [false; 4];
@@ -1757,7 +1770,8 @@ impl Controller {
             let f = &foot_forces[i];
             let f_h = Vector3::new(c * f.x + s * f.y, -s * f.x + c * f.y, f.z);
             let dir = self.state.step_direction[i];
-            let pushed = feet.swing[i] && is_side_strike(&f_h, &dir, self.params.touchdown.force_threshold, p.side_ratio);
+            let pushed =
+                feet.swing[i] && is_side_strike(&f_h, &dir, self.params.touchdown.force_threshold, p.side_ratio);
             let foot = pushed.then(|| att.rotation.r * self.legs[i].forward(&leg_values(&meas.joint_position, i)));
             let strike = foot.is_some_and(|x| (feet.pos[i] - x).dot(&dir) > p.min_lag);
             self.state.strike[i] = strike;
@@ -2109,7 +2123,8 @@ mod tests {
         // pushes the foot back along −y.
         let mut m = standing_measurement();
         m.imu.orientation = UnitQuaternion::from_euler_angles(0.0, 0.0, std::f64::consts::FRAC_PI_2);
-        let riser = [Vector3::new(0.0, -200.0, 60.0), Vector3::new(0.0, 0.0, 300.0), Vector3::zeros(), Vector3::zeros()];
+        let riser =
+            [Vector3::new(0.0, -200.0, 60.0), Vector3::new(0.0, 0.0, 300.0), Vector3::zeros(), Vector3::zeros()];
         // The foot on its target (swinging freely): the force alone is no strike (an estimate
         // misread during a fast swing).
         events(&mut c, &riser, &m, 0.0);

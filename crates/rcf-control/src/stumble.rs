@@ -57,7 +57,16 @@ pub struct StumbleParams {
 
 impl Default for StumbleParams {
     fn default() -> Self {
-        Self { enabled: true, side_ratio: 1.0, min_lag: 0.02, confirm_time: 0.005, retract: 0.04, raise: 0.10, retract_time: 0.06, omega: 60.0 }
+        Self {
+            enabled: true,
+            side_ratio: 1.0,
+            min_lag: 0.02,
+            confirm_time: 0.005,
+            retract: 0.04,
+            raise: 0.10,
+            retract_time: 0.06,
+            omega: 60.0,
+        }
     }
 }
 
@@ -186,8 +195,9 @@ mod tests {
             // The strike goes on for a while: it does not restart the retraction.
             let input = at(k, false, k < 20);
             r.update(&p, dt, &input);
-            // Continuous: no step in the offset or its rate.
-            assert!((r.offset - last.offset).norm() < 0.01 && (r.rate - last.rate).norm() < 0.2, "tick {k}");
+            // Continuous: no step in the offset or its rate (the rate changes by at most
+            // (ω² |(retract, raise)| + 2 ω v) dt ≈ 0.45 m/s per tick, at the strike).
+            assert!((r.offset - last.offset).norm() < 0.01 && (r.rate - last.rate).norm() < 0.5, "tick {k}");
             most_back = most_back.min(input.primitive.x + r.offset.x);
             last = r;
         }
