@@ -1045,7 +1045,7 @@ impl Controller {
         let (foot_forces, b_meas) = self.estimate_foot_forces(&meas, &rb.foot_jacobians)?;
         let foot_force_z = foot_forces.map(|f| f.z);
         self.state.disturbance = self.estimate_disturbance(&meas, &b_meas, &rb.foot_jacobians, &foot_forces);
-        self.detect_side_strikes(&feet, &foot_forces, &meas, &att);
+        self.detect_side_strikes(&feet.swing, &joints.q, &foot_forces, &meas, &att);
         self.detect_contact_events(&feet.swing, &foot_forces);
         let tau_ff = self.feed_forward(&rb, &foot_force_z);
         self.state.foot_force_z = foot_force_z;
@@ -1745,15 +1745,17 @@ impl Controller {
     /// The swing feet struck from the side this tick (while stepping, with the reflex on): the
     /// estimated foot force `foot_forces[i]` (world axes, turned into the horizontal frame by the
     /// IMU's yaw) pushes the foot back against its step direction
-    /// ([`crate::stumble::is_side_strike`]) *and* the foot lags its target `feet.pos[i]` along
-    /// that direction by more than [`StumbleParams::min_lag`]: it is held back, not swinging
-    /// freely (the measured position from the leg kinematics at the encoders of `meas`, turned
-    /// by the IMU's roll and pitch in `att`). A struck foot's measured position (relative to its
-    /// ellipse origin) is kept for the reflex: it holds the foot back from where the foot is, not
-    /// from where its target has gone on to.
+    /// ([`crate::stumble::is_side_strike`]) *and* the foot lags its target along that direction
+    /// by more than [`StumbleParams::min_lag`]: it is held back, not swinging freely (the feet
+    /// from the leg kinematics at this tick's joint targets `q_des` and at the encoders of
+    /// `meas`, base frame; the direction turned by the IMU's roll and pitch in `att`); only the
+    /// `swing` legs. A struck foot's measured position (horizontal frame, relative to its ellipse
+    /// origin) is kept for the reflex: it holds the foot back from where the foot is, not from
+    /// where its target has gone on to.
     fn detect_side_strikes(
         &mut self,
-        feet: &FootTargets,
+        swing: &[bool; 4],
+        q_des: &[f64; NJ],
         foot_forces: &[Vector3<f64>; 4],
         meas: &Measurement,
         att: &TrunkAttitude,
@@ -1770,14 +1772,22 @@ impl Controller {
             let f = &foot_forces[i];
             let f_h = Vector3::new(c * f.x + s * f.y, -s * f.x + c * f.y, f.z);
             let dir = self.state.step_direction[i];
-            let pushed =
-                feet.swing[i] && is_side_strike(&f_h, &dir, self.params.touchdown.force_threshold, p.side_ratio);
-            let foot = pushed.then(|| att.rotation.r * self.legs[i].forward(&leg_values(&meas.joint_position, i)));
-            let strike = foot.is_some_and(|x| (feet.pos[i] - x).dot(&dir) > p.min_lag);
+            let pushed = swing[i] && is_side_strike(&f_h, &dir, self.params.touchdown.force_threshold, p.side_ratio);
+            // The lag in the base frame, between the feet at the joint targets and at the
+            // encoders: the joint-space tracking error, whatever attitude the kinematic adjustment
+            // (Sec. III-B) mapped the targets with (measured: comparing horizontal-frame targets
+            // with the feet turned by the current attitude read 2–5 cm of "lag" in free swings
+            // while the trunk pitched on a step down).
+            let foot = pushed.then(|| self.legs[i].forward(&leg_values(&meas.joint_position, i)));
+            let lag = |x: &Vector3<f64>| {
+                let target = self.legs[i].forward(&leg_values(q_des, i));
+                (target - x).dot(&(att.rotation.r.transpose() * dir))
+            };
+            let strike = foot.is_some_and(|x| lag(&x) > p.min_lag);
             self.state.strike[i] = strike;
             self.state.strike_timer[i] = if strike { self.state.strike_timer[i] + self.params.dt } else { 0.0 };
             if let Some(x) = foot.filter(|_| strike) {
-                self.state.struck_foot[i] = x - self.ellipse_origin(i);
+                self.state.struck_foot[i] = att.rotation.r * x - self.ellipse_origin(i);
             }
         }
     }
@@ -2098,18 +2108,19 @@ mod tests {
 
     #[test]
     fn a_swing_foot_struck_from_the_side_is_no_touchdown() {
-        // LF swings; its target is `lag` ahead of the measured foot along the step direction.
+        // LF swings; its joint targets put its foot `lag` ahead of the measured foot along the
+        // step direction (base x: the trunk is level).
         let targets = |c: &Controller, m: &Measurement, lag: f64| {
-            let att = TrunkAttitude::from_imu(&m.imu);
-            let foot = att.rotation.r * c.legs[0].forward(&leg_values(&m.joint_position, 0));
-            let mut feet = FootTargets::still([foot + Vector3::x() * lag; 4]);
-            feet.swing = [true, false, false, false];
-            feet
+            let foot = c.legs[0].forward(&leg_values(&m.joint_position, 0));
+            let mut q_des = m.joint_position;
+            q_des[leg_joints(0)].copy_from_slice(&c.legs[0].inverse(&(foot + Vector3::x() * lag)).q);
+            q_des
         };
         let events = |c: &mut Controller, f: &[Vector3<f64>; 4], m: &Measurement, lag: f64| {
-            let (feet, att) = (targets(c, m, lag), TrunkAttitude::from_imu(&m.imu));
-            c.detect_side_strikes(&feet, f, m, &att);
-            c.detect_contact_events(&feet.swing, f);
+            let (q_des, att, swing) =
+                (targets(c, m, lag), TrunkAttitude::from_imu(&m.imu), [true, false, false, false]);
+            c.detect_side_strikes(&swing, &q_des, f, m, &att);
+            c.detect_contact_events(&swing, f);
         };
         let walking = |p: ControllerParams| {
             let mut c = hyq(p);
