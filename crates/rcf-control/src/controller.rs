@@ -362,7 +362,8 @@ pub enum StanceModel {
     /// point's footholds then act on the trunk as Eqs. (24)–(29) assume (the default).
     Pendulum,
     /// DEVIATION from Sec. IV-B's model (an option, the default before issue #12): the inverse
-    /// dynamics asks for zero trunk acceleration, so its contact forces cancel the legs' pendulum
+    /// dynamics asks for zero trunk acceleration (bar the stance's yaw balance,
+    /// [`PushRecoveryParams::stance_yaw_balance`]), so its contact forces cancel the legs' pendulum
     /// forces and a foothold produces no lateral or yaw force by itself, only through the joint PD
     /// (measured: push recovery then does not change Table I's yaw displacement).
     Rigid,
