@@ -16,7 +16,7 @@ use crate::coords::{config, dynamics, leg_joints, leg_values, trunk, NV};
 use crate::cpg::{step_lags_toward, Cpg, CpgError, CpgParams, CpgState, Gait};
 use crate::ground_plane::{GroundPlane, GroundPlaneParams};
 use crate::inverse_dynamics::contact_consistent_torques;
-use crate::kinematic_adjustment::{held, horizontal_to_base, Attitude, LegAttitude};
+use crate::kinematic_adjustment::{held, horizontal_to_base, world_to_horizontal, Attitude, LegAttitude};
 use crate::leg_ik::{leg_jacobian_inverse, LegGeometry};
 use crate::output_filter::{sigma_f2, FilterParams, LegFilter, StepDepthMode};
 use crate::plausibility::{PlausibilityParams, SensorCheck};
@@ -1811,10 +1811,8 @@ impl Controller {
             return;
         }
         let r = meas.imu.orientation.to_rotation_matrix().into_inner();
-        let (s, c) = r[(1, 0)].atan2(r[(0, 0)]).sin_cos();
         for i in 0..4 {
-            let f = &foot_forces[i];
-            let f_h = Vector3::new(c * f.x + s * f.y, -s * f.x + c * f.y, f.z);
+            let f_h = world_to_horizontal(&r, &foot_forces[i]);
             let dir = self.state.step_direction[i];
             let pushed = swing[i] && is_side_strike(&f_h, &dir, self.params.touchdown.force_threshold, p.side_ratio);
             // The lag in the base frame, between the feet at the joint targets and at the

@@ -66,6 +66,13 @@ pub fn rotation_and_rates(a: &Attitude, k: f64) -> [Matrix3<f64>; 3] {
     [r, rd, rdd]
 }
 
+/// A world-frame vector `v` in the horizontal frame of a trunk with orientation `r` (base → world):
+/// turned about the vertical by the trunk's heading, `R`'s first column projected on the ground.
+pub fn world_to_horizontal(r: &Matrix3<f64>, v: &Vector3<f64>) -> Vector3<f64> {
+    let (s, c) = r[(1, 0)].atan2(r[(0, 0)]).sin_cos();
+    Vector3::new(c * v.x + s * v.y, -s * v.x + c * v.y, v.z)
+}
+
 /// Maps a foot target (position, velocity, acceleration in the horizontal frame, relative to the
 /// trunk origin) into the base frame. `k` scales the compensated angles (1 = the paper's full
 /// compensation; the lab used 0.75). With `k = 0` the base frame is taken as horizontal (KA off).

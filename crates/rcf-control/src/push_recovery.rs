@@ -216,12 +216,8 @@ pub fn external_acceleration(
     let rest = |k: usize| base_wrench[k] - ground[k];
     let force = rotation * Vector3::new(rest(0), rest(1), rest(2));
     let moment = rotation * Vector3::new(rest(3), rest(4), rest(5)) - com.cross(&force);
-    // The horizontal frame: the trunk's heading, from R's first column projected on the ground.
-    let heading = rotation.matrix()[(1, 0)].atan2(rotation.matrix()[(0, 0)]);
-    let (s, c) = heading.sin_cos();
-    let along = (c * force.x + s * force.y) / mass;
-    let across = (-s * force.x + c * force.y) / mass;
-    Vector3::new(along, across, moment.z / yaw_inertia)
+    let f_h = crate::kinematic_adjustment::world_to_horizontal(rotation.matrix(), &force);
+    Vector3::new(f_h.x / mass, f_h.y / mass, moment.z / yaw_inertia)
 }
 
 /// The trunk's lateral and yaw acceleration on its stance legs by the paper's simplified model
