@@ -449,10 +449,11 @@ fn walk(args: WalkArgs) -> Result<()> {
     outln!("walking {duration} s ({gait:?}), measured from t = 4 s:");
     outln!("  fell:             {}", m.fell);
     outln!(
-        "  speed:            forward {:.3} m/s, lateral {:.3} m/s, yaw {:.3} rad/s",
+        "  speed:            forward {:.3} m/s, lateral {:.3} m/s, yaw {:.3} rad/s (commanded {:.3}, {vy:.3}, {yaw_rate:.3})",
         m.mean_forward_speed,
         m.mean_lateral_speed,
-        m.mean_yaw_rate
+        m.mean_yaw_rate,
+        cmd.forward_velocity
     );
     outln!("  max |roll|/|pitch|: {:.2} / {:.2} deg", m.max_roll.to_degrees(), m.max_pitch.to_degrees());
     outln!("  duty factor:      {:.3} (commanded {duty_factor})", m.duty_factor);
@@ -467,9 +468,11 @@ fn run() -> Result<()> {
     match cli.command {
         Command::Model { urdf, robot, fixed_base } => {
             let root = if fixed_base { RootJoint::Fixed } else { RootJoint::FreeFlyer };
+            let mut added_spheres = Vec::new();
             let (model, q, pose_name): (Model, Vec<f64>, &str) = match (&urdf, robot) {
                 (_, Some(name)) => {
                     let r = rcf_lab::robot::Robot::named_or_file(&name)?;
+                    added_spheres = r.added_foot_spheres;
                     (r.model, r.standing, "standing (its robot file)")
                 }
                 (None, None) => {
@@ -484,6 +487,12 @@ fn run() -> Result<()> {
                 }
             };
             out!("{}", model_report::report(&model, &q, pose_name)?);
+            if !added_spheres.is_empty() {
+                out!(
+                    "foot spheres from the robot file's foot_radius (no collision sphere on these links in the URDF): {}",
+                    added_spheres.join(", ")
+                );
+            }
         }
         Command::Reproduce { out, quick, quiet, threads, engine, contact } => {
             if let Some(n) = threads {

@@ -38,6 +38,12 @@ pub fn report(model: &Model, q: &[f64], pose_name: &str) -> Result<String> {
         model.collisions.len()
     )?;
     writeln!(s, "total mass {:.6} kg, gravity {:?} m/s^2", model.total_mass(), model.gravity.as_slice())?;
+    let mut meshes: Vec<&str> =
+        model.collisions.iter().filter(|c| matches!(c.shape, Shape::Mesh { .. })).map(|c| c.link.as_str()).collect();
+    meshes.dedup();
+    if !meshes.is_empty() {
+        writeln!(s, "collision meshes (rcf-sim's contact uses primitives only; ignored): {}", meshes.join(", "))?;
+    }
     writeln!(s)?;
     writeln!(s, "bodies (one per joint; fixed links lumped in):")?;
     writeln!(s, "  {:<16} {:>10}  {:<28} links", "joint", "mass [kg]", "CoM in joint frame [m]")?;
@@ -97,7 +103,7 @@ pub fn report(model: &Model, q: &[f64], pose_name: &str) -> Result<String> {
     writeln!(s, "  end links (feet) in the world:")?;
     for f in leaf_links(model) {
         let p = data.world_x_frame[f].trans;
-        let radius = model.collisions.iter().find(|c| c.frame == f).and_then(|c| match c.shape {
+        let radius = model.collisions.iter().filter(|c| c.frame == f).find_map(|c| match c.shape {
             Shape::Sphere { radius } => Some(radius),
             _ => None,
         });

@@ -123,6 +123,9 @@ pub struct Robot {
     pub base_link: String,
     /// The foot spheres' radius \[m\].
     pub foot_radius: f64,
+    /// The feet whose contact sphere (of `foot_radius`) comes from the robot file: their URDF
+    /// links carry no collision sphere (a mesh, or nothing).
+    pub added_foot_spheres: Vec<String>,
     /// The standing configuration with the foot-sphere centres on z = 0.
     pub standing: Vec<f64>,
     /// The robot's size relative to HyQ's.
@@ -157,6 +160,32 @@ fn stance_measures(model: &Model, q: &[f64], feet: &[usize; 4]) -> Result<[f64; 
         m[2] += p.x.abs() / 4.0;
     }
     Ok(m)
+}
+
+/// Gives the foot link `foot` its contact sphere of `radius` (the robot file's `foot_radius`):
+/// when the URDF puts a collision sphere on the link, its radius must be `radius`; when it puts
+/// none there (a mesh, as in many vendors' URDFs, or nothing), a sphere of `radius` is added
+/// centred at the link's origin — the simulator samples primitives only, and a foot without one
+/// would not touch the ground. `Ok(true)` when a sphere was added.
+fn foot_sphere(model: &mut Model, foot: &str, radius: f64) -> Result<bool, String> {
+    let frame = model.frame_id(foot).map_err(|e| e.to_string())?;
+    let (parent, placement) = (model.frames[frame].parent, model.frames[frame].placement);
+    let urdf_radius = model.collisions.iter().find_map(|c| match c.shape {
+        dy::Shape::Sphere { radius } if c.link == foot && c.parent == parent => Some(radius),
+        _ => None,
+    });
+    match urdf_radius {
+        Some(r) if (r - radius).abs() > 1e-9 => Err(format!(
+            "foot_radius = {radius} m, but the URDF's collision sphere of '{foot}' has radius {r} m: \
+             expected the two to agree"
+        )),
+        Some(_) => Ok(false),
+        None => {
+            let shape = dy::Shape::Sphere { radius };
+            model.collisions.push(dy::Collision { link: foot.to_string(), frame, parent, placement, shape });
+            Ok(true)
+        }
+    }
 }
 
 /// The foot frame for the foot named `foot`: `foot` itself when its origin is the centre of its
@@ -232,7 +261,11 @@ impl Robot {
             kfe: s.kfe.clone(),
             foot: s.foot.clone(),
         });
+        let mut added_foot_spheres = Vec::new();
         for leg in &mut legs {
+            if foot_sphere(&mut model, &leg.foot, f.foot_radius).map_err(|e| err(format!("leg '{}': {e}", leg.foot)))? {
+                added_foot_spheres.push(leg.foot.clone());
+            }
             leg.foot = centre_foot(&mut model, &leg.foot).map_err(|e| err(e.to_string()))?;
         }
         let binding = rcf_control::robot::RobotBinding::new(&model, &legs).map_err(|e| err(e.to_string()))?;
@@ -253,7 +286,16 @@ impl Robot {
         let mass = model.total_mass() / dy::hyq::model().total_mass();
         // HyQ's own file gives exactly 1 for every ratio (the same numbers divided by themselves).
         let scale = Scale { mass, height: h / h0, width: w / w0, length: len / l0 };
-        Ok(Self { name: f.name, model, legs, base_link: f.base_link, foot_radius: f.foot_radius, standing: q, scale })
+        Ok(Self {
+            name: f.name,
+            model,
+            legs,
+            base_link: f.base_link,
+            foot_radius: f.foot_radius,
+            added_foot_spheres,
+            standing: q,
+            scale,
+        })
     }
 
     /// A shipped robot's file text (empty for an unknown name).

@@ -366,3 +366,56 @@ fn command_checks_and_gait_defaults_scale_with_the_robot() {
     let hyq_text = high.replace("name = \"solo12\"", "name = \"hyq\"").replace("walk = true", "walk = true, vx = 0.5");
     assert!(rcf_lab::scenario::Scenario::parse(&hyq_text, "hyq.toml").unwrap().build().is_ok());
 }
+
+/// A1's robot file with its URDF's foot collision spheres replaced by `replacement` (a mesh, as
+/// in many vendors' URDFs, or another sphere), written to a directory of its own.
+fn a1_with_feet(tag: &str, replacement: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("rcf-a1-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let urdf = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/a1/a1.urdf")).unwrap();
+    assert_eq!(urdf.matches("<sphere radius=\"0.02\" />").count(), 4, "A1's four foot spheres");
+    std::fs::write(dir.join("a1_feet.urdf"), urdf.replace("<sphere radius=\"0.02\" />", replacement)).unwrap();
+    let file = Robot::shipped_text("a1").replace("urdf = \"a1\"", "urdf = \"a1_feet.urdf\"");
+    std::fs::write(dir.join("a1_feet.toml"), file).unwrap();
+    dir
+}
+
+/// Feet whose URDF collision is a mesh (the simulator samples primitives only) get the robot
+/// file's `foot_radius` sphere at the foot link's origin: the robot stands and trots as with
+/// the spheres of its own URDF. Without it the robot fell through the ground.
+#[test]
+fn feet_with_mesh_collisions_get_the_robot_files_sphere() {
+    let dir = a1_with_feet("mesh", "<mesh filename=\"package://a1/meshes/foot.stl\" />");
+    let r = Robot::from_file(&dir.join("a1_feet.toml"));
+    std::fs::remove_dir_all(&dir).ok();
+    let r = r.unwrap();
+    assert_eq!(r.added_foot_spheres, ["FL_foot", "FR_foot", "RL_foot", "RR_foot"]);
+    let own = Robot::shipped("a1").unwrap();
+    assert!(own.added_foot_spheres.is_empty());
+    for leg in &r.legs {
+        let spheres: Vec<_> = r
+            .model
+            .collisions
+            .iter()
+            .filter(|c| {
+                c.link == leg.foot && matches!(c.shape, rcf_dynamics::Shape::Sphere { radius } if radius == 0.02)
+            })
+            .collect();
+        assert_eq!(spheres.len(), 1, "{}: {spheres:?}", leg.foot);
+    }
+    assert_eq!(r.standing, own.standing);
+    let mut cl = r.on_flat_ground().unwrap();
+    cl.controller.set_command(Command { walk: true, ..r.command() }).unwrap();
+    let m = cl.run_and_measure(STAND_UP, STAND_UP + 4.0).unwrap();
+    assert!(!m.fell && (m.mean_height - 0.265).abs() < 0.02, "{m:?}");
+}
+
+/// A robot file whose `foot_radius` disagrees with the URDF's foot spheres is an error naming
+/// the foot and both radii.
+#[test]
+fn a_foot_radius_that_disagrees_with_the_urdf_is_an_error() {
+    let dir = a1_with_feet("radius", "<sphere radius=\"0.03\" />");
+    let e = Robot::from_file(&dir.join("a1_feet.toml")).expect_err("0.02 against 0.03").to_string();
+    std::fs::remove_dir_all(&dir).ok();
+    assert!(e.contains("FL_foot") && e.contains("foot_radius = 0.02 m") && e.contains("radius 0.03 m"), "{e}");
+}
