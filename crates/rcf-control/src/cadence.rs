@@ -10,6 +10,18 @@
 //! quantity is continuous in the speed, so a ramped velocity command changes the cadence smoothly.
 //! A robot other than HyQ scales the anchors by Froude number (`λ` its stance height over HyQ's:
 //! speed `∝ √λ`, frequency `∝ 1/√λ`, step height `∝ λ`).
+//!
+//! Each gait has its own anchors ([`anchors`]): the trot's above; the walk's and the pair gaits'
+//! (pace, bound) from the measured cadence tables of docs/gaits.md, chosen by the support each
+//! gives. A pace or a bound stands on one pair, whose feet exert no moment about their own
+//! line, for `(1 − D_f)/f` of each half stride, and the trunk tips about that line; at D_f 0.75,
+//! 1.8 Hz that phase is 0.14 s (about 4° of tipping from rest, docs/gaits.md) and the four-foot
+//! phases between as long. The walk at D_f 0.8, 1 Hz keeps three or four feet down (no lateral
+//! two-leg support, which D_f < 0.75 gives) and swings each leg for 0.2 s, below the 0.24 s
+//! tipping time constant of the three-leg support. While the gait changes, the controller blends
+//! the old gait's cadence into the new one's ([`blend`]).
+
+use crate::cpg::Gait;
 
 /// How a [`crate::controller::Command`]'s cadence is chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -44,6 +56,18 @@ pub struct CadenceAnchor {
     pub stance_shift: f64,
 }
 
+impl CadenceAnchor {
+    /// The anchor's cadence (HyQ's size).
+    pub fn cadence(&self) -> Cadence {
+        Cadence {
+            step_frequency_hz: self.step_frequency_hz,
+            duty_factor: self.duty_factor,
+            step_height: self.step_height,
+            stance_shift: self.stance_shift,
+        }
+    }
+}
+
 /// A cadence the rule chose: frequency, duty factor and step height (the step length follows from
 /// the speed, `V D_f / f`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -56,6 +80,27 @@ pub struct Cadence {
     pub step_height: f64,
     /// The sweep's shift back, a fraction of the step length (`Command::stance_shift`).
     pub stance_shift: f64,
+}
+
+/// A gait change under way with the cadence following the speed: the cadence it began with and
+/// how far the phase pattern then was from the new gait's ([`crate::cpg::pattern_distance`]).
+/// The cadence in force is [`blend`]ed from `from` toward the new gait's rule by the share of
+/// that distance the pattern has covered, so that it arrives with the pattern.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CadenceChange {
+    /// The cadence when the change was commanded.
+    pub from: Cadence,
+    /// The pattern's distance from the new gait's then \[cycles\].
+    pub distance: f64,
+}
+
+impl CadenceChange {
+    /// The cadence in force when the pattern is `left` \[cycles\] from the new gait's and the new
+    /// gait's rule gives `to`.
+    pub fn cadence(&self, to: &Cadence, left: f64) -> Cadence {
+        let done = if self.distance > 0.0 { 1.0 - left / self.distance } else { 1.0 };
+        blend(&self.from, to, done)
+    }
 }
 
 /// HyQ's stance height, the size the anchors are given for \[m\] (`ControllerParams::stance_height`'s
@@ -99,30 +144,60 @@ pub const HYQ_CADENCE: [CadenceAnchor; 4] = [
     },
 ];
 
-/// The rule's cadence at `speed` \[m/s\] for a robot whose stance height is `stance_height` \[m\]:
-/// [`HYQ_CADENCE`] interpolated linearly at the Froude-matched speed, held constant outside the
-/// anchors' range. A negative or non-finite speed is taken as zero.
-pub fn cadence_for_speed(speed: f64, stance_height: f64) -> Cadence {
+/// The walk's anchor for HyQ (one: held at every speed): D_f 0.8 at 1 Hz, H_s 0.08 m; the step
+/// length `V D_f / f` reaches the legs' 0.4 m at 0.5 m/s. Measured (`rcf walk --gait walk`):
+/// 0.11, 0.21, 0.37, 0.52 m/s for 0.1, 0.2, 0.35, 0.5, roll and pitch below 0.5°.
+pub const HYQ_WALK_CADENCE: [CadenceAnchor; 1] =
+    [CadenceAnchor { speed: 0.0, step_frequency_hz: 1.0, duty_factor: 0.8, step_height: 0.08, stance_shift: 0.0 }];
+
+/// The pace's and the bound's anchor for HyQ (one: held at every speed): D_f 0.75 at 1.8 Hz,
+/// H_s 0.08 m (step length 0.4 m at 0.96 m/s). Measured (`rcf walk --gait pace|bound`, 0.1, 0.3,
+/// 0.5 m/s): pace 0.11, 0.30, 0.50 m/s, roll ≤ 2.2°; bound 0.085, 0.27, 0.47 m/s, pitch ≤ 2.3°.
+/// At the trot's cadence both fall or tip 30–50°; 2.5 Hz with D_f 0.6 (the gait-change tests')
+/// paces well but bounds backward.
+pub const HYQ_PAIR_CADENCE: [CadenceAnchor; 1] =
+    [CadenceAnchor { speed: 0.0, step_frequency_hz: 1.8, duty_factor: 0.75, step_height: 0.08, stance_shift: 0.0 }];
+
+/// The anchors of `gait`'s rule (HyQ's size, by increasing speed).
+pub fn anchors(gait: Gait) -> &'static [CadenceAnchor] {
+    match gait {
+        Gait::Trot => &HYQ_CADENCE,
+        Gait::Walk => &HYQ_WALK_CADENCE,
+        Gait::Pace | Gait::Bound => &HYQ_PAIR_CADENCE,
+    }
+}
+
+/// The cadence a fraction `t` ∈ \[0, 1\] of the way from `a` to `b`, each quantity linearly (the
+/// step frequency, the duty factor, the step height and the stance shift).
+pub fn blend(a: &Cadence, b: &Cadence, t: f64) -> Cadence {
+    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 1.0 };
+    let lerp = |x: f64, y: f64| x + t * (y - x);
+    Cadence {
+        step_frequency_hz: lerp(a.step_frequency_hz, b.step_frequency_hz),
+        duty_factor: lerp(a.duty_factor, b.duty_factor),
+        step_height: lerp(a.step_height, b.step_height),
+        stance_shift: lerp(a.stance_shift, b.stance_shift),
+    }
+}
+
+/// The rule's cadence for `gait` at `speed` \[m/s\] for a robot whose stance height is
+/// `stance_height` \[m\]: the gait's [`anchors`] interpolated linearly at the Froude-matched
+/// speed, held constant outside the anchors' range. A negative or non-finite speed is taken as
+/// zero.
+pub fn cadence_for_speed(gait: Gait, speed: f64, stance_height: f64) -> Cadence {
+    let anchors = anchors(gait);
     let lambda = stance_height / HYQ_STANCE_HEIGHT;
     let root = lambda.sqrt();
     let v = if speed.is_finite() { speed.max(0.0) / root } else { 0.0 };
-    let at = |a: &CadenceAnchor| (a.step_frequency_hz, a.duty_factor, a.step_height, a.stance_shift);
-    let (f, d, h, s) = match HYQ_CADENCE.iter().position(|a| v < a.speed) {
-        Some(0) => at(&HYQ_CADENCE[0]),
-        None => at(&HYQ_CADENCE[HYQ_CADENCE.len() - 1]),
+    let c = match anchors.iter().position(|a| v < a.speed) {
+        Some(0) => anchors[0].cadence(),
+        None => anchors[anchors.len() - 1].cadence(),
         Some(k) => {
-            let (a, b) = (&HYQ_CADENCE[k - 1], &HYQ_CADENCE[k]);
-            let t = (v - a.speed) / (b.speed - a.speed);
-            let lerp = |x: f64, y: f64| x + t * (y - x);
-            (
-                lerp(a.step_frequency_hz, b.step_frequency_hz),
-                lerp(a.duty_factor, b.duty_factor),
-                lerp(a.step_height, b.step_height),
-                lerp(a.stance_shift, b.stance_shift),
-            )
+            let (a, b) = (&anchors[k - 1], &anchors[k]);
+            blend(&a.cadence(), &b.cadence(), (v - a.speed) / (b.speed - a.speed))
         }
     };
-    Cadence { step_frequency_hz: f / root, duty_factor: d, step_height: h * lambda, stance_shift: s }
+    Cadence { step_frequency_hz: c.step_frequency_hz / root, step_height: c.step_height * lambda, ..c }
 }
 
 #[cfg(test)]
@@ -132,7 +207,7 @@ mod tests {
     #[test]
     fn the_paper_trot_below_its_speed_and_the_flying_trot_at_its_anchor() {
         for v in [0.0, 0.2, 0.35] {
-            let c = cadence_for_speed(v, HYQ_STANCE_HEIGHT);
+            let c = cadence_for_speed(Gait::Trot, v, HYQ_STANCE_HEIGHT);
             assert_eq!(
                 c,
                 Cadence {
@@ -143,17 +218,17 @@ mod tests {
                 }
             );
         }
-        let c = cadence_for_speed(1.3, HYQ_STANCE_HEIGHT);
+        let c = cadence_for_speed(Gait::Trot, 1.3, HYQ_STANCE_HEIGHT);
         assert!((1.3 * c.duty_factor / c.step_frequency_hz - 0.28).abs() < 1e-12, "{c:?}");
         assert_eq!((c.duty_factor, c.step_height), (0.45, 0.12));
     }
 
     #[test]
     fn the_cadence_is_continuous_and_the_step_length_fits_the_legs() {
-        let mut last = cadence_for_speed(0.0, HYQ_STANCE_HEIGHT);
+        let mut last = cadence_for_speed(Gait::Trot, 0.0, HYQ_STANCE_HEIGHT);
         for k in 1..=3500 {
             let v = k as f64 * 1e-3;
-            let c = cadence_for_speed(v, HYQ_STANCE_HEIGHT);
+            let c = cadence_for_speed(Gait::Trot, v, HYQ_STANCE_HEIGHT);
             assert!((c.step_frequency_hz - last.step_frequency_hz).abs() < 2e-3, "{v}: {c:?}");
             assert!((c.duty_factor - last.duty_factor).abs() < 2e-4, "{v}: {c:?}");
             assert!((c.step_height - last.step_height).abs() < 1e-4, "{v}: {c:?}");
@@ -167,10 +242,45 @@ mod tests {
 
     #[test]
     fn a_smaller_robot_gets_the_froude_scaled_cadence() {
-        let (hyq, small) =
-            (cadence_for_speed(1.3, HYQ_STANCE_HEIGHT), cadence_for_speed(0.65, 0.25 * HYQ_STANCE_HEIGHT));
+        let (hyq, small) = (
+            cadence_for_speed(Gait::Trot, 1.3, HYQ_STANCE_HEIGHT),
+            cadence_for_speed(Gait::Trot, 0.65, 0.25 * HYQ_STANCE_HEIGHT),
+        );
         assert!((small.step_frequency_hz - 2.0 * hyq.step_frequency_hz).abs() < 1e-12);
         assert!((small.step_height - 0.25 * hyq.step_height).abs() < 1e-12);
         assert_eq!(small.duty_factor, hyq.duty_factor);
+    }
+
+    #[test]
+    fn each_gait_has_its_own_cadence_and_the_pair_gaits_stand_on_one_pair_briefly() {
+        let h = HYQ_STANCE_HEIGHT;
+        assert_eq!(cadence_for_speed(Gait::Trot, 0.35, h), HYQ_CADENCE[0].cadence());
+        for v in [0.0, 0.3, 2.0] {
+            assert_eq!(cadence_for_speed(Gait::Walk, v, h), HYQ_WALK_CADENCE[0].cadence());
+            let (pace, bound) = (cadence_for_speed(Gait::Pace, v, h), cadence_for_speed(Gait::Bound, v, h));
+            assert_eq!(pace, bound);
+            // One pair alone for (1 − D_f)/f of each half stride: 0.14 s, against 0.28 s at the trot's cadence.
+            let single = (1.0 - pace.duty_factor) / pace.step_frequency_hz;
+            assert!((single - 0.25 / 1.8).abs() < 1e-12, "{pace:?}");
+        }
+        // The walk keeps three feet down: no two legs swing at once below D_f 0.75.
+        assert!(HYQ_WALK_CADENCE[0].duty_factor >= 0.75);
+        // Froude scaling applies to every gait.
+        let small = cadence_for_speed(Gait::Pace, 0.1, 0.25 * h);
+        assert!((small.step_frequency_hz - 2.0 * 1.8).abs() < 1e-12 && (small.step_height - 0.02).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_cadence_change_starts_at_its_cadence_and_arrives_with_the_pattern() {
+        let (from, to) = (HYQ_CADENCE[0].cadence(), HYQ_PAIR_CADENCE[0].cadence());
+        let change = CadenceChange { from, distance: 0.5 };
+        assert_eq!(change.cadence(&to, 0.5), from);
+        assert_eq!(change.cadence(&to, 0.0), to);
+        let half = change.cadence(&to, 0.25);
+        assert!((half.step_frequency_hz - 0.5 * (from.step_frequency_hz + to.step_frequency_hz)).abs() < 1e-12);
+        assert!((half.duty_factor - 0.5 * (from.duty_factor + to.duty_factor)).abs() < 1e-12);
+        // Nothing to cover, or a non-finite share: the new gait's cadence.
+        assert_eq!(CadenceChange { from, distance: 0.0 }.cadence(&to, 0.0), to);
+        assert_eq!(blend(&from, &to, f64::NAN), to);
     }
 }

@@ -11,9 +11,9 @@
 //! the trunk controller (Eqs. 10–17), the rigid-body terms with touchdown detection (Sec. III-A)
 //! and the inverse-dynamics feed-forward (Sec. III-C); and the joint PD with torque saturation.
 
-use crate::cadence::{cadence_for_speed, command_speed, CadenceMode};
+use crate::cadence::{cadence_for_speed, command_speed, Cadence, CadenceChange, CadenceMode};
 use crate::coords::{config, dynamics, leg_joints, leg_values, trunk, NV};
-use crate::cpg::{step_lags_toward, Cpg, CpgError, CpgParams, CpgState, Gait};
+use crate::cpg::{pattern_distance, step_lags_toward, Cpg, CpgError, CpgParams, CpgState, Gait};
 use crate::ground_plane::{GroundPlane, GroundPlaneParams};
 use crate::inverse_dynamics::contact_consistent_torques;
 use crate::kinematic_adjustment::{held, horizontal_to_base, world_to_horizontal, Attitude, LegAttitude};
@@ -130,13 +130,27 @@ impl Command {
         if self.cadence == CadenceMode::Fixed {
             return self;
         }
-        let c = cadence_for_speed(speed, stance_height);
+        self.with_cadence(&cadence_for_speed(self.gait, speed, stance_height))
+    }
+
+    /// The command with the cadence fields of `c`.
+    pub fn with_cadence(self, c: &Cadence) -> Command {
         Command {
             step_height: c.step_height,
             duty_factor: c.duty_factor,
             step_frequency_hz: c.step_frequency_hz,
             stance_shift: c.stance_shift,
             ..self
+        }
+    }
+
+    /// The command's cadence fields.
+    pub fn cadence_fields(&self) -> Cadence {
+        Cadence {
+            step_frequency_hz: self.step_frequency_hz,
+            duty_factor: self.duty_factor,
+            step_height: self.step_height,
+            stance_shift: self.stance_shift,
         }
     }
 }
@@ -640,6 +654,9 @@ pub struct ControllerState {
     /// The attitude each leg's phase began with in the kinematic adjustment (Sec. III-B,
     /// DEVIATION in [`crate::kinematic_adjustment`]).
     pub leg_attitude: LegAttitude,
+    /// A gait change under way with the cadence following the speed (the cadence blends from the
+    /// old gait's into the new one's with the phase pattern); `None` otherwise.
+    pub cadence_change: Option<CadenceChange>,
     /// How long the velocity command has been zero while stepping \[s\].
     pub stopped_for: f64,
     /// The velocity command in force (forward, lateral \[m/s\], yaw rate \[rad/s\]), ramped toward
@@ -949,6 +966,7 @@ impl Controller {
                 stance_time: [0.0; 4],
                 swing_time: [0.0; 4],
                 leg_attitude: LegAttitude::default(),
+                cadence_change: None,
                 trunk_active: false,
                 torque_parts: TorqueParts::default(),
                 sensor_check: SensorCheck::default(),
@@ -994,11 +1012,32 @@ impl Controller {
         let (h, l) = (self.params.stance_height, &self.params.command_limits);
         let target = command_speed(c.forward_velocity, c.lateral_velocity, c.yaw_rate, l.yaw_lever_arm);
         check_command(&c.with_cadence_at(target, h), l)?;
+        let lags = self.state.cpg.params().lags;
+        if c.cadence == CadenceMode::Fixed {
+            self.state.cadence_change = None;
+        } else if c.gait != self.command.gait && self.stepping() {
+            let distance = pattern_distance(&lags, &c.gait.phase_lags());
+            self.state.cadence_change = Some(CadenceChange { from: self.command.cadence_fields(), distance });
+        }
         let v = self.state.velocity_command;
-        let c = c.with_cadence_at(command_speed(v.x, v.y, v.z, l.yaw_lever_arm), h);
-        self.state.cpg.set_params(cpg_params(&c, self.state.cpg.params().lags))?;
+        let c = self.cadence_in_force(c, command_speed(v.x, v.y, v.z, l.yaw_lever_arm));
+        self.state.cpg.set_params(cpg_params(&c, lags))?;
         self.command = c;
         Ok(())
+    }
+
+    /// `c` with the cadence in force at `speed` \[m/s\]: its own when fixed; else the rule's for
+    /// its gait ([`Command::with_cadence_at`]), blended from the cadence a gait change began
+    /// with while the phase pattern is on its way ([`CadenceChange`]).
+    fn cadence_in_force(&self, c: Command, speed: f64) -> Command {
+        let c = c.with_cadence_at(speed, self.params.stance_height);
+        match &self.state.cadence_change {
+            Some(change) if c.cadence == CadenceMode::FromSpeed => {
+                let left = pattern_distance(&self.state.cpg.params().lags, &c.gait.phase_lags());
+                c.with_cadence(&change.cadence(&c.cadence_fields(), left))
+            }
+            _ => c,
+        }
     }
 
     /// The current command.
@@ -1284,17 +1323,23 @@ impl Controller {
         })
     }
 
-    /// With [`CadenceMode::FromSpeed`], the command's cadence and the CPG's become the rule's at
-    /// the ramped velocity command (so they change as smoothly as the velocity); nothing when the
-    /// cadence is fixed. An error only if the rule gave a cadence the CPG refuses.
+    /// With [`CadenceMode::FromSpeed`], the command's cadence and the CPG's become the rule's for
+    /// the commanded gait at the ramped velocity command (so they change as smoothly as the
+    /// velocity), blended from the old gait's while the gait changes ([`Self::cadence_in_force`]);
+    /// nothing when the cadence is fixed. An error only if the rule gave a cadence the CPG
+    /// refuses.
     fn follow_cadence(&mut self) -> Result<(), ControlError> {
         if self.command.cadence == CadenceMode::Fixed {
             return Ok(());
         }
+        let lags = self.state.cpg.params().lags;
+        if lags == self.command.gait.phase_lags() {
+            self.state.cadence_change = None; // the pattern has arrived: the rule's own cadence
+        }
         let v = self.state.velocity_command;
         let lever = self.params.command_limits.yaw_lever_arm;
-        self.command = self.command.with_cadence_at(command_speed(v.x, v.y, v.z, lever), self.params.stance_height);
-        self.state.cpg.set_params(cpg_params(&self.command, self.state.cpg.params().lags))?;
+        self.command = self.cadence_in_force(self.command, command_speed(v.x, v.y, v.z, lever));
+        self.state.cpg.set_params(cpg_params(&self.command, lags))?;
         Ok(())
     }
 

@@ -140,6 +140,12 @@ pub fn step_lags_toward(lags: &[f64; 4], target: &[f64; 4], max_step: f64) -> [f
     out
 }
 
+/// The largest of the legs' lag differences between two patterns, each the shorter way round
+/// the cycle \[cycles, in \[0, ½\]\].
+pub fn pattern_distance(a: &[f64; 4], b: &[f64; 4]) -> f64 {
+    (0..4).map(|i| (0.5 - (0.5 - (b[i] - a[i])).rem_euclid(1.0)).abs()).fold(0.0, f64::max)
+}
+
 /// Parameters of the oscillator network (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CpgParams {

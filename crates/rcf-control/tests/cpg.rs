@@ -269,3 +269,13 @@ fn a_lag_half_a_cycle_away_is_delayed_and_the_target_is_taken_exactly() {
     // The shorter way round: 0.25 → 0 goes down.
     assert_eq!(step_lags_toward(&[0.0, 0.5, 0.75, 0.25], &Gait::Trot.phase_lags(), 0.01)[3], 0.24);
 }
+
+#[test]
+fn the_pattern_distance_takes_the_shorter_way_round() {
+    use rcf_control::cpg::pattern_distance;
+    let trot = Gait::Trot.phase_lags();
+    assert_eq!(pattern_distance(&trot, &trot), 0.0);
+    assert_eq!(pattern_distance(&trot, &Gait::Pace.phase_lags()), 0.5);
+    assert!((pattern_distance(&[0.0, 0.95, 0.0, 0.0], &[0.0, 0.05, 0.0, 0.0]) - 0.1).abs() < 1e-12);
+    assert!((pattern_distance(&trot, &Gait::Walk.phase_lags()) - 0.25).abs() < 1e-12);
+}

@@ -1,6 +1,7 @@
 //! Behaviour of the whole loop (controller ↔ simulated HyQ) on flat ground. The controller sees
 //! only sensor readings; the metrics come from ground truth.
 
+use rcf_control::cadence::CadenceMode;
 use rcf_control::controller::{Command, ControllerParams};
 use rcf_control::cpg::Gait;
 use rcf_lab::closed_loop::{has_fallen, hyq_on_flat_ground, hyq_on_flat_ground_with, WalkMetrics};
@@ -118,6 +119,37 @@ fn walk_gait_walks() {
         let t = Gait::Walk.phase_lags();
         assert!((0..3).all(|i| cycle_distance(lags[i], t[i + 1]) < 0.02), "D_f {df} {f} Hz: lags {lags:?}");
     }
+}
+
+/// Every gait with the cadence following the speed (`rcf walk --gait G`, each gait's own anchors,
+/// `rcf_control::cadence::anchors`) at 0.1, 0.35 and 0.5 m/s: no fall, the speed within 0.05 m/s
+/// (measured: trot −0.012…−0.004, walk +0.010…+0.022, pace +0.002…+0.009, bound −0.036…−0.024),
+/// roll and pitch below 5° (at most 2.1°). At the trot's cadence the pace rolled 33° and the
+/// bound pitched 43° and went sideways at 0.42 m/s.
+#[test]
+fn every_gait_walks_at_its_own_cadence() {
+    let mut failures = Vec::new();
+    for gait in [Gait::Trot, Gait::Walk, Gait::Pace, Gait::Bound] {
+        for v in [0.1, 0.35, 0.5] {
+            let mut cl = hyq_on_flat_ground(ControllerParams::default()).unwrap();
+            cl.run_and_measure(STAND_UP, STAND_UP).unwrap();
+            let c = Command {
+                walk: true,
+                gait,
+                forward_velocity: v,
+                cadence: CadenceMode::FromSpeed,
+                ..Command::default()
+            };
+            cl.controller.set_command(c).unwrap();
+            let m = cl.run_and_measure(STAND_UP + 4.0, STAND_UP + 10.0).unwrap();
+            let tilt = m.max_roll.max(m.max_pitch).to_degrees();
+            eprintln!("{gait:?} {v} m/s: speed {:.3} m/s, max tilt {tilt:.2}°", m.mean_forward_speed);
+            if m.fell || (m.mean_forward_speed - v).abs() > 0.05 || tilt >= 5.0 {
+                failures.push(format!("{gait:?} at {v} m/s: {m:?}"));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
 }
 
 #[test]

@@ -201,7 +201,7 @@ pub enum CadenceName {
     /// `step_frequency_hz`, `duty_factor` and `step_height` as given (default).
     #[default]
     Fixed,
-    /// From the ramped velocity command, every tick (`rcf_control::cadence`); the three keys are
+    /// From the ramped velocity command and the gait, every tick (`rcf_control::cadence`); the three keys are
     /// then only the standing gait's.
     Speed,
 }
