@@ -220,8 +220,9 @@ struct TraceArgs {
     /// Stop the run at this simulated time (s; default: the scenario's duration).
     #[arg(long, value_name = "S")]
     to: Option<f64>,
-    /// Per leg: foot position and velocity against their targets (base frame), the output
-    /// filter's touchdown depth and height, foot force and slip.
+    /// The estimated ground plane's slopes and the trunk attitude it asks for; per leg: foot
+    /// position and velocity against their targets (base frame), the output filter's touchdown
+    /// depth and height, foot force and slip.
     #[arg(long)]
     legs: bool,
     /// The simulated contact points in world: the feet, and any other point touching.

@@ -86,6 +86,17 @@ fn examples_say_what_the_issue_asks() {
 }
 
 #[test]
+fn the_terrain_suite_cells_as_scenarios_run_with_the_suite_parameter_set() {
+    // `rcf trace` of these files must show what `rcf terrain-suite` runs (the stairs file once
+    // lacked the ground plane, so its traces were not the suite's walks).
+    for (file, adaptive) in [("stairs_15_30.toml", true), ("rough_15cm_fixed.toml", false)] {
+        let s = Scenario::from_file(&scenarios_dir().join("extra").join(file)).unwrap();
+        let run = s.build().unwrap();
+        assert_eq!(run.closed_loop.controller.params(), &rcf_lab::terrain_suite::suite_params(adaptive), "{file}");
+    }
+}
+
+#[test]
 fn a_minimal_file_keeps_every_default() {
     let s = Scenario::parse("", "empty.toml").unwrap();
     assert_eq!(s.duration, 10.0);
@@ -609,6 +620,12 @@ fn trace_prints_the_window_and_every_group_and_leaves_the_run_unchanged() {
     for leg in ["LF", "RF", "LH", "RH"] {
         assert_eq!(count(&format!("    {leg} foot (")), 11, "{text}");
     }
+    // The ground plane's line (off here: level ground, a level trunk).
+    assert_eq!(
+        count("    ground plane slope x +0.0° y +0.0° | trunk attitude target roll +0.0° pitch +0.0°"),
+        11,
+        "{text}"
+    );
     for foot in ["lf_foot", "rf_foot", "lh_foot", "rh_foot"] {
         assert_eq!(count(&format!("    contact {foot} at (")), 11, "{text}");
     }

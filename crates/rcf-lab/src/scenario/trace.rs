@@ -14,9 +14,10 @@
 //!   it from the joint torques \[N\]) and `dyc` (the capture-point offsets fed to the CPG \[m\]),
 //!   then the estimated sustained push (`ControllerState::disturbance`).
 //!
-//! Optional groups add indented lines under each tick ([`TraceOptions`]): `legs` (foot position
-//! and velocity against their targets in the base frame, the filter's `z_td` and height, the foot
-//! force and slip), `contacts` (the simulated contact points in world: the four feet, and any
+//! Optional groups add indented lines under each tick ([`TraceOptions`]): `legs` (the estimated
+//! ground plane's slopes and the trunk attitude it asks for; per leg, foot position and velocity
+//! against their targets in the base frame, the filter's `z_td` and height, the foot force and
+//! slip), `contacts` (the simulated contact points in world: the four feet, and any
 //! other point touching), `joints` (positions, tracking errors, torques) and `torques` (per
 //! stance leg, the foot force each torque source asks for). Push starts and the first fall are
 //! printed as `#` lines when they happen, the run's summary at the end.
@@ -42,7 +43,8 @@ pub struct TraceOptions {
     /// Stop the run (and the trace) at this time \[s\] (default: the scenario's duration; a
     /// later time is the duration).
     pub to: Option<f64>,
-    /// Per leg: foot position and velocity against their targets, filter, foot force, slip.
+    /// The ground plane's slopes and trunk attitude target; per leg: foot position and velocity
+    /// against their targets, filter, foot force, slip.
     pub legs: bool,
     /// The simulated contact points in world (the feet, and every other point touching).
     pub contacts: bool,
@@ -241,9 +243,11 @@ fn true_joints(run: &ScenarioRun) -> (&[f64], &[f64]) {
     (&w.q()[coords::config::JOINTS], &w.v()[coords::dynamics::JOINTS])
 }
 
-/// `legs`: per leg, foot position and velocity (base frame, from the true joints) against the
-/// targets (from the controller's desired joints), the filter's `z_td` and height, the stumble
-/// reflex's offset (and `STRIKE` on a side strike), the estimated foot force (world), the simulated foot force (world) and slip.
+/// `legs`: the estimated ground plane's slopes and the trunk attitude it asks for
+/// ([`rcf_control::ground_plane`]); per leg, foot position and velocity (base frame, from the true
+/// joints) against the targets (from the controller's desired joints), the filter's `z_td` and
+/// height, the stumble reflex's offset (and `STRIKE` on a side strike), the estimated foot force
+/// (world), the simulated foot force (world) and slip.
 fn write_legs<W: Write>(
     out: &mut W,
     run: &ScenarioRun,
@@ -254,6 +258,17 @@ fn write_legs<W: Write>(
     let (q, qd) = true_joints(run);
     let truth = run.closed_loop.world.truth();
     let st = &run.closed_loop.controller.state;
+    let (g, (roll, pitch)) = (st.ground.slope, st.ground.attitude());
+    // `+ 0.0` turns a −0 (the pitch of a level plane is −atan 0) into +0.
+    let deg = |a: f64| a.to_degrees() + 0.0;
+    writeln!(
+        out,
+        "    ground plane slope x {:+.1}° y {:+.1}° | trunk attitude target roll {:+.1}° pitch {:+.1}°",
+        deg(g.x.atan()),
+        deg(g.y.atan()),
+        deg(roll),
+        deg(pitch)
+    )?;
     for (i, leg) in legs.iter().enumerate() {
         let (qi, qdi) = (leg_of(run, q, i), leg_of(run, qd, i));
         let (qt, qdt) = (leg_of(run, &o.q_des, i), leg_of(run, &o.qd_des, i));
