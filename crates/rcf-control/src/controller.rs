@@ -824,6 +824,11 @@ pub struct RigidBodyTerms {
 /// 12 rad/s joints; the last valid reading is used).
 pub const MAX_DAMPED_VELOCITY: f64 = 20.0;
 
+/// The joint speed \[rad/s\] over which the friction compensation turns on, `tanh(q̇_des / v)`:
+/// a smooth sign, so that a joint held still gets none and one moving faster than 0.1 rad/s
+/// (a stance leg at 0.1 m/s on a 0.5 m leg turns at 0.2 rad/s) nearly all of it.
+const FRICTION_VELOCITY: f64 = 0.05;
+
 /// The Reactive Controller Framework's motion generation with joint-space control.
 #[derive(Debug, Clone)]
 pub struct Controller {
@@ -842,6 +847,9 @@ pub struct Controller {
     a: Vec<f64>,
     jac: DMatrix<f64>,
     effort: [f64; NJ],
+    /// Joint Coulomb friction \[N·m\] (the model's, from the URDF), compensated along the desired
+    /// joint velocity ([`Self::joint_control`]).
+    friction: [f64; NJ],
     /// Joint position limits \[rad\]: lower, upper.
     position_limits: [[f64; NJ]; 2],
     /// Total mass \[kg\].
@@ -924,10 +932,13 @@ impl Controller {
         let command = Command::default();
         let cpg = Cpg::new(cpg_params(&command, command.gait.phase_lags()))?;
         let mut effort = [0.0; NJ];
+        let mut friction = [0.0; NJ];
         let mut position_limits = [[0.0; NJ]; 2];
         for (k, e) in effort.iter_mut().enumerate() {
-            let limits = model.joints[model.v_joint[dynamics::JOINTS.start + binding.joint_slot[k]]].limits;
+            let joint = &model.joints[model.v_joint[dynamics::JOINTS.start + binding.joint_slot[k]]];
+            let limits = joint.limits;
             *e = limits.effort;
+            friction[k] = joint.friction;
             position_limits[0][k] = limits.lower;
             position_limits[1][k] = limits.upper;
         }
@@ -983,6 +994,7 @@ impl Controller {
             a: vec![0.0; model.nv],
             jac: DMatrix::zeros(6, model.nv),
             effort,
+            friction,
             position_limits,
             model,
         })
@@ -1919,10 +1931,18 @@ impl Controller {
             for k in leg_joints(i) {
                 let pd = kp * (joints.q[k] - meas.joint_position[k]) + kd * (joints.qd[k] - meas.joint_velocity[k]);
                 let parts = &mut self.state.torque_parts;
-                parts.feed_forward[k] = tau_ff[k];
+                // DEVIATION (beyond the paper; docs/paper-map.md): the joints' Coulomb friction
+                // of the model, compensated along the desired velocity (the rigid-body inverse
+                // dynamics leaves it out). None on HyQ (its URDF's friction is 0).
+                let ff = if self.friction[k] == 0.0 {
+                    tau_ff[k]
+                } else {
+                    tau_ff[k] + self.friction[k] * (joints.qd[k] / FRICTION_VELOCITY).tanh()
+                };
+                parts.feed_forward[k] = ff;
                 parts.trunk[k] = tau_tc[k];
                 parts.pd[k] = pd;
-                tau[k] = (tau_ff[k] + tau_tc[k] + pd).clamp(-self.effort[k], self.effort[k]);
+                tau[k] = (ff + tau_tc[k] + pd).clamp(-self.effort[k], self.effort[k]);
             }
         }
         tau

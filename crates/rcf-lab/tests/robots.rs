@@ -419,3 +419,40 @@ fn a_foot_radius_that_disagrees_with_the_urdf_is_an_error() {
     std::fs::remove_dir_all(&dir).ok();
     assert!(e.contains("FL_foot") && e.contains("foot_radius = 0.02 m") && e.contains("radius 0.03 m"), "{e}");
 }
+
+/// Joint friction the URDF declares (Go1's: 0.2 N·m per joint) is compensated by the controller
+/// along the desired joint velocity. A1 with 0.2 N·m of Coulomb friction in every joint, declared
+/// in its URDF, trots at its Froude speed as A1 without friction does (measured: +8.6 % against
+/// +8.3 %); the same friction unknown to the controller (set in the simulator only) slows it
+/// by a fifth (−10.7 %; Go1 before the compensation: 0.203 m/s for 0.232).
+#[test]
+fn joint_friction_from_the_urdf_is_compensated() {
+    let dir = std::env::temp_dir().join(format!("rcf-a1-friction-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let urdf = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/a1/a1.urdf")).unwrap();
+    let with = urdf.replace("<dynamics damping=\"0\" friction=\"0\" />", "<dynamics damping=\"0\" friction=\"0.2\" />");
+    assert_eq!(with.matches("friction=\"0.2\"").count(), 12);
+    std::fs::write(dir.join("a1_friction.urdf"), with).unwrap();
+    let file = Robot::shipped_text("a1").replace("urdf = \"a1\"", "urdf = \"a1_friction.urdf\"");
+    std::fs::write(dir.join("a1_friction.toml"), file).unwrap();
+    let known = Robot::from_file(&dir.join("a1_friction.toml"));
+    std::fs::remove_dir_all(&dir).ok();
+    let (known, plain) = (known.unwrap(), Robot::shipped("a1").unwrap());
+    let v = plain.froude_speed(0.35);
+    let trot = |r: &Robot, config: rcf_sim::SimConfig| {
+        let mut cl = r.on(rcf_sim::Terrain::default(), r.controller_params(), config).unwrap();
+        cl.run_and_measure(STAND_UP, STAND_UP).unwrap();
+        cl.controller.set_command(Command { walk: true, forward_velocity: v, ..r.command() }).unwrap();
+        cl.run_and_measure(STAND_UP + 2.0, STAND_UP + 10.0).unwrap()
+    };
+    let compensated = trot(&known, known.sim_config());
+    let mut unknown_config = plain.sim_config();
+    unknown_config.joints.friction = Some(0.2);
+    let unknown = trot(&plain, unknown_config);
+    let frictionless = trot(&plain, plain.sim_config());
+    let error = |m: &WalkMetrics| (m.mean_forward_speed - v) / v;
+    let (e0, e_comp, e_unknown) = (error(&frictionless), error(&compensated), error(&unknown));
+    eprintln!("A1 at {v:.3} m/s: no friction {e0:+.3}, 0.2 N·m compensated {e_comp:+.3}, unknown {e_unknown:+.3}");
+    assert!(!compensated.fell && (e_comp - e0).abs() < 0.03, "{compensated:?}");
+    assert!(e_unknown < e0 - 0.10, "no friction {e0:+.3}, unknown {e_unknown:+.3}");
+}
