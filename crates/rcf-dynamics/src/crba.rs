@@ -19,13 +19,15 @@ use crate::data::Data;
 use crate::error::Result;
 use crate::joint::JointType;
 use crate::kinematics::{check_len, joint_transform};
+use crate::lanes::{Composite, Frame, Spatial, V3};
 use crate::model::Model;
-use crate::spatial::{Force, InertiaOrigin, Motion, Se3};
+use crate::spatial::{Force, InertiaOrigin, Motion};
 use nalgebra::{DMatrix, Vector3};
 
 /// Joint-space inertia matrix `M(q)` (full symmetric, nv × nv), computed in each tree's root
-/// frame. Writes `data.mass_matrix`, `data.parent_x_joint`, `data.root_x_joint`,
-/// `data.root_columns`, `data.root_forces` and `data.ycrb` (composites in the root frame).
+/// frame. Writes `data.mass_matrix` and `data.parent_x_joint`, and its own workspace (the
+/// placements, motion columns, force columns and composites in the root frame, in the packed
+/// layout of `lanes`).
 pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMatrix<f64>> {
     check_len("q", model.nq, q.len())?;
     crate::kinematics::check_data(model, data)?;
@@ -35,17 +37,18 @@ pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMat
     Ok(&data.mass_matrix)
 }
 
-/// The backward pass of [`crba`]: each subtree's composite inertia (`ycrb`, plain sums in the
-/// root frame) and each one-DoF joint's force column `root_forces[c] = I^c s_c`.
+/// The backward pass of [`crba`]: each subtree's composite inertia (plain sums in the root frame)
+/// and each one-DoF joint's force column `F_c = I^c s_c`.
 fn composites_and_forces(model: &Model, data: &mut Data) {
+    let w = &mut data.root_frame;
     for i in (0..model.njoints()).rev() {
         let j = &model.joints[i];
-        let yi = data.ycrb[i];
+        let yi = w.composites[i];
         if j.nv() == 1 {
-            data.root_forces[j.idx_v] = yi.mul_motion(&data.root_columns[j.idx_v]);
+            w.forces[j.idx_v] = yi.mul_motion(&w.columns[j.idx_v]);
         }
         if let Some(p) = j.parent {
-            data.ycrb[p] += yi;
+            w.composites[p] += yi;
         }
     }
 }
@@ -56,29 +59,29 @@ fn composites_and_forces(model: &Model, data: &mut Data) {
 /// own block its composite. Both triangles are written.
 fn mass_matrix_rows(model: &Model, data: &mut Data) {
     let nv = model.nv;
+    let w = &data.root_frame;
     let m = data.mass_matrix.as_mut_slice();
     for (a, ja) in model.joints.iter().enumerate() {
         let end = model.joints.get(model.subtree_end[a]).map_or(nv, |j| j.idx_v);
         let r = ja.idx_v;
         if let JointType::FreeFlyer = ja.jtype {
-            free_flyer_block(m, nv, r, &data.ycrb[a]);
-            for (c, f) in data.root_forces.iter().enumerate().take(end).skip(r + 6) {
-                set_free_flyer_rows(m, nv, r, c, f);
+            free_flyer_block(m, nv, r, &w.composites[a].to_inertia_origin());
+            for (c, f) in w.forces.iter().enumerate().take(end).skip(r + 6) {
+                set_free_flyer_rows(m, nv, r, c, f.six());
             }
         } else {
-            let s = data.root_columns[r];
-            for (c, f) in data.root_forces.iter().enumerate().take(end).skip(r) {
+            let s = w.columns[r];
+            for (c, f) in w.forces.iter().enumerate().take(end).skip(r) {
                 set_symmetric(m, nv, r, c, s.dot(f));
             }
         }
     }
 }
 
-/// `M[b + k][c] = M[c][b + k] = [f.lin; f.ang][k]` for the six rows `b..b + 6` of a free-flyer:
-/// one contiguous run of column `c`, then row by row.
+/// `M[b + k][c] = M[c][b + k] = six[k]` for the six rows `b..b + 6` of a free-flyer: one
+/// contiguous run of column `c`, then row by row.
 #[inline(always)]
-fn set_free_flyer_rows(m: &mut [f64], nv: usize, b: usize, c: usize, f: &Force) {
-    let six = [f.lin.x, f.lin.y, f.lin.z, f.ang.x, f.ang.y, f.ang.z];
+fn set_free_flyer_rows(m: &mut [f64], nv: usize, b: usize, c: usize, six: [f64; 6]) {
     m[c * nv + b..c * nv + b + 6].copy_from_slice(&six);
     for (k, &x) in six.iter().enumerate() {
         m[(b + k) * nv + c] = x;
@@ -93,51 +96,64 @@ fn set_symmetric(m: &mut [f64], nv: usize, r: usize, c: usize, val: f64) {
 }
 
 /// The forward pass of [`crba`]: each joint's placement in its parent (`parent_x_joint`) and in
-/// its tree's root frame (`root_x_joint`, the identity for a root), its body's inertia in that
-/// frame (`ycrb`, summed into composites by the backward pass) and its motion columns there
-/// (`root_columns`; a root's are its own subspace columns).
+/// its tree's root frame (a root's children: their placement itself), its body's inertia in that
+/// frame (summed into composites by the backward pass) and its motion columns there (a root's are
+/// its own subspace columns).
 fn root_frame_placements(model: &Model, data: &mut Data, q: &[f64]) {
+    // The joint transforms first, in a loop of their own: they are independent of one another
+    // (each a `sin_cos`), and the processor overlaps them there.
+    for i in 0..model.njoints() {
+        data.parent_x_joint[i] = joint_transform(model, i, q);
+    }
+    let w = &mut data.root_frame;
     for i in 0..model.njoints() {
         let j = &model.joints[i];
-        let px = joint_transform(model, i, q);
-        data.parent_x_joint[i] = px;
-        let rx = match j.parent {
-            None => Se3::identity(),
-            Some(p) if model.joints[p].parent.is_none() => px,
-            Some(p) => data.root_x_joint[p].compose(&px),
-        };
-        data.root_x_joint[i] = rx;
-        if j.parent.is_none() {
-            data.ycrb[i] = model.body_inertia_origin[i];
-            for k in 0..j.nv() {
-                data.root_columns[j.idx_v + k] = j.jtype.subspace_column(k);
+        let px = &data.parent_x_joint[i];
+        let body = &model.body_inertia_origin[i];
+        match j.parent {
+            None => {
+                w.composites[i] = Composite::from_inertia_origin(body);
+                for k in 0..j.nv() {
+                    w.columns[j.idx_v + k] = packed_motion(&j.jtype.subspace_column(k));
+                }
             }
-        } else {
-            data.ycrb[i] = model.body_inertia_origin[i].act_symmetric(&rx);
-            data.root_columns[j.idx_v] = one_dof_column(&j.jtype, &rx);
+            Some(p) => {
+                let rx = match model.joints[p].parent {
+                    None => Frame::from_se3(px),
+                    Some(_) => w.placements[p].compose(px),
+                };
+                w.placements[i] = rx;
+                w.composites[i] = Composite::moved(body, &rx);
+                w.columns[j.idx_v] = one_dof_column(&j.jtype, &rx);
+            }
         }
     }
+}
+
+/// A motion vector in the packed layout.
+fn packed_motion(m: &Motion) -> Spatial {
+    Spatial { lin: V3::from_vector(&m.lin), ang: V3::from_vector(&m.ang) }
 }
 
 /// The motion column of a one-DoF joint whose frame is `x` in the root frame: `x · S`. An axis
 /// along a coordinate axis of the joint frame (most URDF joints) selects a column of the rotation
 /// instead of multiplying by it.
 #[inline]
-fn one_dof_column(jtype: &JointType, x: &Se3) -> Motion {
-    let rotate = |axis: &Vector3<f64>| -> Vector3<f64> {
+fn one_dof_column(jtype: &JointType, x: &Frame) -> Spatial {
+    let rotate = |axis: &Vector3<f64>| -> V3 {
         match (0..3).find(|&k| axis[k] == 1.0 && axis[(k + 1) % 3] == 0.0 && axis[(k + 2) % 3] == 0.0) {
-            Some(k) => x.rot.column(k).into_owned(),
-            None => x.rot * axis,
+            Some(k) => x.rot.c[k],
+            None => x.rot.mul_vec(V3::from_vector(axis)),
         }
     };
     match jtype {
         JointType::Revolute { axis } => {
             let w = rotate(axis);
-            Motion { lin: x.trans.cross(&w), ang: w }
+            Spatial { lin: x.trans.cross(w), ang: w }
         }
-        JointType::Prismatic { axis } => Motion { lin: rotate(axis), ang: Vector3::zeros() },
+        JointType::Prismatic { axis } => Spatial { lin: rotate(axis), ang: V3::default() },
         // A free-flyer is always a root (ModelBuilder::build checks it): never reached.
-        JointType::FreeFlyer => Motion::zero(),
+        JointType::FreeFlyer => Spatial::default(),
     }
 }
 
@@ -184,7 +200,7 @@ pub fn crba_local<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'
             loop {
                 let jm = &model.joints[jj];
                 match jm.jtype {
-                    JointType::FreeFlyer => set_free_flyer_rows(m, nv, jm.idx_v, col, &f),
+                    JointType::FreeFlyer => set_free_flyer_rows(m, nv, jm.idx_v, col, force_six(&f)),
                     _ => set_symmetric(m, nv, jm.idx_v, col, jm.jtype.project_force_1(&f)),
                 }
                 match jm.parent {
@@ -202,4 +218,10 @@ pub fn crba_local<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'
         }
     }
     Ok(&data.mass_matrix)
+}
+
+/// The six numbers `[lin; ang]` of a force.
+#[inline(always)]
+fn force_six(f: &Force) -> [f64; 6] {
+    [f.lin.x, f.lin.y, f.lin.z, f.ang.x, f.ang.y, f.ang.z]
 }

@@ -1,5 +1,6 @@
 //! `Data`: every buffer the algorithms write, sized once by [`Data::new`] and never resized.
 
+use crate::lanes::{Composite, Frame, Spatial};
 use crate::model::Model;
 use crate::spatial::{Force, InertiaOrigin, Motion, Se3};
 use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
@@ -15,15 +16,8 @@ pub struct Data {
     /// `world_x_joint\[i\]`: joint `i`'s frame in the world. [`crate::forward_kinematics`],
     /// [`crate::compute_joint_jacobians`], [`crate::aba()`], [`crate::center_of_mass`].
     pub world_x_joint: Vec<Se3>,
-    /// `root_x_joint\[i\]`: joint `i`'s frame in the frame of its tree's root joint (the identity
-    /// for a root). [`crate::crba()`].
-    pub root_x_joint: Vec<Se3>,
-    /// `root_columns\[k\]`: the motion column of DoF `k` in its tree's root frame.
-    /// [`crate::crba()`].
-    pub root_columns: Vec<Motion>,
-    /// `root_forces\[c\]`: the composite inertia of one-DoF joint `c`'s subtree times its motion
-    /// column, in the root frame. [`crate::crba()`].
-    pub root_forces: Vec<Force>,
+    /// The workspace of [`crate::crba()`] (in the tree's root frame, packed layout).
+    pub(crate) root_frame: RootFrameWork,
     /// `world_x_frame\[f\]`: frame `f` in the world. [`crate::update_frame_placements`].
     pub world_x_frame: Vec<Se3>,
     /// `v\[i\]`: twist of body `i`, local frame. Forward kinematics with velocities, RNEA, ABA.
@@ -51,8 +45,7 @@ pub struct Data {
     /// World-frame joint Jacobian (6 × nv, rows `[lin; ang]`, the linear rows are the velocity of
     /// the point at the world origin): [`crate::compute_joint_jacobians`].
     pub jacobian: DMatrix<f64>,
-    /// Composite rigid-body inertia of each subtree: in the tree's root frame after
-    /// [`crate::crba()`], in the joint's frame after [`crate::crba_local`].
+    /// Composite rigid-body inertia of each subtree in the joint's frame: [`crate::crba_local`].
     pub ycrb: Vec<InertiaOrigin>,
     /// Articulated-body inertia, local frame, `[lin; ang]` ordering (ABA).
     pub yaba: Vec<Matrix6<f64>>,
@@ -89,9 +82,12 @@ impl Data {
         Self {
             parent_x_joint: vec![Se3::identity(); n],
             world_x_joint: vec![Se3::identity(); n],
-            root_x_joint: vec![Se3::identity(); n],
-            root_columns: vec![Motion::zero(); nv],
-            root_forces: vec![Force::zero(); nv],
+            root_frame: RootFrameWork {
+                placements: vec![Frame::default(); n],
+                columns: vec![Spatial::default(); nv],
+                forces: vec![Spatial::default(); nv],
+                composites: vec![Composite::default(); n],
+            },
             world_x_frame: vec![Se3::identity(); model.frames.len()],
             v: vec![Motion::zero(); n],
             joint_motion: vec![Motion::zero(); n],
@@ -119,4 +115,17 @@ impl Data {
             scratch_v: DVector::zeros(nv),
         }
     }
+}
+
+/// The buffers of [`crate::crba()`], in each tree's root frame.
+#[derive(Debug, Clone)]
+pub(crate) struct RootFrameWork {
+    /// Each non-root joint's frame in its root's frame (unused for roots).
+    pub placements: Vec<Frame>,
+    /// The motion column of each DoF.
+    pub columns: Vec<Spatial>,
+    /// `I^c s_c` of each one-DoF joint `c`.
+    pub forces: Vec<Spatial>,
+    /// The composite inertia of each joint's subtree.
+    pub composites: Vec<Composite>,
 }

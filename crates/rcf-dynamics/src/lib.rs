@@ -30,6 +30,7 @@ pub mod hyq;
 pub mod jacobian;
 pub mod joint;
 pub mod kinematics;
+mod lanes;
 pub mod model;
 pub mod rnea;
 pub mod spatial;
