@@ -18,7 +18,7 @@
 use crate::data::Data;
 use crate::error::Result;
 use crate::joint::JointType;
-use crate::kinematics::{check_len, joint_transform};
+use crate::kinematics::{check_len, joint_transform, joint_transform_inlined};
 use crate::lanes::{Composite, Frame, Spatial, V3};
 use crate::model::Model;
 use crate::spatial::{Force, InertiaOrigin, Motion};
@@ -103,7 +103,7 @@ fn root_frame_placements(model: &Model, data: &mut Data, q: &[f64]) {
     // The joint transforms first, in a loop of their own: they are independent of one another
     // (each a `sin_cos`), and the processor overlaps them there.
     for i in 0..model.njoints() {
-        data.parent_x_joint[i] = joint_transform(model, i, q);
+        data.parent_x_joint[i] = joint_transform_inlined(model, i, q);
     }
     let w = &mut data.root_frame;
     for i in 0..model.njoints() {

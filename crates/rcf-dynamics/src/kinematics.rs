@@ -57,6 +57,14 @@ pub(crate) fn check_frame(model: &Model, data: &Data, frame: FrameId) -> Result<
 /// product).
 #[inline]
 pub(crate) fn joint_transform(model: &Model, i: usize, q: &[f64]) -> Se3 {
+    joint_transform_inlined(model, i, q)
+}
+
+/// [`joint_transform`], always inlined: the root-frame CRBA's loop of joint transforms keeps the
+/// result in registers (a call returns it through memory, written in 8- and 16-byte pieces at
+/// other offsets than the copy's 16-byte loads, which stalls the processor's store forwarding).
+#[inline(always)]
+pub(crate) fn joint_transform_inlined(model: &Model, i: usize, q: &[f64]) -> Se3 {
     let j = &model.joints[i];
     if let crate::joint::JointType::Revolute { axis } = j.jtype {
         let p = &j.placement.rot;

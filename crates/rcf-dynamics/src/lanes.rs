@@ -1,8 +1,11 @@
-//! Packed 3-vector algebra for the root-frame CRBA ([`crate::crba()`]): a 3-vector is its `(x, y)`
-//! pair, held in one two-lane value, and its `z` alone. With that layout LLVM emits SSE2's packed
-//! two-lane arithmetic (`mulpd`, `addpd`) for the pair, the instruction set of the x86-64 baseline,
-//! where nalgebra's `Vector3` / `Matrix3` arithmetic mostly compiles to one scalar operation per
-//! entry. Plain arrays, no intrinsics (the workspace denies `unsafe_code`). Only the CRBA uses it.
+//! Packed 3-vector algebra for the root-frame CRBA ([`crate::crba()`]): a 3-vector is two
+//! two-lane values, its `(x, y)` pair and `(z, z)`. With that layout LLVM emits SSE2's packed
+//! two-lane arithmetic (`mulpd`, `addpd`), the instruction set of the x86-64 baseline, where
+//! nalgebra's `Vector3` / `Matrix3` arithmetic mostly compiles to one scalar operation per entry;
+//! `z` costs the same in both lanes as in one, and is at hand when it multiplies a pair. Every
+//! field is one 16-byte aligned pair, so the stores and loads of a value match each other (a
+//! 16-byte load over two narrower stores stalls the processor's store forwarding). Plain arrays,
+//! no intrinsics (the workspace denies `unsafe_code`). Only the CRBA uses it.
 //!
 //! The operations are the usual ones in a different order of summation, so results agree with
 //! nalgebra's to rounding, not to the bit.
@@ -13,6 +16,7 @@ use std::ops::{Add, AddAssign, Mul, Sub};
 
 /// Two lanes of `f64`, added and multiplied lane by lane.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[repr(align(16))]
 pub(crate) struct P2(pub [f64; 2]);
 
 impl P2 {
@@ -65,44 +69,44 @@ impl Mul<f64> for P2 {
     }
 }
 
-/// A 3-vector: the packed pair `(x, y)` and `z`.
+/// A 3-vector: the packed pair `(x, y)` and `(z, z)`.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub(crate) struct V3 {
     /// `(x, y)`.
     pub xy: P2,
-    /// `z`.
-    pub z: f64,
+    /// `(z, z)`.
+    pub zz: P2,
 }
 
 impl V3 {
     /// From nalgebra's vector.
     #[inline(always)]
     pub fn from_vector(v: &Vector3<f64>) -> V3 {
-        V3 { xy: P2([v.x, v.y]), z: v.z }
+        V3 { xy: P2([v.x, v.y]), zz: P2::splat(v.z) }
     }
     /// To nalgebra's vector.
     #[inline(always)]
     pub fn to_vector(self) -> Vector3<f64> {
-        Vector3::new(self.xy.0[0], self.xy.0[1], self.z)
+        Vector3::new(self.xy.0[0], self.xy.0[1], self.zz.0[0])
     }
     /// `self · s`.
     #[inline(always)]
     pub fn scale(self, s: f64) -> V3 {
-        V3 { xy: self.xy * s, z: self.z * s }
+        V3 { xy: self.xy * s, zz: self.zz * s }
     }
     /// Dot product.
     #[inline(always)]
     pub fn dot(self, o: V3) -> f64 {
-        (self.xy * o.xy).sum() + self.z * o.z
+        (self.xy * o.xy).sum() + self.zz.0[0] * o.zz.0[0]
     }
     /// Cross product `self × o`.
     #[inline(always)]
     pub fn cross(self, o: V3) -> V3 {
         // (y o_z − z o_y, z o_x − x o_z): the pair (y, x) times o_z minus z times (o_y, o_x), the
         // second lane negated.
-        let d = self.xy.swap() * o.z - o.xy.swap() * self.z;
+        let d = self.xy.swap() * o.zz - o.xy.swap() * self.zz;
         let p = self.xy * o.xy.swap();
-        V3 { xy: P2([d.0[0], -d.0[1]]), z: p.0[0] - p.0[1] }
+        V3 { xy: P2([d.0[0], -d.0[1]]), zz: P2::splat(p.0[0] - p.0[1]) }
     }
 }
 
@@ -110,7 +114,7 @@ impl Add for V3 {
     type Output = V3;
     #[inline(always)]
     fn add(self, o: V3) -> V3 {
-        V3 { xy: self.xy + o.xy, z: self.z + o.z }
+        V3 { xy: self.xy + o.xy, zz: self.zz + o.zz }
     }
 }
 
@@ -125,7 +129,7 @@ impl Sub for V3 {
     type Output = V3;
     #[inline(always)]
     fn sub(self, o: V3) -> V3 {
-        V3 { xy: self.xy - o.xy, z: self.z - o.z }
+        V3 { xy: self.xy - o.xy, zz: self.zz - o.zz }
     }
 }
 
@@ -141,7 +145,7 @@ impl M3 {
     #[inline(always)]
     pub fn from_matrix(m: &Matrix3<f64>) -> M3 {
         let s = m.as_slice();
-        let col = |k: usize| V3 { xy: P2([s[3 * k], s[3 * k + 1]]), z: s[3 * k + 2] };
+        let col = |k: usize| V3 { xy: P2([s[3 * k], s[3 * k + 1]]), zz: P2::splat(s[3 * k + 2]) };
         M3 { c: [col(0), col(1), col(2)] }
     }
     /// `self · v` for `v = (x, y, z)` given as three numbers.
@@ -152,7 +156,7 @@ impl M3 {
     /// `self · v`.
     #[inline(always)]
     pub fn mul_vec(&self, v: V3) -> V3 {
-        self.mul_xyz(v.xy.0[0], v.xy.0[1], v.z)
+        self.mul_xyz(v.xy.0[0], v.xy.0[1], v.zz.0[0])
     }
     /// `self · m` for nalgebra's matrix `m`.
     #[inline(always)]
@@ -168,52 +172,52 @@ impl M3 {
 pub(crate) struct Sym3 {
     /// `(xx, yy)`.
     pub diag: P2,
-    /// `zz`.
-    pub zz: f64,
     /// `(xz, yz)`: the x and y entries of the third column.
     pub col2: P2,
-    /// `xy`.
-    pub xy: f64,
+    /// `(zz, xy)`.
+    pub zz_xy: P2,
 }
 
 impl Sym3 {
     /// From nalgebra's matrix (its upper triangle).
     #[inline(always)]
     pub fn from_matrix(m: &Matrix3<f64>) -> Sym3 {
-        Sym3 { diag: P2([m[(0, 0)], m[(1, 1)]]), zz: m[(2, 2)], col2: P2([m[(0, 2)], m[(1, 2)]]), xy: m[(0, 1)] }
+        Sym3 { diag: P2([m[(0, 0)], m[(1, 1)]]), col2: P2([m[(0, 2)], m[(1, 2)]]), zz_xy: P2([m[(2, 2)], m[(0, 1)]]) }
     }
     /// To nalgebra's matrix (both triangles).
     pub fn to_matrix(self) -> Matrix3<f64> {
-        let (d, c) = (self.diag.0, self.col2.0);
-        Matrix3::new(d[0], self.xy, c[0], self.xy, d[1], c[1], c[0], c[1], self.zz)
+        let (d, c, [zz, xy]) = (self.diag.0, self.col2.0, self.zz_xy.0);
+        Matrix3::new(d[0], xy, c[0], xy, d[1], c[1], c[0], c[1], zz)
     }
     /// `self · w`.
     #[inline(always)]
     pub fn mul_vec(&self, w: V3) -> V3 {
-        let xy = self.diag * w.xy + P2::splat(self.xy) * w.xy.swap() + self.col2 * w.z;
-        V3 { xy, z: (self.col2 * w.xy).sum() + self.zz * w.z }
+        let [zz, xy] = self.zz_xy.0;
+        let x_y = self.diag * w.xy + P2::splat(xy) * w.xy.swap() + self.col2 * w.zz;
+        V3 { xy: x_y, zz: P2::splat((self.col2 * w.xy).sum() + zz * w.zz.0[0]) }
     }
     /// `R S Rᵀ` for the rotation `r`: with `P = R S`, entry `(i, j)` is row `i` of `P` dotted with
-    /// row `j` of `R`, the sum over `k` of `P(i, k) R(j, k)`; the pairs `(00, 11)` and `(02, 12)`
-    /// are sums of packed products of the columns.
+    /// row `j` of `R`, the sum over `k` of `P(i, k) R(j, k)`: `(00, 11)` is the sum of the
+    /// products of the columns' `(x, y)` pairs, `(02, 12)` of `P`'s pairs times `R`'s `z`, `22` of
+    /// the `z`s, `01` the first lane of `P`'s pairs times `R`'s pairs exchanged.
     #[inline(always)]
     pub fn rotate(&self, r: &M3) -> Sym3 {
-        let (d, c) = (self.diag.0, self.col2.0);
-        let p = [r.mul_xyz(d[0], self.xy, c[0]), r.mul_xyz(self.xy, d[1], c[1]), r.mul_xyz(c[0], c[1], self.zz)];
-        // The k = 0 term first, then k = 1 and 2 added (no sum starts from a zero).
+        let (d, c, [zz, xy]) = (self.diag.0, self.col2.0, self.zz_xy.0);
+        let p = [r.mul_xyz(d[0], xy, c[0]), r.mul_xyz(xy, d[1], c[1]), r.mul_xyz(c[0], c[1], zz)];
         let term = |k: usize| {
             let (pk, rk) = (p[k], r.c[k]);
-            (pk.xy * rk.xy, pk.xy * rk.z, pk.z * rk.z, pk.xy.0[0] * rk.xy.0[1])
+            (pk.xy * rk.xy, pk.xy * rk.zz, pk.zz * rk.zz, pk.xy * rk.xy.swap())
         };
+        // The k = 0 term first, then k = 1 and 2 added (no sum starts from a zero).
         let (mut diag, mut col2, mut zz, mut xy) = term(0);
         for k in 1..3 {
             let t = term(k);
             diag = diag + t.0;
             col2 = col2 + t.1;
-            zz += t.2;
-            xy += t.3;
+            zz = zz + t.2;
+            xy = xy + t.3;
         }
-        Sym3 { diag, zz, col2, xy }
+        Sym3 { diag, col2, zz_xy: P2([zz.0[0], xy.0[0]]) }
     }
 }
 
@@ -221,9 +225,8 @@ impl AddAssign for Sym3 {
     #[inline(always)]
     fn add_assign(&mut self, o: Sym3) {
         self.diag = self.diag + o.diag;
-        self.zz += o.zz;
         self.col2 = self.col2 + o.col2;
-        self.xy += o.xy;
+        self.zz_xy = self.zz_xy + o.zz_xy;
     }
 }
 
@@ -240,13 +243,14 @@ impl Spatial {
     /// The pairing `selfᵀ o` of a motion and a force.
     #[inline(always)]
     pub fn dot(&self, o: &Spatial) -> f64 {
-        (self.lin.xy * o.lin.xy + self.ang.xy * o.ang.xy).sum() + (self.lin.z * o.lin.z + self.ang.z * o.ang.z)
+        (self.lin.xy * o.lin.xy + self.ang.xy * o.ang.xy).sum()
+            + (self.lin.zz.0[0] * o.lin.zz.0[0] + self.ang.zz.0[0] * o.ang.zz.0[0])
     }
     /// The six numbers `[lin; ang]`.
     #[inline(always)]
     pub fn six(&self) -> [f64; 6] {
         let (l, a) = (self.lin.xy.0, self.ang.xy.0);
-        [l[0], l[1], self.lin.z, a[0], a[1], self.ang.z]
+        [l[0], l[1], self.lin.zz.0[0], a[0], a[1], self.ang.zz.0[0]]
     }
 }
 
@@ -277,8 +281,8 @@ impl Frame {
 /// the packed layout, `I_O` by its six distinct entries.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub(crate) struct Composite {
-    /// Mass.
-    pub mass: f64,
+    /// `(m, m)`: the mass.
+    pub mass: P2,
     /// First moment of mass `h = m c`.
     pub h: V3,
     /// Rotational inertia about the origin.
@@ -288,7 +292,7 @@ pub(crate) struct Composite {
 impl Composite {
     /// Unpacked.
     pub fn to_inertia_origin(self) -> InertiaOrigin {
-        InertiaOrigin { mass: self.mass, first_moment: self.h.to_vector(), inertia_origin: self.io.to_matrix() }
+        InertiaOrigin { mass: self.mass.0[0], first_moment: self.h.to_vector(), inertia_origin: self.io.to_matrix() }
     }
     /// The body inertia `y` (in frame `b`) expressed in frame `a`, given `a_x_b = x`. With
     /// `h_r = R h` and `u = h_r + m t` (the new first moment),
@@ -300,31 +304,39 @@ impl Composite {
         let u = hr + t.scale(m);
         let k = (hr + u).dot(t);
         let rot = Sym3::from_matrix(&y.inertia_origin).rotate(&x.rot);
-        // The six distinct entries of u tᵀ + t h_rᵀ.
+        // The six distinct entries of u tᵀ + t h_rᵀ: (00, 11), (02, 12), 22 and 01.
         let diag = u.xy * t.xy + t.xy * hr.xy;
-        let col2 = u.xy * t.z + t.xy * hr.z;
-        let zz = u.z * t.z + t.z * hr.z;
-        let xy = u.xy.0[0] * t.xy.0[1] + t.xy.0[0] * hr.xy.0[1];
-        let io =
-            Sym3 { diag: rot.diag - diag + P2::splat(k), zz: rot.zz - zz + k, col2: rot.col2 - col2, xy: rot.xy - xy };
-        Composite { mass: m, h: u, io }
+        let col2 = u.xy * t.zz + t.xy * hr.zz;
+        let zz = u.zz * t.zz + t.zz * hr.zz;
+        let xy = u.xy * t.xy.swap() + t.xy * hr.xy.swap();
+        let io = Sym3 {
+            diag: rot.diag - diag + P2::splat(k),
+            col2: rot.col2 - col2,
+            zz_xy: rot.zz_xy - P2([zz.0[0], xy.0[0]]) + P2([k, 0.0]),
+        };
+        Composite { mass: P2::splat(m), h: u, io }
     }
     /// The body inertia `y` as it is (a root's, in its own frame).
     #[inline(always)]
     pub fn from_inertia_origin(y: &InertiaOrigin) -> Composite {
-        Composite { mass: y.mass, h: V3::from_vector(&y.first_moment), io: Sym3::from_matrix(&y.inertia_origin) }
+        Composite {
+            mass: P2::splat(y.mass),
+            h: V3::from_vector(&y.first_moment),
+            io: Sym3::from_matrix(&y.inertia_origin),
+        }
     }
     /// Momentum `I v`: `f = m v − h × ω`, `n = I_O ω + h × v`.
     #[inline(always)]
     pub fn mul_motion(&self, v: &Spatial) -> Spatial {
-        Spatial { lin: v.lin.scale(self.mass) - self.h.cross(v.ang), ang: self.io.mul_vec(v.ang) + self.h.cross(v.lin) }
+        let lin = V3 { xy: v.lin.xy * self.mass, zz: v.lin.zz * self.mass } - self.h.cross(v.ang);
+        Spatial { lin, ang: self.io.mul_vec(v.ang) + self.h.cross(v.lin) }
     }
 }
 
 impl AddAssign for Composite {
     #[inline(always)]
     fn add_assign(&mut self, o: Composite) {
-        self.mass += o.mass;
+        self.mass = self.mass + o.mass;
         self.h += o.h;
         self.io += o.io;
     }
