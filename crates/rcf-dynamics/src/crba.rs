@@ -66,14 +66,29 @@ fn mass_matrix_rows(model: &Model, data: &mut Data) {
         let r = ja.idx_v;
         if let JointType::FreeFlyer = ja.jtype {
             free_flyer_block(m, nv, r, &w.composites[a].to_inertia_origin());
-            for (c, f) in w.forces.iter().enumerate().take(end).skip(r + 6) {
-                set_free_flyer_rows(m, nv, r, c, f.six());
-            }
+            free_flyer_rows(m, nv, r, &w.forces[r + 6..end]);
         } else {
             let s = w.columns[r];
             for (c, f) in w.forces.iter().enumerate().take(end).skip(r) {
                 set_symmetric(m, nv, r, c, s.dot(f));
             }
+        }
+    }
+}
+
+/// A free-flyer's six rows `b..b + 6` and columns with the DoFs `b + 6..` of its subtree, whose
+/// force columns are `forces`: `M[b + k][c] = M[c][b + k] = F_c[k]`. Column `c`'s six entries
+/// are one contiguous run, and so are row `b + k`'s entries (column `b + k`, `M` being
+/// symmetric): each written as a run.
+fn free_flyer_rows(m: &mut [f64], nv: usize, b: usize, forces: &[Spatial]) {
+    let first = b + 6;
+    for (c, f) in (first..).zip(forces) {
+        m[c * nv + b..c * nv + b + 6].copy_from_slice(&f.six());
+    }
+    for k in 0..6 {
+        let start = (b + k) * nv + first;
+        for (x, f) in m[start..start + forces.len()].iter_mut().zip(forces) {
+            *x = f.six()[k];
         }
     }
 }

@@ -341,3 +341,62 @@ impl AddAssign for Composite {
         self.io += o.io;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spatial::{Force, Motion};
+
+    fn frame(k: f64) -> Se3 {
+        Se3::from_xyz_rpy([0.3 * k, -0.7, 1.1 * k], [0.4 * k, -1.3, 2.2 - k])
+    }
+
+    fn body(k: f64) -> InertiaOrigin {
+        let i = crate::spatial::Inertia::new(
+            2.5 + k,
+            Vector3::new(0.1, -0.2 * k, 0.3),
+            Matrix3::new(0.4, 0.01 * k, -0.02, 0.01 * k, 0.5, 0.03, -0.02, 0.03, 0.6 + k),
+        );
+        InertiaOrigin::from(&i)
+    }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-13 * (1.0 + b.abs())
+    }
+
+    #[test]
+    fn packed_algebra_equals_nalgebra_s_to_rounding() {
+        for k in [0.0, 0.5, 1.0, 2.0] {
+            let (x, y) = (frame(k), body(k));
+            let (a, b) = (Vector3::new(0.3, -1.2 * k, 0.7), Vector3::new(-0.5, 0.2, 1.0 + k));
+            let (pa, pb) = (V3::from_vector(&a), V3::from_vector(&b));
+            let cross = pa.cross(pb).to_vector();
+            assert!((0..3).all(|i| close(cross[i], a.cross(&b)[i])), "cross {cross} {}", a.cross(&b));
+            assert!(close(pa.dot(pb), a.dot(&b)));
+            // The composite moved into frame a equals InertiaOrigin::act.
+            let fx = Frame::from_se3(&x);
+            let moved = Composite::moved(&y, &fx).to_inertia_origin();
+            let reference = y.act(&x);
+            assert!(close(moved.mass, reference.mass));
+            assert!((0..3).all(|i| close(moved.first_moment[i], reference.first_moment[i])));
+            let (mi, ri) = (moved.inertia_origin, reference.inertia_origin);
+            assert!((0..9).all(|i| close(mi[i], ri[i])), "{mi} {ri}");
+            // Momentum and the motion-force pairing.
+            let v = Motion::new(a, b);
+            let f: Force = reference.mul_motion(&v);
+            let pv = Spatial { lin: pa, ang: pb };
+            let pf = Composite::moved(&y, &fx).mul_motion(&pv);
+            let six = pf.six();
+            assert!((0..6).all(|i| close(six[i], f.to_vector6()[i])), "{six:?} {f:?}");
+            assert!(close(pv.dot(&pf), v.dot(&f)));
+            // Composition with nalgebra's transform.
+            let composed = fx.compose(&frame(k + 1.0));
+            let reference = x.compose(&frame(k + 1.0));
+            for c in 0..3 {
+                let col = composed.rot.c[c].to_vector();
+                assert!((0..3).all(|i| close(col[i], reference.rot[(i, c)])));
+            }
+            assert!((0..3).all(|i| close(composed.trans.to_vector()[i], reference.trans[i])));
+        }
+    }
+}

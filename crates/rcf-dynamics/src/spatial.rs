@@ -479,28 +479,6 @@ impl InertiaOrigin {
     }
 }
 
-impl InertiaOrigin {
-    /// [`InertiaOrigin::act`] computing the six distinct entries of the symmetric `I_O'` only
-    /// (about half the arithmetic): the same inertia up to rounding, for [`crate::crba()`]. With
-    /// `h_r = R h` and `u = h_r + m t` (the new first moment),
-    /// `I_O' = R I_O Rᵀ + ((h_r + u)·t) I − (u tᵀ + t h_rᵀ)`.
-    #[inline]
-    pub fn act_symmetric(&self, x: &Se3) -> InertiaOrigin {
-        let (m, t, r) = (self.mass, &x.trans, &x.rot);
-        let hr = r * self.first_moment;
-        let u = hr + t * m;
-        let ri = r * self.inertia_origin;
-        let k = (hr + u).dot(t);
-        // Entry (i, j) of R I_O Rᵀ is row i of R I_O dotted with row j of R.
-        let rirt = |i: usize, j: usize| ri[(i, 0)] * r[(j, 0)] + ri[(i, 1)] * r[(j, 1)] + ri[(i, 2)] * r[(j, 2)];
-        let off = |i: usize, j: usize| rirt(i, j) - (u[i] * t[j] + t[i] * hr[j]);
-        let (d0, d1, d2) = (off(0, 0) + k, off(1, 1) + k, off(2, 2) + k);
-        let (e01, e02, e12) = (off(0, 1), off(0, 2), off(1, 2));
-        let io = Matrix3::new(d0, e01, e02, e01, d1, e12, e02, e12, d2);
-        InertiaOrigin { mass: m, first_moment: u, inertia_origin: io }
-    }
-}
-
 impl AddAssign for InertiaOrigin {
     #[inline]
     fn add_assign(&mut self, o: InertiaOrigin) {
