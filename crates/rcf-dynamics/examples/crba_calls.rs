@@ -16,6 +16,9 @@ use rand_chacha::ChaCha8Rng;
 use rcf_dynamics as rd;
 use std::hint::black_box;
 
+/// One call on the data and a configuration, returning one entry of its result.
+type Call<'a> = Box<dyn Fn(&mut rd::Data, &[f64]) -> f64 + 'a>;
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let usage = "usage: crba_calls NAME crba|crba_local|rnea|aba CALLS";
@@ -31,7 +34,7 @@ fn main() {
     let mut data = rd::Data::new(&model);
     let (v, a) = (vec![0.5; model.nv], vec![-0.25; model.nv]);
     // Chosen once, called through a pointer (as the count's earlier driver did).
-    let f: Box<dyn Fn(&mut rd::Data, &[f64]) -> f64> = match which.as_str() {
+    let f: Call = match which.as_str() {
         "crba" => Box::new(|d, q| rd::crba(&model, d, q).expect("sizes")[(0, 0)]),
         "crba_local" => Box::new(|d, q| rd::crba_local(&model, d, q).expect("sizes")[(0, 0)]),
         "rnea" => Box::new(|d, q| rd::rnea(&model, d, q, &v, &a).expect("sizes")[0]),
