@@ -25,7 +25,7 @@ use crate::push_recovery::{
     TrunkMotion,
 };
 use crate::robot::{LegNames, RobotBinding};
-use crate::stumble::{is_side_strike, ReflexInput, StumbleParams, StumbleReflex};
+use crate::stumble::{is_side_strike, recedes_from_a_face, ReflexInput, StumbleParams, StumbleReflex};
 use crate::touchdown::{foot_force_from_torques, load_timer, MeasuredAcceleration, TouchdownParams};
 use crate::trunk::{fuse_velocity, leg_odometry, stance_jacobian, trunk_torques, BaseRotation, TrunkParams};
 use nalgebra::{DMatrix, Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
@@ -491,6 +491,7 @@ impl ControllerParams {
         non_negative("stumble.side_ratio", st.side_ratio)?;
         non_negative("stumble.confirm_time", st.confirm_time)?;
         non_negative("stumble.min_lag", st.min_lag)?;
+        non_negative("stumble.max_recoil", st.max_recoil)?;
         non_negative("stumble.retract", st.retract)?;
         non_negative("stumble.raise", st.raise)?;
         non_negative("stumble.retract_time", st.retract_time)?;
@@ -1882,13 +1883,26 @@ impl Controller {
                 let target = self.legs[i].forward(&leg_values(q_des, i));
                 (target - x).dot(&(att.rotation.r.transpose() * dir))
             };
-            let strike = foot.is_some_and(|x| lag(&x) > p.min_lag);
+            let strike = foot.is_some_and(|x| lag(&x) > p.min_lag) && !self.recedes(i, meas, att);
             self.state.strike[i] = strike;
             self.state.strike_timer[i] = if strike { self.state.strike_timer[i] + self.params.dt } else { 0.0 };
             if let Some(x) = foot.filter(|_| strike) {
                 self.state.struck_foot[i] = att.rotation.r * x - self.ellipse_origin(i);
             }
         }
+    }
+
+    /// Swing foot `i` moves backward over the ground faster than [`StumbleParams::max_recoil`]
+    /// ([`crate::stumble::recedes_from_a_face`]): its velocity relative to the trunk from the
+    /// encoders (`J q̇ + ω × p`, base frame, turned into the horizontal frame by the IMU's roll and
+    /// pitch in `att`) plus the trunk's estimated velocity (Eq. 30).
+    fn recedes(&self, i: usize, meas: &Measurement, att: &TrunkAttitude) -> bool {
+        let q = leg_values(&meas.joint_position, i);
+        let qd = leg_values(&meas.joint_velocity, i);
+        let p = self.legs[i].forward(&q);
+        let relative = self.legs[i].jacobian(&q) * Vector3::from(qd) + meas.imu.angular_velocity.cross(&p);
+        let v_ground = self.state.base_velocity_h + att.rotation.r * relative;
+        recedes_from_a_face(&v_ground, &self.state.step_direction[i], self.params.stumble.max_recoil)
     }
 
     /// The inverse-dynamics feed-forward (Sec. III-C): contact-consistent torques for the desired

@@ -11,7 +11,11 @@
 //!    [`crate::touchdown::foot_force_from_torques`]) pushes it back against its step direction
 //!    by more than the touchdown threshold and by more than `side_ratio` times its vertical part
 //!    (with `side_ratio` ≥ the friction coefficient, a landing on level ground, whose friction is
-//!    at most μ times its load, never qualifies) is *not* a touchdown;
+//!    at most μ times its load, never qualifies) is *not* a touchdown. A foot that moves *backward
+//!    over the ground* faster than [`StumbleParams::max_recoil`] is not pressed against a face
+//!    ([`recedes_from_a_face`]): a face can stop a foot and make it rebound a little, not throw it
+//!    back; such a foot is being flung by its own leg (a lift-off whose feed-forward saturates the
+//!    joints), and the torque-based force estimate then reads the leg's own acceleration;
 //! 2. [`StumbleReflex`]: on such a strike (lasting `confirm_time`) the swing foot's task-space
 //!    target is held `retract` behind where it was and raised by `raise`, then the backward part
 //!    is released and the foot continues forward over the obstacle — the stumble (or elevator) reflex of animals, used on legged
@@ -50,6 +54,15 @@ pub struct StumbleParams {
     pub raise: f64,
     /// How long the foot is held back before it continues forward \[s\] (default 0.06).
     pub retract_time: f64,
+    /// A swing foot moving backward over the ground (along its step direction, from the
+    /// encoders and the trunk's estimated velocity) faster than this \[m/s\] is not struck, whatever
+    /// its force estimate reads (default 0.3). A foot blocked by a face moves with the ground:
+    /// rcf-sim's contact returns about 6 % of an impact's speed (damping ratio 0.67), and the
+    /// velocity estimate errs by a few cm/s; the false strikes this rule removes were feet flung
+    /// backward at 1.0–2.9 m/s just after lift-off (ANYmal C walking with push recovery, whose
+    /// capture offsets step at lift-off and saturate the light leg's joints: 25 false strikes in 9
+    /// s and a fall after a 100 N push, none and no fall with the rule; docs/paper-map.md).
+    pub max_recoil: f64,
     /// Natural frequency of the offset's critically damped filter \[rad/s\] (default 60: 90 % of
     /// a change in 65 ms, a quarter of the trot's swing).
     pub omega: f64,
@@ -65,6 +78,7 @@ impl Default for StumbleParams {
             retract: 0.04,
             raise: 0.10,
             retract_time: 0.06,
+            max_recoil: 0.3,
             omega: 60.0,
         }
     }
@@ -77,6 +91,13 @@ impl Default for StumbleParams {
 pub fn is_side_strike(force: &Vector3<f64>, dir: &Vector3<f64>, threshold: f64, side_ratio: f64) -> bool {
     let back = -(force.x * dir.x + force.y * dir.y);
     back > threshold && force.z.abs() < side_ratio * back
+}
+
+/// A swing foot whose velocity over the ground `v_ground` \[m/s\] (horizontal frame) points back
+/// along the unit step direction `dir` faster than `max_recoil` \[m/s\] recedes from anything in
+/// front of it: it cannot be pressed against a face (module docs). Never with no step direction.
+pub fn recedes_from_a_face(v_ground: &Vector3<f64>, dir: &Vector3<f64>, max_recoil: f64) -> bool {
+    v_ground.x * dir.x + v_ground.y * dir.y < -max_recoil
 }
 
 /// What the reflex of one leg reads each tick (horizontal frame, relative to the leg's ellipse
@@ -174,6 +195,22 @@ mod tests {
         assert!(!is_side_strike(&Vector3::new(-120.0, 0.0, 20.0), &side, th, ratio));
         // No step direction (stepping in place): never.
         assert!(!is_side_strike(&Vector3::new(-500.0, 0.0, 0.0), &Vector3::zeros(), th, ratio));
+    }
+
+    #[test]
+    fn a_foot_flung_backward_is_not_against_a_face_and_a_blocked_one_may_be() {
+        let dir = Vector3::x();
+        // Flung back over the ground just after lift-off (measured: −1.0 to −2.9 m/s).
+        assert!(recedes_from_a_face(&Vector3::new(-2.1, 0.3, 1.3), &dir, 0.3));
+        // Blocked by a riser: moving with the ground, or rebounding a little.
+        assert!(!recedes_from_a_face(&Vector3::new(0.0, 0.0, 0.2), &dir, 0.3));
+        assert!(!recedes_from_a_face(&Vector3::new(-0.1, 0.0, 0.0), &dir, 0.3));
+        // A free swing moves forward.
+        assert!(!recedes_from_a_face(&Vector3::new(1.2, 0.0, 0.5), &dir, 0.3));
+        // Sideways steps: along the step direction only; no step direction: never.
+        assert!(recedes_from_a_face(&Vector3::new(0.0, -1.0, 0.0), &Vector3::y(), 0.3));
+        assert!(!recedes_from_a_face(&Vector3::new(-1.0, 0.0, 0.0), &Vector3::y(), 0.3));
+        assert!(!recedes_from_a_face(&Vector3::new(-5.0, 0.0, 0.0), &Vector3::zeros(), 0.3));
     }
 
     #[test]

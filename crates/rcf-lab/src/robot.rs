@@ -334,6 +334,8 @@ impl Robot {
         p.trunk.kp_height *= mu / lambda;
         p.trunk.kd_height *= mu / t;
         p.touchdown.force_threshold *= mu;
+        // A speed ∝ √λ.
+        p.stumble.max_recoil *= t;
         p.push_recovery.max_offset *= lambda;
         p.push_recovery.sagittal_max_offset = d.push_recovery.sagittal_max_offset.map(|x| x * lambda);
         p.push_recovery.min_midline_distance *= width;

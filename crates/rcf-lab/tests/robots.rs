@@ -1,7 +1,8 @@
 //! Behaviour of every shipped robot (issue #13's 'Done when'): stands 10 s, trots in place,
 //! trots forward at HyQ's 0.35 m/s matched by Froude number, turns on the spot, catches a lateral
 //! impulse scaled by mass (A1: not at every phase with the kinematic adjustment on, see
-//! `a1_catches_a_mass_scaled_push`) and by dynamic similarity. Everything robot-specific comes from the robot file and the scaling
+//! `a1_catches_a_mass_scaled_push`) and by dynamic similarity, and catches a 0.2 g push while
+//! walking with push recovery on. Everything robot-specific comes from the robot file and the scaling
 //! rule ([`rcf_lab::robot`]).
 
 use rcf_control::controller::Command;
@@ -124,6 +125,63 @@ fn catches_a_froude_scaled_push(name: &str) {
     catches_pushes(name, |r| r.scale.mass * r.scale.height.sqrt())
 }
 
+/// Trotting forward at the Froude speed of HyQ's 0.3 m/s with push recovery on, from the first
+/// LF/RH swing start after `after` s, pushed sideways (world +y, at the trunk origin) with a 0.2 g
+/// push (2 m/s² × the robot's mass) for 1 s; runs to 4 s after the push's start.
+/// Returns whether it fell and how many times a stumble reflex engaged (each engagement is a
+/// side strike confirmed on a swing foot; on flat ground every one is false).
+fn walk_pushed(name: &str, after: f64) -> (bool, usize) {
+    let r = Robot::shipped(name).unwrap();
+    let mut params = r.controller_params();
+    params.push_recovery.enabled = true;
+    let mut cl = r.on(rcf_sim::Terrain::default(), params, r.sim_config()).unwrap();
+    cl.run_and_measure(STAND_UP, STAND_UP).unwrap();
+    cl.controller.set_command(Command { walk: true, forward_velocity: r.froude_speed(0.3), ..r.command() }).unwrap();
+    let mut engaged = 0;
+    let mut idle = [true; 4];
+    let mut count = |cl: &ClosedLoop| {
+        for (i, r) in cl.controller.state.stumble.iter().enumerate() {
+            if idle[i] && !r.is_idle() {
+                engaged += 1;
+            }
+            idle[i] = r.is_idle();
+        }
+    };
+    while cl.world.time() < after {
+        cl.step().unwrap();
+        count(&cl);
+    }
+    assert!(cl.step_until_swing_start(0, after + 2.0).unwrap(), "{name}: no LF/RH swing");
+    let start = cl.world.time();
+    let force = nalgebra::Vector3::new(0.0, 2.0 * r.model.total_mass(), 0.0);
+    cl.world
+        .add_disturbance(Disturbance::force(&r.base_link, nalgebra::Vector3::zeros(), force, Start::At(start), 1.0))
+        .unwrap();
+    let mut fell = false;
+    while cl.world.time() < start + 4.0 && !fell {
+        cl.step().unwrap();
+        count(&cl);
+        let t = cl.world.truth();
+        fell = rcf_lab::closed_loop::is_down(t, t.base_position.z, cl.fall_height);
+    }
+    eprintln!("{name} walking, pushed after {after} s: fell {fell}, reflex engaged {engaged} times");
+    (fell, engaged)
+}
+
+/// The 0.2 g push while walking, at four phases of the trot: no fall. Measured before
+/// `StumbleParams::max_recoil`: ANYmal C fell after the push from the first phase. Its feet,
+/// flung backward just after lift-off (the capture offsets step there and the feed-forward
+/// saturates the light leg's joints), were taken for feet struck by a face; the reflex raised
+/// them 10 cm, they landed late, and the trunk dropped. With the rule: no fall, and the reflex
+/// engaged once at two of the four phases (on flat ground every engagement is a false strike:
+/// what is left is printed, not asserted).
+fn catches_a_push_while_walking(name: &str) {
+    for after in [4.0, 5.0, 6.0, 7.0] {
+        let (fell, engaged) = walk_pushed(name, after);
+        assert!(!fell, "{name}: fell after a 0.2 g push at the first LF/RH swing after {after} s ({engaged} strikes)");
+    }
+}
+
 macro_rules! robot_tests {
     ($($robot:ident),*) => {$(
         mod $robot {
@@ -132,6 +190,7 @@ macro_rules! robot_tests {
             #[test] fn trots_forward_at_the_froude_speed() { super::trots_forward(stringify!($robot)) }
             #[test] fn turns_on_the_spot() { super::turns(stringify!($robot)) }
             #[test] fn catches_a_froude_scaled_push() { super::catches_a_froude_scaled_push(stringify!($robot)) }
+            #[test] fn catches_a_push_while_walking() { super::catches_a_push_while_walking(stringify!($robot)) }
         }
     )*};
 }
