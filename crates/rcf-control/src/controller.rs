@@ -896,9 +896,17 @@ fn check_command(c: &Command, l: &CommandLimits) -> Result<(), ControlError> {
     let speed = command_speed(c.forward_velocity, c.lateral_velocity, c.yaw_rate, l.yaw_lever_arm);
     let step = speed * c.duty_factor / c.step_frequency_hz;
     if step > l.max_step_length {
+        // Name the velocity that asks for most of the step: |vx|, |vy| or |yaw rate| × the lever arm.
+        let (field, value, _) = [
+            ("forward_velocity", c.forward_velocity, c.forward_velocity.abs()),
+            ("lateral_velocity", c.lateral_velocity, c.lateral_velocity.abs()),
+            ("yaw_rate", c.yaw_rate, c.yaw_rate.abs() * l.yaw_lever_arm),
+        ]
+        .into_iter()
+        .fold(("forward_velocity", c.forward_velocity, -1.0), |a, b| if b.2 > a.2 { b } else { a });
         return bad(
-            "forward_velocity",
-            c.forward_velocity,
+            field,
+            value,
             &format!("a step length |V| D_f / f ≤ {} m (this command needs {step:.3} m)", l.max_step_length),
         );
     }

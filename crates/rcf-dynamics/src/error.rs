@@ -182,6 +182,16 @@ pub enum DynamicsError {
         /// Joints defined so far.
         count: usize,
     },
+    /// A joint index given to a builder method that is not a joint of the tree built so far.
+    #[error("{what}: joint index {joint} is not a joint of the tree (it has {count} joints)")]
+    JointOutOfRange {
+        /// The method or element that names the joint.
+        what: String,
+        /// The index given.
+        joint: usize,
+        /// Joints defined.
+        count: usize,
+    },
     /// A vector or matrix argument of the wrong size.
     #[error("{what}: expected length {expected}, found {found}")]
     SizeMismatch {

@@ -262,6 +262,8 @@ pub struct ModelBuilder {
     collisions: Vec<Collision>,
     world_inertia: Inertia,
     gravity: Vector3<f64>,
+    /// The first call that named a joint the tree does not have ([`ModelBuilder::build`] returns it).
+    misuse: Option<DynamicsError>,
 }
 
 impl ModelBuilder {
@@ -274,6 +276,7 @@ impl ModelBuilder {
             collisions: Vec::new(),
             world_inertia: Inertia::zero(),
             gravity: Vector3::new(0.0, 0.0, -9.81),
+            misuse: None,
         }
     }
 
@@ -319,18 +322,35 @@ impl ModelBuilder {
         Ok(self.joints.len() - 1)
     }
 
-    /// Sets a joint's damping and friction.
+    /// Sets a joint's damping and friction (a `joint` the tree does not have is an error of
+    /// [`Self::build`]).
     pub fn set_joint_dynamics(&mut self, joint: JointId, damping: f64, friction: f64) {
-        self.joints[joint].damping = damping;
-        self.joints[joint].friction = friction;
+        if let Some(j) = self.joint_mut("set_joint_dynamics", joint) {
+            j.damping = damping;
+            j.friction = friction;
+        }
     }
 
-    /// Lumps `inertia` (given in the parent joint's frame) into a joint's body, or into the world.
+    /// Lumps `inertia` (given in the parent joint's frame) into a joint's body, or into the world
+    /// (a `joint` the tree does not have is an error of [`Self::build`]).
     pub fn add_inertia(&mut self, joint: Option<JointId>, inertia: Inertia) {
         match joint {
-            Some(j) => self.joints[j].inertia += inertia,
+            Some(j) => {
+                if let Some(j) = self.joint_mut("add_inertia", j) {
+                    j.inertia += inertia;
+                }
+            }
             None => self.world_inertia += inertia,
         }
+    }
+
+    /// Joint `joint`, or `None` with the misuse recorded for [`Self::build`].
+    fn joint_mut(&mut self, what: &str, joint: JointId) -> Option<&mut Joint> {
+        let count = self.joints.len();
+        if joint >= count && self.misuse.is_none() {
+            self.misuse = Some(DynamicsError::JointOutOfRange { what: what.to_string(), joint, count });
+        }
+        self.joints.get_mut(joint)
     }
 
     /// Adds a named frame fixed on `parent`'s body.
@@ -346,7 +366,16 @@ impl ModelBuilder {
 
     /// Validates and freezes the model.
     pub fn build(self) -> Result<Model> {
+        if let Some(e) = self.misuse {
+            return Err(e);
+        }
         let n = self.joints.len();
+        for (i, &g) in self.gravity.iter().enumerate() {
+            if !g.is_finite() {
+                let field = ["gravity x", "gravity y", "gravity z"][i];
+                return Err(DynamicsError::NonFinite { element: "model".to_string(), field, value: g });
+            }
+        }
         let mut joints = self.joints;
         check_unique_names(&joints, &self.frames)?;
         // Topology, free-flyer position, numbers.
@@ -407,6 +436,14 @@ impl ModelBuilder {
         check_subtrees_move(&joints)?;
         for f in &self.frames {
             check_se3(&format!("frame '{}'", f.name), &f.placement)?;
+            check_on_a_joint(&format!("frame '{}'", f.name), f.parent, n)?;
+        }
+        for c in &self.collisions {
+            check_se3(&format!("collision of '{}'", c.link), &c.placement)?;
+            check_on_a_joint(&format!("collision of '{}'", c.link), c.parent, n)?;
+            if c.frame >= self.frames.len() {
+                return Err(DynamicsError::FrameOutOfRange { frame: c.frame, count: self.frames.len() });
+            }
         }
         let body_inertia_origin = joints.iter().map(|j| InertiaOrigin::from(&j.inertia)).collect();
         Ok(Model {
@@ -422,6 +459,16 @@ impl ModelBuilder {
             world_inertia: self.world_inertia,
             body_inertia_origin,
         })
+    }
+}
+
+/// A frame or collision of `element` is carried by the world or by one of the `count` joints.
+fn check_on_a_joint(element: &str, parent: Option<JointId>, count: usize) -> Result<()> {
+    match parent {
+        Some(joint) if joint >= count => {
+            Err(DynamicsError::JointOutOfRange { what: element.to_string(), joint, count })
+        }
+        _ => Ok(()),
     }
 }
 

@@ -151,11 +151,7 @@ fn diagnose(text: &str, parser_message: &str) -> DynamicsError {
     let doc = match roxmltree::Document::parse(text) {
         Ok(d) => d,
         Err(e) => {
-            let p = e.pos();
-            return DynamicsError::UrdfParse {
-                message: one_line(&e.to_string()),
-                location: Some(format!("line {}, column {}", p.row, p.col)),
-            };
+            return DynamicsError::UrdfParse { message: one_line(&e.to_string()), location: xml_location(text, &e) }
         }
     };
     const KNOWN: [&str; 7] = ["revolute", "continuous", "prismatic", "fixed", "floating", "planar", "spherical"];
@@ -189,6 +185,28 @@ fn diagnose(text: &str, parser_message: &str) -> DynamicsError {
         return e;
     }
     DynamicsError::UrdfParse { message: one_line(parser_message), location: None }
+}
+
+/// Where an XML error is: its line and column, or for the errors the XML parser gives no position
+/// (it reports line 1, column 1) the end of the text, where a truncated file stops.
+fn xml_location(text: &str, e: &roxmltree::Error) -> Option<String> {
+    use roxmltree::Error as E;
+    match e {
+        E::NoRootNode if text.trim().is_empty() => Some("line 1 (the text is empty)".to_string()),
+        E::UnexpectedEndOfStream | E::UnclosedRootNode => {
+            let lines = text.lines().count().max(1);
+            Some(format!("line {lines} (the end of the text: it stops before the document is complete)"))
+        }
+        E::NoRootNode
+        | E::DtdDetected
+        | E::NodesLimitReached
+        | E::AttributesLimitReached
+        | E::NamespacesLimitReached => None,
+        _ => {
+            let p = e.pos();
+            Some(format!("line {}, column {}", p.row, p.col))
+        }
+    }
 }
 
 /// `s` on one line: line breaks and other control characters escaped (a parser may quote the

@@ -7,7 +7,8 @@
 //! Shipped robots (their files and URDFs compiled in): `hyq`, `anymal_c`, `a1`, `solo12`.
 
 use crate::closed_loop::{ClosedLoop, LoopError, START_PENETRATION};
-use crate::scenario::spans::{line_col, split_message, SourceMap};
+use crate::scenario::spans::{display_key, line_col, split_message, SourceMap};
+use crate::scenario::{read_bounded, MAX_SCENARIO_BYTES};
 use rcf_control::controller::{Command, ControllerParams};
 use rcf_control::robot::LegNames;
 use rcf_dynamics::{self as dy, Model, RootJoint};
@@ -45,8 +46,18 @@ pub enum RobotError {
         /// The I/O error.
         error: std::io::Error,
     },
+    /// The URDF a robot file names could not be read.
+    #[error("cannot read the URDF {} (robot file {}'s `urdf`): {error}", path.display(), file.display())]
+    UrdfIo {
+        /// The URDF's path.
+        path: PathBuf,
+        /// The robot file.
+        file: PathBuf,
+        /// The I/O error.
+        error: std::io::Error,
+    },
     /// A key of the robot file is missing, misspelt or of the wrong type.
-    #[error("{file}:{line}: `{key}`: expected {expected}, found {found}")]
+    #[error("{file}:{line}: `{}`: expected {expected}, found {found}", display_key(key))]
     Invalid {
         /// The file.
         file: String,
@@ -209,6 +220,57 @@ fn centre_foot(model: &mut Model, foot: &str) -> Result<String, dy::DynamicsErro
     }
 }
 
+/// The standing pose's angles are finite and within their joints' position limits (a pose the
+/// robot cannot take would start it in the joint-limit springs, or with NaN feet).
+fn check_standing(model: &Model, legs: &[LegNames; 4], st: &Standing) -> Result<(), String> {
+    let poses = [("lf", st.lf), ("rf", st.rf), ("lh", st.lh), ("rh", st.rh)];
+    for ((key, angles), leg) in poses.iter().zip(legs) {
+        for (k, (joint, &a)) in [&leg.haa, &leg.hfe, &leg.kfe].into_iter().zip(angles).enumerate() {
+            let l = model.joints[model.joint_id(joint).map_err(|e| e.to_string())?].limits;
+            if !(a.is_finite() && a >= l.lower && a <= l.upper) {
+                return Err(format!(
+                    "standing.{key}[{k}] ('{joint}') = {a} rad: expected a finite angle within the joint's limits [{}, {}] rad",
+                    l.lower, l.upper
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The standing base height: the file's `standing.base_height` if given, else the pose's own `h`
+/// \[m\]. A given height must keep the feet resting on the ground: at most a foot radius `r` into
+/// it (the sphere centres on the ground) and at most `h` above it (higher is a drop, not a stand).
+fn base_height(given: Option<f64>, h: f64, r: f64) -> Result<f64, String> {
+    match given {
+        None => Ok(h),
+        Some(b) if b.is_finite() && b >= h - r && b <= 2.0 * h => Ok(b),
+        Some(b) => Err(format!(
+            "standing.base_height = {b} m: expected a height in [{:.4}, {:.4}] m (the pose's own {h:.4} m, \
+             less at most the foot radius {r} m, plus at most itself): the feet must start on the ground",
+            h - r,
+            2.0 * h
+        )),
+    }
+}
+
+/// The base link is a link of the free-flyer's body (the URDF's root link or one fixed to it):
+/// pushes are applied to it and the controller's IMU is on it.
+fn check_base_link(model: &Model, base_link: &str) -> Result<(), String> {
+    let frame = model.frame_id(base_link).map_err(|_| format!("no link named '{base_link}' (base_link)"))?;
+    match model.frames[frame].parent {
+        Some(0) => Ok(()),
+        Some(j) => Err(format!(
+            "base_link = '{base_link}': expected a link of the free-flyer base (the URDF's root link or a link \
+             fixed to it), found a link moved by joint '{}'",
+            model.joints[j].name
+        )),
+        None => Err(format!(
+            "base_link = '{base_link}': expected a link of the free-flyer base, found a link fixed to the world"
+        )),
+    }
+}
+
 /// HyQ's stance measures ([`stance_measures`]) in its SRDF standing pose: the reference of [`Scale`].
 fn hyq_measures() -> Result<[f64; 3], String> {
     let model = dy::hyq::model();
@@ -227,14 +289,19 @@ impl Robot {
 
     /// A robot from a robot file (its `urdf` a shipped name or a path relative to the file).
     pub fn from_file(path: &Path) -> Result<Self, RobotError> {
-        let text = std::fs::read_to_string(path).map_err(|error| RobotError::Io { path: path.to_path_buf(), error })?;
+        let text = read_bounded(path, MAX_SCENARIO_BYTES)
+            .map_err(|error| RobotError::Io { path: path.to_path_buf(), error })?;
         let file = parse(&text, &path.display().to_string())?;
         let shipped = SHIPPED.iter().find(|s| s.0 == file.urdf);
         let urdf = match shipped {
             Some(s) => s.2.to_string(),
             None => {
                 let p = path.parent().unwrap_or(Path::new("")).join(&file.urdf);
-                std::fs::read_to_string(&p).map_err(|error| RobotError::Io { path: p, error })?
+                read_bounded(&p, dy::urdf::MAX_URDF_BYTES).map_err(|error| RobotError::UrdfIo {
+                    path: p,
+                    file: path.to_path_buf(),
+                    error,
+                })?
             }
         };
         Self::build(file, &urdf)
@@ -253,6 +320,9 @@ impl Robot {
 
     fn build(f: RobotFile, urdf: &str) -> Result<Self, RobotError> {
         let err = |message: String| RobotError::Model { robot: f.name.clone(), message };
+        if f.name.trim().is_empty() {
+            return Err(err(format!("name = {:?}: expected a non-empty name", f.name)));
+        }
         let mut model = dy::model_from_urdf_str(urdf, RootJoint::FreeFlyer).map_err(|e| err(e.to_string()))?;
         let l = &f.legs;
         let mut legs = [&l.lf, &l.rf, &l.lh, &l.rh].map(|s| LegNames {
@@ -274,14 +344,13 @@ impl Robot {
         for (leg, angles) in binding.legs.iter().zip([st.lf, st.rf, st.lh, st.rh]) {
             q[leg.idx_q..leg.idx_q + 3].copy_from_slice(&angles);
         }
+        check_standing(&model, &legs, st).map_err(err)?;
         let [h, w, len] = stance_measures(&model, &q, &binding.foot_frames).map_err(err)?;
-        q[2] = st.base_height.unwrap_or(h);
-        if model.collisions.iter().all(|c| c.link != f.base_link) && model.frame_id(&f.base_link).is_err() {
-            return Err(err(format!("no link named '{}' (base_link)", f.base_link)));
-        }
         if !(f.foot_radius > 0.0 && f.foot_radius < h) {
             return Err(err(format!("foot_radius = {}: expected in (0, the standing height {h:.3}) m", f.foot_radius)));
         }
+        q[2] = base_height(st.base_height, h, f.foot_radius).map_err(err)?;
+        check_base_link(&model, &f.base_link).map_err(err)?;
         let [h0, w0, l0] = hyq_measures().map_err(err)?;
         let mass = model.total_mass() / dy::hyq::model().total_mass();
         // HyQ's own file gives exactly 1 for every ratio (the same numbers divided by themselves).

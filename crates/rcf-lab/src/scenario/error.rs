@@ -30,7 +30,7 @@ pub enum ScenarioError {
     },
     /// A key with a wrong name, type or value (also a valid file that cannot be built, e.g. a
     /// URDF robot the controller cannot drive).
-    #[error("{}: `{}`: expected {expected}, found {found}", location(file, *line), display_key(key))]
+    #[error("{}: `{}`: expected {expected}, found {found}", location(file, *line), super::spans::display_key(key))]
     Invalid {
         /// File name.
         file: String,
@@ -63,14 +63,6 @@ fn location(file: &str, line: Option<usize>) -> String {
     match line {
         Some(l) => format!("{file}:{l}"),
         None => file.to_string(),
-    }
-}
-
-fn display_key(key: &str) -> &str {
-    if key.is_empty() {
-        "(top level)"
-    } else {
-        key
     }
 }
 

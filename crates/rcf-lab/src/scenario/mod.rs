@@ -73,6 +73,7 @@ pub mod trace;
 mod validate;
 
 pub use error::ScenarioError;
+pub(crate) use parse::read_bounded;
 pub use parse::MAX_SCENARIO_BYTES;
 pub use run::{RunSummary, ScenarioRun};
 pub use schema::{

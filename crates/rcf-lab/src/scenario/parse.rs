@@ -27,13 +27,14 @@ impl Default for Origin {
 /// The largest scenario file [`Scenario::from_file`] reads \[bytes\] (1 MiB).
 pub const MAX_SCENARIO_BYTES: u64 = 1 << 20;
 
-/// The text of `path`, an error if it has more than [`MAX_SCENARIO_BYTES`].
-fn read_bounded(path: &Path) -> std::io::Result<String> {
+/// The text of `path`, an error if it has more than `limit` bytes (a scenario or robot file has
+/// at most [`MAX_SCENARIO_BYTES`]).
+pub(crate) fn read_bounded(path: &Path, limit: u64) -> std::io::Result<String> {
     use std::io::Read;
     let mut text = String::new();
-    std::fs::File::open(path)?.take(MAX_SCENARIO_BYTES + 1).read_to_string(&mut text)?;
-    if text.len() as u64 > MAX_SCENARIO_BYTES {
-        let msg = format!("expected a file of at most {MAX_SCENARIO_BYTES} bytes, found a larger one");
+    std::fs::File::open(path)?.take(limit + 1).read_to_string(&mut text)?;
+    if text.len() as u64 > limit {
+        let msg = format!("expected a file of at most {limit} bytes, found a larger one");
         return Err(std::io::Error::new(std::io::ErrorKind::InvalidData, msg));
     }
     Ok(text)
@@ -43,7 +44,8 @@ impl Scenario {
     /// Reads and checks a scenario file of at most [`MAX_SCENARIO_BYTES`] (relative paths in it
     /// are taken from its directory).
     pub fn from_file(path: &Path) -> Result<Scenario, ScenarioError> {
-        let text = read_bounded(path).map_err(|error| ScenarioError::Io { path: path.to_path_buf(), error })?;
+        let text = read_bounded(path, MAX_SCENARIO_BYTES)
+            .map_err(|error| ScenarioError::Io { path: path.to_path_buf(), error })?;
         let mut s = Self::parse(&text, &path.display().to_string())?;
         s.origin.stem = path.file_stem().map(|x| x.to_string_lossy().into_owned());
         s.origin.dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
@@ -73,6 +75,7 @@ impl Scenario {
         })?;
         s.origin = Origin { file: file.to_string(), stem: None, dir: PathBuf::new(), map };
         s.validate()?;
+        s.check_starts_within_duration()?;
         Ok(s)
     }
 

@@ -42,6 +42,26 @@ impl Scenario {
         Ok(())
     }
 
+    /// Every push and sensor fault the file defines starts before the end of its run (checked by
+    /// [`Scenario::parse`] on the file as written, not after a shorter `--duration` is set in
+    /// code): one that starts later would never act, and the run would look like it held it.
+    pub(super) fn check_starts_within_duration(&self) -> Result<(), ScenarioError> {
+        let d = self.duration;
+        let expected = format!("a time before the end of the run (duration = {} s)", fmt_num(d));
+        for (i, dist) in self.disturbances.iter().enumerate() {
+            let (key, t) = match (dist.at, dist.after) {
+                (Some(t), _) => ("at", t),
+                (None, Some(t)) => ("after", t),
+                (None, None) => continue,
+            };
+            self.check(&format!("disturbance[{i}].{key}"), t, t < d, &expected)?;
+        }
+        for (i, f) in self.sensors.fault.iter().enumerate() {
+            self.check(&format!("sensors.fault[{i}].at"), f.at, f.at < d, &expected)?;
+        }
+        Ok(())
+    }
+
     fn validate_robot(&self) -> Result<(), ScenarioError> {
         let r = &self.robot;
         if [r.model.is_some(), r.urdf.is_some(), r.name.is_some()].iter().filter(|&&x| x).count() > 1 {
