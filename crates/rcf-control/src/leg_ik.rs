@@ -93,11 +93,19 @@ impl LegGeometry {
         let id = |n: &str| model.joint_id(n).map_err(|e| err(e.to_string()));
         let (haa, hfe, kfe) = (id(&names.haa)?, id(&names.hfe)?, id(&names.kfe)?);
         let foot = model.frame_id(&names.foot).map_err(|e| err(e.to_string()))?;
-        if model.joints[hfe].parent != Some(haa)
-            || model.joints[kfe].parent != Some(hfe)
-            || model.frames[foot].parent != Some(kfe)
-        {
-            return Err(err("expected the chain HAA → HFE → KFE → foot".into()));
+        let links = [
+            ("hfe", &names.hfe, model.joints[hfe].parent, ("haa", &names.haa, haa)),
+            ("kfe", &names.kfe, model.joints[kfe].parent, ("hfe", &names.hfe, hfe)),
+            ("foot", &names.foot, model.frames[foot].parent, ("kfe", &names.kfe, kfe)),
+        ];
+        for (role, name, parent, (parent_role, parent_name, expected)) in links {
+            if parent != Some(expected) {
+                let found = parent.map_or("the world".to_string(), |p| format!("joint '{}'", model.joints[p].name));
+                return Err(err(format!(
+                    "expected the chain HAA → HFE → KFE → foot: {role} '{name}' moved by {parent_role} \
+                     '{parent_name}', found it moved by {found}"
+                )));
+            }
         }
         let (jv, jq) = (|j: usize| model.joints[j].idx_v, |j: usize| model.joints[j].idx_q);
         if jv(hfe) != jv(haa) + 1 || jv(kfe) != jv(haa) + 2 || jq(hfe) != jq(haa) + 1 || jq(kfe) != jq(haa) + 2 {

@@ -63,6 +63,10 @@ fn infeasible_commands_are_refused_and_the_old_one_kept() {
         (Command { step_frequency_hz: 0.0, ..good }, "step_frequency_hz"),
         (Command { forward_velocity: f64::NAN, ..good }, "forward_velocity"),
         (Command { forward_velocity: 3.0, ..good }, "forward_velocity"),
+        // A step too long for the legs names the velocity that asks for most of it.
+        (Command { lateral_velocity: 3.0, ..good }, "lateral_velocity"),
+        (Command { yaw_rate: 1e9, ..good }, "yaw_rate"),
+        (Command { forward_velocity: -3.0, yaw_rate: 0.5, ..good }, "forward_velocity"),
     ] {
         match c.set_command(bad) {
             Err(ControlError::Command { field: f, .. }) => assert_eq!(f, field, "{bad:?}"),

@@ -128,3 +128,54 @@ fn urdf_messages_name_things_once_and_say_what_is_wrong() {
     let e = model_from_urdf_str(&two_link_urdf("hinge", LIMIT, INERTIA), RootJoint::FreeFlyer).unwrap_err().to_string();
     assert!(e.contains("spherical"), "{e}");
 }
+
+/// A URDF cut short, or empty: the XML parser gives these errors no position (it says line 1,
+/// column 1); the message points at the end of the text, where the file stops, or says it is empty.
+#[test]
+fn a_truncated_or_empty_urdf_points_at_where_it_stops() {
+    let full = two_link_urdf("revolute", LIMIT, INERTIA);
+    let lines = full.lines().count();
+    for cut in [full.len() / 2, full.len() - 3, full.find("<link").unwrap()] {
+        let e = model_from_urdf_str(&full[..cut], RootJoint::FreeFlyer).unwrap_err().to_string();
+        let last = full[..cut].lines().count();
+        assert!(e.contains(&format!("line {last} (the end of the text")) && !e.contains("column 1"), "{e}");
+        assert!(last <= lines);
+    }
+    let e = model_from_urdf_str(" \n", RootJoint::FreeFlyer).unwrap_err().to_string();
+    assert!(e.contains("empty"), "{e}");
+}
+
+/// The builder's calls that name a joint by index do not panic on one the tree does not have:
+/// `build` returns an error naming the call, the index and the joint count; frames and
+/// collisions on a missing joint or frame, and a non-finite gravity, are errors too.
+#[test]
+fn model_builder_rejects_joints_and_frames_it_does_not_have() {
+    let one_joint = || {
+        let mut b = ModelBuilder::new("t");
+        let inertia = Inertia::new(1.0, nalgebra::Vector3::zeros(), nalgebra::Matrix3::identity() * 0.1);
+        b.add_joint("j", None, JointType::FreeFlyer, Se3::identity(), JointLimits::unbounded(), inertia).unwrap();
+        b
+    };
+    let err = |b: ModelBuilder| b.build().unwrap_err();
+    let mut b = one_joint();
+    b.set_joint_dynamics(3, 0.1, 0.1);
+    let e = err(b);
+    assert!(matches!(e, DynamicsError::JointOutOfRange { joint: 3, count: 1, .. }), "{e:?}");
+    assert!(e.to_string().contains("set_joint_dynamics") && e.to_string().contains("index 3"), "{e}");
+    let mut b = one_joint();
+    b.add_inertia(Some(1), Inertia::zero());
+    assert!(err(b).to_string().starts_with("add_inertia: joint index 1"));
+    let mut b = one_joint();
+    b.add_frame("f", Some(5), Se3::identity(), FrameKind::Operational);
+    let e = err(b).to_string();
+    assert!(e.contains("frame 'f'") && e.contains("index 5"), "{e}");
+    let mut b = one_joint();
+    let shape = Shape::Sphere { radius: 0.1 };
+    b.add_collision(Collision { link: "c".into(), frame: 7, parent: Some(0), placement: Se3::identity(), shape });
+    assert!(matches!(err(b), DynamicsError::FrameOutOfRange { frame: 7, count: 0 }));
+    let mut b = one_joint();
+    b.gravity(nalgebra::Vector3::new(0.0, 0.0, f64::NAN));
+    let e = err(b).to_string();
+    assert!(e.contains("gravity z") && e.contains("NaN"), "{e}");
+    assert!(one_joint().build().is_ok());
+}

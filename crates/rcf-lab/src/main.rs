@@ -521,6 +521,7 @@ fn run() -> Result<()> {
                 duration.is_finite() && duration > 2.0 && duration <= 3600.0,
                 "--duration: expected a walking time in (2, 3600] s, found {duration}"
             );
+            rcf_lab::output::create_dir(&out)?; // before the runs: a bad folder loses nothing
             let runs = rcf_lab::speed::speed_runs(&speeds, duration)?;
             out!("{}", rcf_lab::speed::speed_table(&runs));
             for p in rcf_lab::speed::write_speed_outputs(&out, &runs, duration)? {
@@ -538,6 +539,7 @@ fn run() -> Result<()> {
             } else {
                 only.iter().map(|id| SuiteTerrain::from_id(id)).collect::<Result<Vec<_>>>()?
             };
+            rcf_lab::output::create_dir(&out)?; // before the runs: a bad folder loses nothing
             let cells = run_suite(&terrains, seeds, duration)?;
             out!("{}", suite_table(&cells));
             for p in write_suite(&out, &cells, seeds, duration)? {
@@ -585,6 +587,7 @@ fn run_sweep(a: SweepRun) -> Result<()> {
         engine: a.engine.choice(a.contact),
     };
     grid.validate()?;
+    rcf_lab::output::create_dir(&a.out)?; // before the sweep: a bad folder loses nothing
     let shard = match a.shard {
         None => Shard::ALL,
         Some(ShardArg::Explicit(s)) => s,
@@ -610,7 +613,7 @@ fn run_sweep(a: SweepRun) -> Result<()> {
     progress.finish_and_clear();
     let wall = t0.elapsed().as_secs_f64();
     let written = if shard.count > 1 {
-        std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+        rcf_lab::output::create_dir(&a.out)?;
         let p = a.out.join(format!("robustness.shard-{}-of-{}.csv", shard.index, shard.count));
         sweep::write_csv(&p, &grid, shard, &rows)?;
         vec![p]
@@ -636,7 +639,7 @@ fn run_sweep(a: SweepRun) -> Result<()> {
 
 /// Writes DIR/robustness.csv and DIR/robustness.svg.
 fn write_map(out: &std::path::Path, grid: &SweepGrid, rows: &[sweep::CellResult]) -> Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    rcf_lab::output::create_dir(out)?;
     let (csv, svg) = (out.join("robustness.csv"), out.join("robustness.svg"));
     sweep::write_csv(&csv, grid, Shard::ALL, rows)?;
     sweep::write_heatmap(&svg, grid, rows).with_context(|| format!("writing {}", svg.display()))?;
@@ -691,6 +694,8 @@ fn run_scenario(
         anyhow::ensure!(d.is_finite() && d > 0.0 && d <= 3600.0, "--duration: expected (0, 3600] s, found {d}");
         scenario.duration = d;
     }
+    // The output folder before the run: a bad one loses nothing.
+    rcf_lab::output::create_dir(&out.clone().unwrap_or_else(|| PathBuf::from("out").join(scenario.name())))?;
     let summary = match engine {
         rcf_lab::engines::EngineChoice::RcfSim => run_on_rcf_sim(&scenario, out, quiet)?,
         rcf_lab::engines::EngineChoice::Mujoco(preset) => run_on_mujoco(&scenario, out, quiet, preset)?,
@@ -782,7 +787,7 @@ fn write_run<E: rcf_sim::Engine>(
 ) -> Result<PathBuf> {
     let name = run.name().to_string();
     let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&name));
-    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    rcf_lab::output::create_dir(&dir)?;
     let csv = dir.join(format!("{name}.csv"));
     run.log().save_csv(&csv).with_context(|| format!("writing {}", csv.display()))?;
     let plots = run.log().write_plots(&dir, &name).with_context(|| format!("writing plots into {}", dir.display()))?;

@@ -22,6 +22,15 @@ pub fn refuse_symlink(path: &Path) -> Result<()> {
     Ok(())
 }
 
+/// Creates the output directory `dir` (and its parents) if missing; an error naming it when it
+/// is an existing file, not a directory.
+pub fn create_dir(dir: &Path) -> Result<()> {
+    if dir.metadata().is_ok_and(|m| !m.is_dir()) {
+        bail!("{}: expected an output directory (or none), found a file", dir.display());
+    }
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))
+}
+
 /// Creates (or truncates) the file `path` for writing, refusing a symbolic link.
 pub fn create(path: &Path) -> Result<std::fs::File> {
     refuse_symlink(path)?;

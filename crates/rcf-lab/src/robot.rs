@@ -229,7 +229,7 @@ fn check_standing(model: &Model, legs: &[LegNames; 4], st: &Standing) -> Result<
             let l = model.joints[model.joint_id(joint).map_err(|e| e.to_string())?].limits;
             if !(a.is_finite() && a >= l.lower && a <= l.upper) {
                 return Err(format!(
-                    "standing.{key}[{k}] ('{joint}') = {a} rad: expected a finite angle within the joint's limits [{}, {}] rad",
+                    "standing.{key}[{k}] ('{joint}'): expected a finite angle within the joint's limits [{}, {}] rad, found {a}",
                     l.lower, l.upper
                 ));
             }
@@ -246,8 +246,8 @@ fn base_height(given: Option<f64>, h: f64, r: f64) -> Result<f64, String> {
         None => Ok(h),
         Some(b) if b.is_finite() && b >= h - r && b <= 2.0 * h => Ok(b),
         Some(b) => Err(format!(
-            "standing.base_height = {b} m: expected a height in [{:.4}, {:.4}] m (the pose's own {h:.4} m, \
-             less at most the foot radius {r} m, plus at most itself): the feet must start on the ground",
+            "standing.base_height: expected a height in [{:.4}, {:.4}] m (the pose's own {h:.4} m, less at most \
+             the foot radius {r} m, plus at most itself: the feet start on the ground), found {b} m",
             h - r,
             2.0 * h
         )),
@@ -321,7 +321,7 @@ impl Robot {
     fn build(f: RobotFile, urdf: &str) -> Result<Self, RobotError> {
         let err = |message: String| RobotError::Model { robot: f.name.clone(), message };
         if f.name.trim().is_empty() {
-            return Err(err(format!("name = {:?}: expected a non-empty name", f.name)));
+            return Err(err(format!("name: expected a non-empty name, found {:?}", f.name)));
         }
         let mut model = dy::model_from_urdf_str(urdf, RootJoint::FreeFlyer).map_err(|e| err(e.to_string()))?;
         let l = &f.legs;

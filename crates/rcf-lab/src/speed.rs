@@ -187,7 +187,7 @@ pub fn write_speed_outputs(
     runs: &[SpeedRun],
     walk_time: f64,
 ) -> Result<Vec<std::path::PathBuf>> {
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    crate::output::create_dir(out)?;
     let md = out.join("speed.md");
     let text = format!(
         "# Speed table\n\nHyQ, flat ground, trot, cadence from the speed (rcf_control::cadence); {walk_time} s of walking \

@@ -409,7 +409,7 @@ pub fn write_suite(
     seeds: u64,
     walk_time: f64,
 ) -> Result<Vec<std::path::PathBuf>> {
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    crate::output::create_dir(out)?;
     let md = out.join("terrain_suite.md");
     let text = format!(
         "# Terrain suite\n\nHyQ blind (no terrain map), Fig. 8's gait (trot 0.35 m/s, L_s = H_s = 0.12 m, D_f 0.55), default \

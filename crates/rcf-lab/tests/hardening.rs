@@ -305,3 +305,116 @@ fn engine_mujoco_is_a_clear_error_where_it_cannot_run() {
         assert_clear_error(&o, &["engines-compare:", "scripts/setup-mujoco.sh", "--features mujoco"]);
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Second hardening review: robot files, starts after the end, implicit tables, output folders.
+
+/// HyQ's shipped robot file with `edit` applied (its URDF the shipped one), loaded from a file.
+fn robot_err(name: &str, edit: impl Fn(&str) -> String) -> String {
+    let text = edit(rcf_lab::robot::Robot::shipped_text("hyq"));
+    let path = tmp("robots").join(format!("{name}.toml"));
+    std::fs::write(&path, text).unwrap();
+    let e = rcf_lab::robot::Robot::from_file(&path).err().unwrap_or_else(|| panic!("{name}: expected an error"));
+    let m = e.to_string();
+    assert!(!m.contains('\n') && m.contains("expected") && m.contains("found"), "{name}: {m}");
+    m
+}
+
+#[test]
+fn robot_files_with_a_pose_height_or_base_the_robot_cannot_have_are_errors() {
+    let pose = "lf = [-0.2, 0.75, -1.5]";
+    let m = robot_err("nan_pose", |t| t.replacen(pose, "lf = [nan, 0.75, -1.5]", 1));
+    assert!(m.contains("standing.lf[0]") && m.contains("lf_haa_joint") && m.contains("NaN"), "{m}");
+    let m = robot_err("pose_beyond_limits", |t| t.replacen(pose, "lf = [-0.2, 0.75, 100.0]", 1));
+    assert!(m.contains("standing.lf[2]") && m.contains("within the joint's limits") && m.contains("100"), "{m}");
+    for (h, shown) in [("nan", "NaN"), ("0.0", "0 m"), ("-0.5", "-0.5"), ("1e9", "1000000000")] {
+        let m = robot_err("base_height", |t| t.replacen("base_height = 0.5775", &format!("base_height = {h}"), 1));
+        assert!(m.contains("standing.base_height") && m.contains(shown) && m.contains("[0.5558, 1.1550]"), "{m}");
+    }
+    let m = robot_err("foot_as_base", |t| t.replacen("base_link = \"trunk\"", "base_link = \"lf_foot\"", 1));
+    assert!(m.contains("base_link = 'lf_foot'") && m.contains("free-flyer") && m.contains("lf_kfe_joint"), "{m}");
+    let m = robot_err("no_name", |t| t.replacen("name = \"hyq\"", "name = \"\"", 1));
+    assert!(m.contains("non-empty name"), "{m}");
+    let m = robot_err("swapped_joints", |t| {
+        t.replacen(
+            "haa = \"lf_haa_joint\", hfe = \"lf_hfe_joint\"",
+            "haa = \"lf_hfe_joint\", hfe = \"lf_haa_joint\"",
+            1,
+        )
+    });
+    assert!(m.contains("hfe 'lf_haa_joint' moved by haa 'lf_hfe_joint', found it moved by joint 'root_joint'"), "{m}");
+    let m = robot_err("missing_name_key", |t| t.replacen("name = \"hyq\"", "", 1));
+    assert!(m.contains("`(top level)`") && m.contains("`name`"), "{m}");
+    // The shipped robots are unchanged by the checks.
+    for name in rcf_lab::robot::shipped_names() {
+        rcf_lab::robot::Robot::shipped(name).unwrap();
+    }
+}
+
+#[test]
+fn robot_files_and_their_urdfs_are_read_up_to_a_limit_and_named_right() {
+    let t0 = std::time::Instant::now();
+    let m = rcf_lab::robot::Robot::from_file(Path::new("/dev/zero")).unwrap_err().to_string();
+    assert!(m.contains("/dev/zero") && m.contains("at most"), "{m}");
+    let m = robot_err("zero_urdf", |t| t.replacen("urdf = \"hyq\"", "urdf = \"/dev/zero\"", 1));
+    assert!(m.contains("cannot read the URDF /dev/zero") && m.contains("at most"), "{m}");
+    let m = rcf_lab::robot::Robot::from_file(&tmp("robots").join("x.toml")).unwrap_err().to_string();
+    assert!(m.contains("cannot read robot file"), "{m}");
+    let path = tmp("robots").join("missing_urdf.toml");
+    std::fs::write(
+        &path,
+        rcf_lab::robot::Robot::shipped_text("hyq").replacen("urdf = \"hyq\"", "urdf = \"no.urdf\"", 1),
+    )
+    .unwrap();
+    let m = rcf_lab::robot::Robot::from_file(&path).unwrap_err().to_string();
+    assert!(m.contains("cannot read the URDF") && m.contains("no.urdf") && m.contains("missing_urdf.toml"), "{m}");
+    assert!(t0.elapsed().as_secs_f64() < 20.0);
+}
+
+#[test]
+fn pushes_and_faults_that_start_after_the_end_of_the_run_are_errors() {
+    let push = "duration = 3.0\n[[disturbance]]\nforce = [0.0, 100.0, 0.0]\nduration = 1.0\n";
+    let m = parse_err(&format!("{push}at = 50.0\n"));
+    assert!(m.contains("bad.toml:5") && m.contains("disturbance[0].at") && m.contains("duration = 3 s"), "{m}");
+    let m = parse_err(&format!("{push}at_swing_start = \"LF_RH\"\nafter = 3.0\n"));
+    assert!(m.contains("disturbance[0].after") && m.contains("found 3"), "{m}");
+    let m = parse_err("duration = 2.0\n[sensors]\nfault = [{ kind = \"stuck\", at = 5.0, duration = 0.1 }]\n");
+    assert!(m.contains("sensors.fault[0].at") && m.contains("before the end of the run"), "{m}");
+    // A start within the run is fine, and a shorter duration set in code is not checked (`rcf
+    // run --duration`, `rcf trace --to` may stop a run before its push on purpose).
+    let mut s = Scenario::parse(&format!("{push}at = 2.5\n"), "ok.toml").unwrap();
+    s.duration = 1.0;
+    s.validate().unwrap();
+}
+
+#[test]
+fn keys_under_a_table_made_by_a_dotted_header_are_named() {
+    let m = parse_err("duration = 3.0\n[[sensors.fault]]\nkind = \"offset\"\nat = 1.0\nduration = 1.0\njoint = 0\n");
+    assert!(m.contains("bad.toml:6") && m.contains("`sensors.fault[0].joint`") && !m.contains("top level"), "{m}");
+    let m = parse_err("[controller.gains]\nkp = 1\n");
+    assert!(m.contains("`controller.gains`") && m.contains("bad.toml:1"), "{m}");
+    let m = parse_err("duration = 3.0\n[[sensors.fault]]\nkind = \"stuck\"\nat = 1.0\nduration = -1.0\n");
+    assert!(m.contains("bad.toml:5") && m.contains("`sensors.fault[0].duration`"), "{m}");
+}
+
+#[test]
+fn an_output_path_that_is_a_file_is_an_error_before_any_work() {
+    let dir = tmp("out-file");
+    let file = dir.join("a-file");
+    std::fs::write(&file, "mine").unwrap();
+    let f = file.to_str().unwrap();
+    let scenario = dir.join("s.toml");
+    std::fs::write(&scenario, "name = \"s\"\nduration = 600.0\n").unwrap();
+    let t0 = std::time::Instant::now();
+    for args in [
+        vec!["run", scenario.to_str().unwrap(), "--out", f],
+        vec!["speed", "--speeds", "0.2", "--duration", "600", "--out", f],
+        vec!["terrain-suite", "--seeds", "1", "--only", "up10", "--duration", "600", "--out", f],
+        vec!["sweep", "--directions", "8", "--phases", "4", "--out", f],
+    ] {
+        assert_clear_error(&rcf(&args), &["a-file", "expected an output directory", "found a file"]);
+    }
+    assert!(t0.elapsed().as_secs_f64() < 10.0, "the runs should not have started");
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "mine");
+    std::fs::remove_dir_all(&dir).ok();
+}

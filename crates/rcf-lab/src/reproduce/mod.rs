@@ -79,7 +79,7 @@ pub struct Report {
 /// and the comparison).
 pub fn reproduce(opts: &Options) -> Result<Report> {
     let start = std::time::Instant::now();
-    std::fs::create_dir_all(&opts.out).with_context(|| format!("creating {}", opts.out.display()))?;
+    crate::output::create_dir(&opts.out)?;
     let run = Runner { engine: opts.engine, progress: opts.progress };
     let (results, obstacles) = experiments(opts.quick, run)?;
     let rows = summary_rows(&results, opts.quick);
