@@ -192,6 +192,14 @@ pub enum DynamicsError {
         /// Joints defined.
         count: usize,
     },
+    /// A tree with more degrees of freedom than the algorithms' buffers are sized for.
+    #[error("the model has {nv} degrees of freedom: expected at most {max} (a Data holds nv × nv matrices)")]
+    ModelTooLarge {
+        /// Degrees of freedom found.
+        nv: usize,
+        /// The largest supported ([`crate::model::MAX_NV`]).
+        max: usize,
+    },
     /// A vector or matrix argument of the wrong size.
     #[error("{what}: expected length {expected}, found {found}")]
     SizeMismatch {

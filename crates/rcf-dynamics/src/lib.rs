@@ -50,7 +50,7 @@ pub use kinematics::{
     update_frame_placements, ReferenceFrame,
 };
 pub use model::{
-    Collision, Frame, FrameId, FrameKind, Joint, JointId, JointLimits, Model, ModelBuilder, Shape, Supports,
+    Collision, Frame, FrameId, FrameKind, Joint, JointId, JointLimits, Model, ModelBuilder, Shape, Supports, MAX_NV,
 };
 pub use rnea::{generalized_gravity, nonlinear_effects, nonlinear_effects_at_placements, rnea, rnea_at_last_state};
 pub use spatial::{Force, Inertia, InertiaOrigin, Motion, Se3};

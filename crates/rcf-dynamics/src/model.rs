@@ -12,6 +12,10 @@ use crate::spatial::{Inertia, InertiaOrigin, Se3};
 use nalgebra::{SymmetricEigen, Vector3};
 use std::collections::HashSet;
 
+/// The most degrees of freedom a model may have: a [`crate::Data`] holds `nv × nv` matrices (the
+/// joint-space inertia and its factors), 8 MiB each at this size; a quadruped has 18.
+pub const MAX_NV: usize = 1024;
+
 /// Index of a joint in [`Model::joints`].
 pub type JointId = usize;
 /// Index of a frame in [`Model::frames`].
@@ -431,6 +435,9 @@ impl ModelBuilder {
             for _ in 0..j.nv() {
                 v_joint.push(i);
             }
+        }
+        if nv > MAX_NV {
+            return Err(DynamicsError::ModelTooLarge { nv, max: MAX_NV });
         }
         let subtree_end = subtree_ends(&joints)?;
         check_subtrees_move(&joints)?;

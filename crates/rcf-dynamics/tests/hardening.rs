@@ -179,3 +179,32 @@ fn model_builder_rejects_joints_and_frames_it_does_not_have() {
     assert!(e.contains("gravity z") && e.contains("NaN"), "{e}");
     assert!(one_joint().build().is_ok());
 }
+
+/// A tree with more degrees of freedom than a `Data` can hold (`Data::new` allocates nv × nv
+/// matrices: 100 000 joints asked for 80 GB and aborted) is an error of the builder.
+#[test]
+fn a_model_beyond_max_nv_is_an_error_not_an_abort() {
+    let build = |n: usize| {
+        let mut b = ModelBuilder::new("chain");
+        let inertia = Inertia::new(1.0, nalgebra::Vector3::zeros(), nalgebra::Matrix3::identity() * 0.1);
+        let mut parent = None;
+        for i in 0..n {
+            let axis = nalgebra::Vector3::z();
+            let j = b.add_joint(
+                &format!("j{i}"),
+                parent,
+                JointType::Revolute { axis },
+                Se3::identity(),
+                JointLimits::unbounded(),
+                inertia,
+            );
+            parent = Some(j.unwrap());
+        }
+        b.build()
+    };
+    let e = build(MAX_NV + 1).unwrap_err();
+    assert_eq!(e, DynamicsError::ModelTooLarge { nv: MAX_NV + 1, max: MAX_NV });
+    assert!(e.to_string().contains("expected at most 1024"), "{e}");
+    let m = build(MAX_NV).unwrap();
+    assert_eq!(m.nv, MAX_NV);
+}

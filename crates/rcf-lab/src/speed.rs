@@ -177,6 +177,13 @@ pub fn speed_table(runs: &[SpeedRun]) -> String {
 /// The runs of [`speed_run`] at each of `speeds`, in parallel (rayon), in their order.
 pub fn speed_runs(speeds: &[f64], walk_time: f64) -> Result<Vec<SpeedRun>> {
     use rayon::prelude::*;
+    // Every speed is checked before any runs: a refused one would otherwise end the table after
+    // the others' runs, and lose them.
+    let controller = rcf_control::controller::Controller::new(rcf_dynamics::hyq::model(), ControllerParams::default())?;
+    for &v in speeds {
+        anyhow::ensure!(v.is_finite() && v > 0.0, "--speeds: expected commanded velocities > 0, found {v}");
+        controller.clone().set_command(speed_command(v)).with_context(|| format!("--speeds: {v} m/s"))?;
+    }
     speeds.par_iter().map(|&v| speed_run(v, walk_time).with_context(|| format!("speed run at {v} m/s"))).collect()
 }
 

@@ -312,7 +312,7 @@ impl SuiteCell {
 
 /// Every terrain × {adaptive, fixed} × seeds `1..=seeds`, in parallel (rayon).
 pub fn run_suite(terrains: &[SuiteTerrain], seeds: u64, walk_time: f64) -> Result<Vec<SuiteCell>> {
-    anyhow::ensure!(seeds >= 1, "terrain suite: expected at least one seed");
+    anyhow::ensure!(seeds >= 1, "terrain suite (--seeds): expected at least one seed, found {seeds}");
     let jobs: Vec<(SuiteTerrain, bool, u64)> = terrains
         .iter()
         .flat_map(|&t| [true, false].into_iter().flat_map(move |a| (1..=seeds).map(move |s| (t, a, s))))

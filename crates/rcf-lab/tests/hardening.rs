@@ -418,3 +418,17 @@ fn an_output_path_that_is_a_file_is_an_error_before_any_work() {
     assert_eq!(std::fs::read_to_string(&file).unwrap(), "mine");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `rcf speed` checks every speed before it runs any: a refused one used to end the command after
+/// the others' runs (minutes), losing them.
+#[test]
+fn refused_speeds_are_errors_before_any_run() {
+    let out = tmp("speeds");
+    let t0 = std::time::Instant::now();
+    let o = rcf(&["speed", "--speeds", "0.2,1e9", "--duration", "600", "--out", out.to_str().unwrap()]);
+    assert_clear_error(&o, &["--speeds", "1000000000", "step length"]);
+    let o = rcf(&["speed", "--speeds", "0.2,nan", "--duration", "600", "--out", out.to_str().unwrap()]);
+    assert_clear_error(&o, &["--speeds", "NaN"]);
+    assert!(t0.elapsed().as_secs_f64() < 10.0);
+    std::fs::remove_dir_all(&out).ok();
+}

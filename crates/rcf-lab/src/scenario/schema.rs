@@ -330,13 +330,13 @@ pub struct DisturbanceSpec {
     /// Axes of `force` / `torque`: `world` (default) or `body`.
     #[serde(default)]
     pub axes: AxesName,
-    /// Start time \[s\] (exactly one of `at` and `at_swing_start`).
+    /// Start time \[s\] (exactly one of `at` and `at_swing_start`), before the end of the run.
     #[serde(default)]
     pub at: Option<f64>,
     /// Start at the first swing start of this pair (`"LF_RH"` or `"RF_LH"`) after `after`.
     #[serde(default)]
     pub at_swing_start: Option<Pair>,
-    /// With `at_swing_start`: the earliest time \[s\] (default 0).
+    /// With `at_swing_start`: the earliest time \[s\] (default 0), before the end of the run.
     #[serde(default)]
     pub after: Option<f64>,
     /// Duration \[s\], > 0.
@@ -521,7 +521,7 @@ pub struct SensorSpec {
 pub struct SensorFaultSpec {
     /// `dropout`, `stuck`, `offset`, `noise` or `imu_rate` ([`crate::sensor_faults::FaultKind`]).
     pub kind: SensorFaultKind,
-    /// Start \[s\], ≥ 0.
+    /// Start \[s\], ≥ 0 and before the end of the run.
     pub at: f64,
     /// Length \[s\], > 0.
     pub duration: f64,
