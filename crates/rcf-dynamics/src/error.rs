@@ -192,8 +192,8 @@ pub enum DynamicsError {
         /// Joints defined.
         count: usize,
     },
-    /// A tree with more degrees of freedom than the algorithms' buffers are sized for.
-    #[error("the model has {nv} degrees of freedom: expected at most {max} (a Data holds nv × nv matrices)")]
+    /// A URDF with more degrees of freedom than a `Data` is sized for.
+    #[error("the model has {nv} degrees of freedom: expected at most {max} (a Data holds an nv × nv matrix)")]
     ModelTooLarge {
         /// Degrees of freedom found.
         nv: usize,

@@ -12,9 +12,11 @@ use crate::spatial::{Inertia, InertiaOrigin, Se3};
 use nalgebra::{SymmetricEigen, Vector3};
 use std::collections::HashSet;
 
-/// The most degrees of freedom a model may have: a [`crate::Data`] holds `nv × nv` matrices (the
-/// joint-space inertia and its factors), 8 MiB each at this size; a quadruped has 18.
-pub const MAX_NV: usize = 1024;
+/// The most degrees of freedom a model loaded from a URDF may have: a [`crate::Data`] holds the
+/// `nv × nv` joint-space inertia, 128 MiB at this size (a 100,000-joint URDF asked for 80 GB and
+/// aborted); a quadruped has 18. [`ModelBuilder`] builds larger trees for code that needs no
+/// `Data` (e.g. timing the build).
+pub const MAX_NV: usize = 4096;
 
 /// Index of a joint in [`Model::joints`].
 pub type JointId = usize;
@@ -435,9 +437,6 @@ impl ModelBuilder {
             for _ in 0..j.nv() {
                 v_joint.push(i);
             }
-        }
-        if nv > MAX_NV {
-            return Err(DynamicsError::ModelTooLarge { nv, max: MAX_NV });
         }
         let subtree_end = subtree_ends(&joints)?;
         check_subtrees_move(&joints)?;

@@ -10,7 +10,9 @@
 
 use crate::error::{DynamicsError, Result};
 use crate::joint::JointType;
-use crate::model::{check_inertia, Collision, FrameKind, JointId, JointLimits, Model, ModelBuilder, Shape, Triangle};
+use crate::model::{
+    check_inertia, Collision, FrameKind, JointId, JointLimits, Model, ModelBuilder, Shape, Triangle, MAX_NV,
+};
 use crate::spatial::{Inertia, Se3};
 use nalgebra::{Matrix3, Vector3};
 use std::collections::HashMap;
@@ -24,8 +26,8 @@ pub enum RootJoint {
     Fixed,
 }
 
-/// The largest URDF file [`model_from_urdf_file`] reads \[bytes\] (64 MiB; a 10,000-link chain
-/// is about 6 MB).
+/// The largest URDF file [`model_from_urdf_file`] reads \[bytes\] (64 MiB; a 4,000-link chain
+/// is about 2.4 MB; a model has at most [`crate::model::MAX_NV`] degrees of freedom).
 pub const MAX_URDF_BYTES: u64 = 64 << 20;
 
 /// The deepest element nesting a URDF may have (a URDF is about five levels deep; the parser
@@ -46,7 +48,11 @@ pub fn model_from_urdf_str(text: &str, root: RootJoint) -> Result<Model> {
         }
         missing_limits(&doc)?;
     }
-    build(&robot, root)
+    let model = build(&robot, root)?;
+    if model.nv > MAX_NV {
+        return Err(DynamicsError::ModelTooLarge { nv: model.nv, max: MAX_NV });
+    }
+    Ok(model)
 }
 
 /// Checks that elements nest at most [`MAX_URDF_DEPTH`] deep, scanning the text without parsing

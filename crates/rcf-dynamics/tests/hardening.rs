@@ -180,31 +180,25 @@ fn model_builder_rejects_joints_and_frames_it_does_not_have() {
     assert!(one_joint().build().is_ok());
 }
 
-/// A tree with more degrees of freedom than a `Data` can hold (`Data::new` allocates nv × nv
-/// matrices: 100 000 joints asked for 80 GB and aborted) is an error of the builder.
+/// A URDF with more degrees of freedom than a `Data` is sized for (`Data::new` allocates the
+/// nv × nv joint-space inertia: a 100 000-joint URDF asked `rcf model` for 80 GB and aborted) is an
+/// error of the loader; one at the limit loads.
 #[test]
-fn a_model_beyond_max_nv_is_an_error_not_an_abort() {
-    let build = |n: usize| {
-        let mut b = ModelBuilder::new("chain");
-        let inertia = Inertia::new(1.0, nalgebra::Vector3::zeros(), nalgebra::Matrix3::identity() * 0.1);
-        let mut parent = None;
+fn a_urdf_beyond_max_nv_is_an_error_not_an_abort() {
+    let chain = |n: usize| {
+        let link = |i: usize| format!(r#"<link name="l{i}"><inertial><mass value="1"/>{INERTIA}</inertial></link>"#);
+        let mut u = String::from("<robot name=\"chain\">") + &link(0);
         for i in 0..n {
-            let axis = nalgebra::Vector3::z();
-            let j = b.add_joint(
-                &format!("j{i}"),
-                parent,
-                JointType::Revolute { axis },
-                Se3::identity(),
-                JointLimits::unbounded(),
-                inertia,
+            u += &link(i + 1);
+            u += &format!(
+                r#"<joint name="j{i}" type="continuous"><parent link="l{i}"/><child link="l{}"/><axis xyz="0 0 1"/></joint>"#,
+                i + 1
             );
-            parent = Some(j.unwrap());
         }
-        b.build()
+        u + "</robot>"
     };
-    let e = build(MAX_NV + 1).unwrap_err();
+    let e = model_from_urdf_str(&chain(MAX_NV + 1), RootJoint::Fixed).unwrap_err();
     assert_eq!(e, DynamicsError::ModelTooLarge { nv: MAX_NV + 1, max: MAX_NV });
-    assert!(e.to_string().contains("expected at most 1024"), "{e}");
-    let m = build(MAX_NV).unwrap();
-    assert_eq!(m.nv, MAX_NV);
+    assert!(e.to_string().contains("expected at most 4096"), "{e}");
+    assert_eq!(model_from_urdf_str(&chain(MAX_NV - 6), RootJoint::FreeFlyer).unwrap().nv, MAX_NV);
 }
