@@ -312,9 +312,11 @@ fn engine_mujoco_is_a_clear_error_where_it_cannot_run() {
 /// HyQ's shipped robot file with `edit` applied (its URDF the shipped one), loaded from a file.
 fn robot_err(name: &str, edit: impl Fn(&str) -> String) -> String {
     let text = edit(rcf_lab::robot::Robot::shipped_text("hyq"));
-    let path = tmp("robots").join(format!("{name}.toml"));
+    let dir = tmp(&format!("robot-{name}"));
+    let path = dir.join(format!("{name}.toml"));
     std::fs::write(&path, text).unwrap();
     let e = rcf_lab::robot::Robot::from_file(&path).err().unwrap_or_else(|| panic!("{name}: expected an error"));
+    std::fs::remove_dir_all(&dir).ok();
     let m = e.to_string();
     assert!(!m.contains('\n') && m.contains("expected") && m.contains("found"), "{name}: {m}");
     m
@@ -358,9 +360,10 @@ fn robot_files_and_their_urdfs_are_read_up_to_a_limit_and_named_right() {
     assert!(m.contains("/dev/zero") && m.contains("at most"), "{m}");
     let m = robot_err("zero_urdf", |t| t.replacen("urdf = \"hyq\"", "urdf = \"/dev/zero\"", 1));
     assert!(m.contains("cannot read the URDF /dev/zero") && m.contains("at most"), "{m}");
-    let m = rcf_lab::robot::Robot::from_file(&tmp("robots").join("x.toml")).unwrap_err().to_string();
+    let dir = tmp("robot-reads");
+    let m = rcf_lab::robot::Robot::from_file(&dir.join("x.toml")).unwrap_err().to_string();
     assert!(m.contains("cannot read robot file"), "{m}");
-    let path = tmp("robots").join("missing_urdf.toml");
+    let path = dir.join("missing_urdf.toml");
     std::fs::write(
         &path,
         rcf_lab::robot::Robot::shipped_text("hyq").replacen("urdf = \"hyq\"", "urdf = \"no.urdf\"", 1),
@@ -368,6 +371,7 @@ fn robot_files_and_their_urdfs_are_read_up_to_a_limit_and_named_right() {
     .unwrap();
     let m = rcf_lab::robot::Robot::from_file(&path).unwrap_err().to_string();
     assert!(m.contains("cannot read the URDF") && m.contains("no.urdf") && m.contains("missing_urdf.toml"), "{m}");
+    std::fs::remove_dir_all(&dir).ok();
     assert!(t0.elapsed().as_secs_f64() < 20.0);
 }
 
