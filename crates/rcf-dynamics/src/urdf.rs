@@ -10,7 +10,9 @@
 
 use crate::error::{DynamicsError, Result};
 use crate::joint::JointType;
-use crate::model::{check_inertia, Collision, FrameKind, JointId, JointLimits, Model, ModelBuilder, Shape, Triangle};
+use crate::model::{
+    check_inertia, Collision, FrameKind, JointId, JointLimits, Model, ModelBuilder, Shape, Triangle, MAX_NV,
+};
 use crate::spatial::{Inertia, Se3};
 use nalgebra::{Matrix3, Vector3};
 use std::collections::HashMap;
@@ -24,8 +26,8 @@ pub enum RootJoint {
     Fixed,
 }
 
-/// The largest URDF file [`model_from_urdf_file`] reads \[bytes\] (64 MiB; a 10,000-link chain
-/// is about 6 MB).
+/// The largest URDF file [`model_from_urdf_file`] reads \[bytes\] (64 MiB; a 4,000-link chain
+/// is about 2.4 MB; a model has at most [`crate::model::MAX_NV`] degrees of freedom).
 pub const MAX_URDF_BYTES: u64 = 64 << 20;
 
 /// The deepest element nesting a URDF may have (a URDF is about five levels deep; the parser
@@ -46,7 +48,11 @@ pub fn model_from_urdf_str(text: &str, root: RootJoint) -> Result<Model> {
         }
         missing_limits(&doc)?;
     }
-    build(&robot, root)
+    let model = build(&robot, root)?;
+    if model.nv > MAX_NV {
+        return Err(DynamicsError::ModelTooLarge { nv: model.nv, max: MAX_NV });
+    }
+    Ok(model)
 }
 
 /// Checks that elements nest at most [`MAX_URDF_DEPTH`] deep, scanning the text without parsing
@@ -151,11 +157,7 @@ fn diagnose(text: &str, parser_message: &str) -> DynamicsError {
     let doc = match roxmltree::Document::parse(text) {
         Ok(d) => d,
         Err(e) => {
-            let p = e.pos();
-            return DynamicsError::UrdfParse {
-                message: one_line(&e.to_string()),
-                location: Some(format!("line {}, column {}", p.row, p.col)),
-            };
+            return DynamicsError::UrdfParse { message: one_line(&e.to_string()), location: xml_location(text, &e) }
         }
     };
     const KNOWN: [&str; 7] = ["revolute", "continuous", "prismatic", "fixed", "floating", "planar", "spherical"];
@@ -189,6 +191,28 @@ fn diagnose(text: &str, parser_message: &str) -> DynamicsError {
         return e;
     }
     DynamicsError::UrdfParse { message: one_line(parser_message), location: None }
+}
+
+/// Where an XML error is: its line and column, or for the errors the XML parser gives no position
+/// (it reports line 1, column 1) the end of the text, where a truncated file stops.
+fn xml_location(text: &str, e: &roxmltree::Error) -> Option<String> {
+    use roxmltree::Error as E;
+    match e {
+        E::NoRootNode if text.trim().is_empty() => Some("line 1 (the text is empty)".to_string()),
+        E::UnexpectedEndOfStream | E::UnclosedRootNode => {
+            let lines = text.lines().count().max(1);
+            Some(format!("line {lines} (the end of the text: it stops before the document is complete)"))
+        }
+        E::NoRootNode
+        | E::DtdDetected
+        | E::NodesLimitReached
+        | E::AttributesLimitReached
+        | E::NamespacesLimitReached => None,
+        _ => {
+            let p = e.pos();
+            Some(format!("line {}, column {}", p.row, p.col))
+        }
+    }
 }
 
 /// `s` on one line: line breaks and other control characters escaped (a parser may quote the

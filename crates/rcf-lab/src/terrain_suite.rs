@@ -312,7 +312,7 @@ impl SuiteCell {
 
 /// Every terrain × {adaptive, fixed} × seeds `1..=seeds`, in parallel (rayon).
 pub fn run_suite(terrains: &[SuiteTerrain], seeds: u64, walk_time: f64) -> Result<Vec<SuiteCell>> {
-    anyhow::ensure!(seeds >= 1, "terrain suite: expected at least one seed");
+    anyhow::ensure!(seeds >= 1, "terrain suite (--seeds): expected at least one seed, found {seeds}");
     let jobs: Vec<(SuiteTerrain, bool, u64)> = terrains
         .iter()
         .flat_map(|&t| [true, false].into_iter().flat_map(move |a| (1..=seeds).map(move |s| (t, a, s))))
@@ -409,7 +409,7 @@ pub fn write_suite(
     seeds: u64,
     walk_time: f64,
 ) -> Result<Vec<std::path::PathBuf>> {
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    crate::output::create_dir(out)?;
     let md = out.join("terrain_suite.md");
     let text = format!(
         "# Terrain suite\n\nHyQ blind (no terrain map), Fig. 8's gait (trot 0.35 m/s, L_s = H_s = 0.12 m, D_f 0.55), default \
