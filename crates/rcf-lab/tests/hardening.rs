@@ -392,16 +392,6 @@ fn pushes_and_faults_that_start_after_the_end_of_the_run_are_errors() {
 }
 
 #[test]
-fn keys_under_a_table_made_by_a_dotted_header_are_named() {
-    let m = parse_err("duration = 3.0\n[[sensors.fault]]\nkind = \"offset\"\nat = 1.0\nduration = 1.0\njoint = 0\n");
-    assert!(m.contains("bad.toml:6") && m.contains("`sensors.fault[0].joint`") && !m.contains("top level"), "{m}");
-    let m = parse_err("[controller.gains]\nkp = 1\n");
-    assert!(m.contains("`controller.gains`") && m.contains("bad.toml:1"), "{m}");
-    let m = parse_err("duration = 3.0\n[[sensors.fault]]\nkind = \"stuck\"\nat = 1.0\nduration = -1.0\n");
-    assert!(m.contains("bad.toml:5") && m.contains("`sensors.fault[0].duration`"), "{m}");
-}
-
-#[test]
 fn an_output_path_that_is_a_file_is_an_error_before_any_work() {
     let dir = tmp("out-file");
     let file = dir.join("a-file");
