@@ -14,9 +14,7 @@
 //!    at most μ times its load, never qualifies) is *not* a touchdown;
 //! 2. [`StumbleReflex`]: on such a strike (lasting `confirm_time`) the swing foot's task-space
 //!    target is held `retract` behind where it was and raised by `raise`, then the backward part
-//!    is released and the foot continues forward over the obstacle, raised until its primitive
-//!    goes below the ellipse origin (there the swing searches for the ground, on top of the
-//!    obstacle or, if the foot did not get there, where it came from) — the stumble (or elevator) reflex of animals, used on legged
+//!    is released and the foot continues forward over the obstacle — the stumble (or elevator) reflex of animals, used on legged
 //!    robots (e.g. HyQ's step reflex, Focchi et al.). The offset is added to the CPG's primitive
 //!    before the output filter (Eq. 7) and follows its target through a critically damped
 //!    second-order filter, so the foot target's position and velocity stay continuous. It goes
@@ -122,9 +120,8 @@ impl StumbleReflex {
     /// Advances the reflex by `dt` (module docs) and returns the change of the offset's height
     /// over the tick \[m\]. In stance the offset returns to zero. In swing the first strike holds the foot `retract` behind where its target was,
     /// against the primitive's forward motion, for `retract_time`, and raises it `raise` above the
-    /// primitive; then the foot continues forward with the primitive, still raised, until the
-    /// primitive goes below its ellipse origin (where the adaptive step depth's search for the
-    /// ground begins); then it follows the primitive again.
+    /// primitive; then the foot continues forward with the primitive, still raised, until its
+    /// stance.
     pub fn update(&mut self, p: &StumbleParams, dt: f64, input: &ReflexInput) -> f64 {
         if input.stance {
             self.since_strike = None;
@@ -136,12 +133,7 @@ impl StumbleReflex {
         }
         let z = self.offset.z;
         let holding = self.since_strike.is_some_and(|t| t < p.retract_time);
-        // Raised only while the primitive is above its ellipse origin: below it the swing
-        // searches for the ground (Sec. III-A's adaptive step depth), and a foot that did not get
-        // on top of the obstacle must reach the ground it came from. Measured: held raised to
-        // the stance, such a foot reached the bottom of its search 10 cm above that ground and
-        // its stance began in the air — its diagonal partner carried the trunk alone.
-        let raise = if self.since_strike.is_some() && input.primitive.z > 0.0 { p.raise } else { 0.0 };
+        let raise = if self.since_strike.is_some() { p.raise } else { 0.0 };
         // Critically damped, ẍ = ω² (target − x) − 2 ω ẋ (semi-implicit Euler): the height and,
         // after the hold, the horizontal offset toward their targets relative to the primitive;
         // while holding, the foot target itself (primitive plus offset) toward the hold point,
@@ -182,28 +174,6 @@ mod tests {
         assert!(!is_side_strike(&Vector3::new(-120.0, 0.0, 20.0), &side, th, ratio));
         // No step direction (stepping in place): never.
         assert!(!is_side_strike(&Vector3::new(-500.0, 0.0, 0.0), &Vector3::zeros(), th, ratio));
-    }
-
-    #[test]
-    fn a_raised_swing_comes_back_down_once_its_primitive_goes_below_the_origin() {
-        let (p, dt) = (StumbleParams::default(), 0.001);
-        // Struck while the primitive is at 5 cm; it then descends through its origin, still in
-        // swing (the search for the ground of the adaptive step depth), to −5 cm.
-        let at = |k: usize, strike: bool| {
-            let z = 0.05 - 0.5 * k as f64 * dt;
-            let (foot, rate) = (Vector3::new(0.0, 0.0, z), Vector3::new(0.0, 0.0, -0.5));
-            ReflexInput { dir: Vector3::x(), stance: false, strike, foot, primitive: foot, primitive_rate: rate }
-        };
-        let mut r = StumbleReflex::default();
-        r.update(&p, dt, &at(0, true));
-        for k in 1..100 {
-            r.update(&p, dt, &at(k, false));
-        }
-        assert!(r.offset.z > 0.8 * p.raise, "raised above the origin: {r:?}");
-        for k in 100..200 {
-            r.update(&p, dt, &at(k, false));
-        }
-        assert!(r.offset.z.abs() < 0.01, "back on the primitive below the origin, before the stance: {r:?}");
     }
 
     #[test]

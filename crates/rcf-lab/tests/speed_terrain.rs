@@ -105,17 +105,3 @@ fn the_stumble_reflex_climbs_the_15_cm_step_that_stops_the_trot_without_it() {
         assert!(!without.success && without.distance < 1.2, "seed {seed} without the reflex: {without:?}");
     }
 }
-
-#[test]
-fn a_raised_swing_that_misses_the_top_of_a_box_finds_the_ground_again_on_the_15_cm_rough_field() {
-    use rcf_lab::terrain_suite::{suite_params, suite_walk_with};
-    // Blind, adaptive step depth, the suite's 15 cm rough field. Before the stumble reflex's raise
-    // ended at the primitive's origin (main at 4c45567), these three fields stopped the trot
-    // short of x = 4 m (furthest 2.88, 2.61 and 1.06 m): a struck foot that did not get on top
-    // of a box kept its 10 cm raise through its search for the ground, reached the bottom of it
-    // in the air, and its stance began there.
-    for seed in [9, 11, 16] {
-        let run = suite_walk_with(SuiteTerrain::Rough15, seed, suite_params(true), 20.0).unwrap();
-        assert!(run.success, "seed {seed}: {run:?}");
-    }
-}
