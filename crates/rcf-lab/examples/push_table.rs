@@ -11,7 +11,8 @@
 //! `--kp-stance`, `--no-inverse-dynamics`, `--id-loaded-legs-only`, `--no-yaw-pr`, `--ka-gain`,
 //! `--stance-width`, `--rigid-stance`, `--touchdown-confirm`, `--bounce-time`, `--search-depth`,
 //! `--sagittal`, `--max-offset`, `--disturbance-tau`),
-//! the ground and sensors (`--friction`, `--noise-seed`) or the pushes (`--levels`, `--direction`);
+//! the ground and sensors (`--friction`, `--noise-seed`) or the pushes (`--levels`, `--direction`,
+//! `--phase`);
 //! `--help` lists them.
 use anyhow::Result;
 use clap::{Parser, ValueEnum};
@@ -40,6 +41,10 @@ struct Args {
     /// the trunk instead of the paper's lateral push.
     #[arg(long, allow_negative_numbers = true)]
     direction: Option<f64>,
+    /// The push starts this fraction of the gait cycle after its pair's swing start, in \[0, 1)
+    /// (`PushSpec::phase`; default 0, the paper's swing start).
+    #[arg(long, default_value_t = 0.0)]
+    phase: f64,
     /// The stiff-stance capture point instead of the paper's.
     #[arg(long)]
     stiff_stance: bool,
@@ -170,12 +175,13 @@ impl Args {
     }
 
     fn push(&self, size: f64) -> PushSpec {
-        match (self.mode, self.direction) {
+        let spec = match (self.mode, self.direction) {
             (Mode::Yaw, _) => PushSpec::yaw(size),
             (Mode::Impulse, _) => PushSpec { duration: 0.1, ..PushSpec::lateral(size / 0.1) },
             (Mode::Lateral, Some(d)) => PushSpec::along(size, d),
             (Mode::Lateral, None) => PushSpec::lateral(size),
-        }
+        };
+        PushSpec { phase: self.phase, ..spec }
     }
 
     fn levels(&self) -> Vec<f64> {
