@@ -14,9 +14,6 @@
 use crate::cadence::{cadence_for_speed, command_speed, Cadence, CadenceChange, CadenceMode};
 use crate::coords::{config, dynamics, leg_joints, leg_values, trunk, NV};
 use crate::cpg::{pattern_distance, step_lags_toward, Cpg, CpgError, CpgParams, CpgState, Gait};
-use crate::foothold_memory::{
-    crossing_lift, plan_hind_swing, FootholdMemory, FootholdMemoryParams, HindSwingPlan, Mark, MarkKind, SwingLift,
-};
 use crate::ground_plane::{GroundPlane, GroundPlaneParams};
 use crate::inverse_dynamics::contact_consistent_torques;
 use crate::kinematic_adjustment::{held, horizontal_to_base, world_to_horizontal, Attitude, LegAttitude};
@@ -338,9 +335,6 @@ pub struct ControllerParams {
     pub ground_plane: GroundPlaneParams,
     /// Side strikes of swing feet and the stumble reflex, beyond the paper ([`crate::stumble`]).
     pub stumble: StumbleParams,
-    /// The front feet's footholds remembered for the hind swings, beyond the paper
-    /// ([`crate::foothold_memory`]).
-    pub foothold_memory: FootholdMemoryParams,
 }
 
 /// The size of the commands the controller accepts: the robot-relative bounds of
@@ -420,7 +414,6 @@ impl Default for ControllerParams {
             command_limits: CommandLimits::default(),
             ground_plane: GroundPlaneParams::default(),
             stumble: StumbleParams::default(),
-            foothold_memory: FootholdMemoryParams::default(),
         }
     }
 }
@@ -503,13 +496,6 @@ impl ControllerParams {
         non_negative("stumble.raise", st.raise)?;
         non_negative("stumble.retract_time", st.retract_time)?;
         positive("stumble.omega", st.omega)?;
-        let fm = &self.foothold_memory;
-        non_negative("foothold_memory.min_rise", fm.min_rise)?;
-        non_negative("foothold_memory.clearance", fm.clearance)?;
-        positive("foothold_memory.lateral_band", fm.lateral_band)?;
-        non_negative("foothold_memory.shank_reach", fm.shank_reach)?;
-        non_negative("foothold_memory.max_extension", fm.max_extension)?;
-        positive("foothold_memory.omega", fm.omega)?;
         non_negative("odometry_settle_time", self.odometry_settle_time)?;
         positive("velocity_filter_tau", self.velocity_filter_tau)?;
         let s = &self.plausibility;
@@ -713,15 +699,6 @@ pub struct ControllerState {
     /// The ellipse origins' heights on the last stepping tick \[m\] (horizontal frame; they move
     /// with the ground plane).
     pub origin_heights: [f64; 4],
-    /// The front feet's remembered footholds and strikes ([`crate::foothold_memory`]).
-    pub footholds: FootholdMemory,
-    /// Each hind swing's plan, chosen at its lift-off (`None`: unchanged; always `None` for the
-    /// front legs).
-    pub hind_plan: [Option<HindSwingPlan>; 4],
-    /// The current swing has been planned ([`Self::hind_plan`]).
-    pub swing_planned: [bool; 4],
-    /// The hind swings' lifts over a riser ([`crate::foothold_memory::SwingLift`]).
-    pub lift: [SwingLift; 4],
 }
 
 impl ControllerState {
@@ -1020,10 +997,6 @@ impl Controller {
                 struck_foot: [Vector3::zeros(); 4],
                 step_direction: [Vector3::zeros(); 4],
                 stumble: [StumbleReflex::default(); 4],
-                footholds: FootholdMemory::default(),
-                hind_plan: [None; 4],
-                swing_planned: [false; 4],
-                lift: [SwingLift::default(); 4],
             },
             q: vec![0.0; model.nq],
             v: vec![0.0; model.nv],
@@ -1125,7 +1098,6 @@ impl Controller {
         // Motion control (Sec. IV): state estimation (Eq. 30), trunk controller (Eqs. 10–17).
         self.state.base_velocity_h = self.estimate_velocity(&meas, &att, &feet.deep_stance);
         self.update_ground_plane(&meas.joint_position, &att, &feet.deep_stance);
-        self.update_foothold_memory(&meas.joint_position, &att, &feet.deep_stance);
         let tau_tc = self.trunk_control(&meas.joint_position, &att);
         self.state.trunk_active = tau_tc.is_some();
         // Joint-space control (Sec. III-C): touchdown detection (III-A), inverse dynamics, PD.
@@ -1463,7 +1435,6 @@ impl Controller {
             xp.x += self.state.sagittal_offsets[i];
             let zd_phase = xdp.z;
             self.stumble_reflex(i, &vi, &mut xp, &mut xdp);
-            self.hind_swing(i, &o, &vi, &mut xp, &mut xdp);
             let f = &mut self.state.filters[i];
             if fp.mode == StepDepthMode::Adaptive {
                 f.adapt(
@@ -1518,94 +1489,6 @@ impl Controller {
         let f = &mut self.state.filters[i];
         if f.touched_down {
             f.z_td += dz;
-        }
-    }
-
-    /// The foothold memory's plan for hind leg `i` ([`crate::foothold_memory`]; nothing for the
-    /// front legs or when it is off): at the swing's first tick the plan from the memory (the
-    /// foot where the filter left it, the unchanged landing from the primitive's end `vi`'s
-    /// step length ahead of the origin `o` plus the trunk's travel over the swing); each swing
-    /// tick the plan's lengthening along the step direction and, while crossing, the lift that
-    /// holds the foot above the riser's top until it is past the face, both added to the
-    /// primitive `xp` (rates to `xdp`). The lift returns to zero in stance, the step depth moving
-    /// with it (as with the stumble reflex).
-    fn hind_swing(
-        &mut self,
-        i: usize,
-        o: &Vector3<f64>,
-        vi: &Vector3<f64>,
-        xp: &mut Vector3<f64>,
-        xdp: &mut Vector3<f64>,
-    ) {
-        let p = self.params.foothold_memory;
-        if !p.enabled || i < 2 {
-            return;
-        }
-        let (c, dt, v) = (self.command, self.params.dt, self.state.base_velocity_h);
-        let speed = vi.norm();
-        let dir = if speed > 1e-9 { vi / speed } else { Vector3::zeros() };
-        let stance = self.state.stance[i];
-        if stance {
-            self.state.swing_planned[i] = false;
-        } else if !self.state.swing_planned[i] {
-            self.state.swing_planned[i] = true;
-            let foot = o + self.state.filters[i].pos;
-            let l = speed * c.duty_factor / c.step_frequency_hz;
-            let swing_time = (1.0 - c.duty_factor) / c.step_frequency_hz;
-            let x_land = o.x + dir.x * l * (0.5 - c.stance_shift) + vi.x * swing_time;
-            self.state.hind_plan[i] = plan_hind_swing(&p, &self.state.footholds, &foot, x_land);
-        }
-        let mut target = 0.0;
-        if let Some(plan) = self.state.hind_plan[i].as_mut() {
-            *xp += dir * plan.extension;
-            if let Some((face_x, hold)) = plan.cross.as_mut() {
-                *face_x -= v.x * dt;
-                *hold -= v.z * dt;
-                if !stance {
-                    let foot_x = o.x + self.state.filters[i].pos.x;
-                    target = crossing_lift(*hold, *face_x, foot_x, o.z + xp.z);
-                }
-            }
-        }
-        let lift = &mut self.state.lift[i];
-        if lift.is_idle() && target == 0.0 {
-            return;
-        }
-        let dz = lift.update(p.omega, dt, target);
-        xp.z += lift.offset;
-        xdp.z += lift.rate;
-        let f = &mut self.state.filters[i];
-        if f.touched_down {
-            f.z_td += dz;
-        }
-    }
-
-    /// The foothold memory ([`crate::foothold_memory`]): carried with the trunk's estimated
-    /// motion; each loaded, settled front stance foot (as the ground plane measures it, at the
-    /// joint positions `q` and the attitude `att`) and each front foot struck from the side
-    /// remembered. Nothing when it is off.
-    fn update_foothold_memory(&mut self, q: &[f64; NJ], att: &TrunkAttitude, deep_stance: &[bool; 4]) {
-        if !self.params.foothold_memory.enabled || !self.stepping() {
-            return;
-        }
-        let forget_x = self.nominal.origins[2].x.min(self.nominal.origins[3].x) - 0.3;
-        let v = self.state.base_velocity_h;
-        self.state.footholds.carry(&v, att.yaw_rate, self.params.dt, forget_x);
-        for i in 0..2 {
-            let s = &self.state;
-            let loaded = s.foot_force_z[i] > self.params.touchdown.force_threshold;
-            let settled = deep_stance[i] && s.stance_time[i] >= self.params.odometry_settle_time;
-            let mark = if loaded && settled {
-                let pos = att.rotation.r * self.legs[i].forward(&leg_values(q, i));
-                Some(Mark { pos, kind: MarkKind::Foothold })
-            } else if s.strike[i] {
-                Some(Mark { pos: s.struck_foot[i] + self.ellipse_origin(i), kind: MarkKind::Face })
-            } else {
-                None
-            };
-            if let Some(m) = mark {
-                self.state.footholds.record(m);
-            }
         }
     }
 

@@ -8,7 +8,6 @@ pub mod cadence;
 pub mod controller;
 pub mod coords;
 pub mod cpg;
-pub mod foothold_memory;
 pub mod ground_plane;
 pub mod inverse_dynamics;
 pub mod kinematic_adjustment;
