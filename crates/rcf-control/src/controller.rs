@@ -691,12 +691,6 @@ pub struct ControllerState {
     /// Each foot's measured position at its last side strike, relative to its ellipse origin
     /// (horizontal frame) \[m\].
     pub struck_foot: [Vector3<f64>; 4],
-    /// Each foot's measured position on the last tick, relative to its ellipse origin (horizontal
-    /// frame) \[m\] (for the stumble reflex).
-    pub measured_foot: [Vector3<f64>; 4],
-    /// Each swing foot's estimated force pushed it back this tick (the strike's force test
-    /// without the lag).
-    pub pressed: [bool; 4],
     /// Each leg's step direction (the unit horizontal direction its swing travels, zero when
     /// it does not), horizontal frame.
     pub step_direction: [Vector3<f64>; 4],
@@ -1001,8 +995,6 @@ impl Controller {
                 strike: [false; 4],
                 strike_timer: [0.0; 4],
                 struck_foot: [Vector3::zeros(); 4],
-                measured_foot: [Vector3::zeros(); 4],
-                pressed: [false; 4],
                 step_direction: [Vector3::zeros(); 4],
                 stumble: [StumbleReflex::default(); 4],
             },
@@ -1490,8 +1482,6 @@ impl Controller {
             foot: self.state.struck_foot[i],
             primitive: *xp,
             primitive_rate: *xdp,
-            foot_now: self.state.measured_foot[i],
-            pressed: self.state.pressed[i],
         };
         let dz = r.update(&p, self.params.dt, &input);
         *xp += r.offset;
@@ -1896,10 +1886,7 @@ impl Controller {
             // (Sec. III-B) mapped the targets with (measured: comparing horizontal-frame targets
             // with the feet turned by the current attitude read 2–5 cm of "lag" in free swings
             // while the trunk pitched on a step down).
-            let x_now = self.legs[i].forward(&leg_values(&meas.joint_position, i));
-            self.state.measured_foot[i] = att.rotation.r * x_now - self.ellipse_origin(i);
-            self.state.pressed[i] = pushed;
-            let foot = pushed.then_some(x_now);
+            let foot = pushed.then(|| self.legs[i].forward(&leg_values(&meas.joint_position, i)));
             let lag = |x: &Vector3<f64>| {
                 let target = self.legs[i].forward(&leg_values(q_des, i));
                 (target - x).dot(&(att.rotation.r.transpose() * dir))

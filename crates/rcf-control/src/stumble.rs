@@ -84,9 +84,6 @@ impl Default for StumbleParams {
     }
 }
 
-/// How far ahead of a foot still pressed against a face its raised target may be \[m\].
-const PRESS_LEAD: f64 = 0.01;
-
 /// A swing foot's estimated ground force `force` (horizontal frame) \[N\] strikes it from the side
 /// (module docs): pushed back against the unit step direction `dir` (horizontal; zero when the
 /// foot does not travel) by more than `threshold` and more than `side_ratio` times the vertical
@@ -119,12 +116,6 @@ pub struct ReflexInput {
     pub primitive: Vector3<f64>,
     /// Its rate \[m/s\].
     pub primitive_rate: Vector3<f64>,
-    /// The foot's measured position (encoders, IMU; last tick), relative to the ellipse origin
-    /// \[m\].
-    pub foot_now: Vector3<f64>,
-    /// The foot's estimated force pushes it back against its step direction (the strike's force
-    /// test, [`is_side_strike`], without the lag; last tick).
-    pub pressed: bool,
 }
 
 /// One leg's reflex: the offset added to the swing foot's primitive (horizontal frame).
@@ -169,17 +160,7 @@ impl StumbleReflex {
         // while holding, the foot target itself (primitive plus offset) toward the hold point,
         // so that it stops from the primitive's speed instead of lagging it.
         let (w2, w) = (p.omega * p.omega, 2.0 * p.omega);
-        // After the hold, while the foot is still pressed against the face, its target goes no
-        // further than `PRESS_LEAD` ahead of the foot: pushed into the face, the face's friction
-        // holds the foot below the nose (docs/terrain-suite.md).
-        let lead = (input.foot_now - input.primitive).dot(&input.dir) + PRESS_LEAD;
-        let target = if self.since_strike.is_some() && input.pressed && lead < 0.0 {
-            input.dir * lead
-        } else {
-            Vector3::zeros()
-        };
-        let mut acc = Vector3::new(target.x - self.offset.x, target.y - self.offset.y, raise - self.offset.z) * w2
-            - self.rate * w;
+        let mut acc = Vector3::new(-self.offset.x, -self.offset.y, raise - self.offset.z) * w2 - self.rate * w;
         if holding {
             for k in 0..2 {
                 let (pos, vel) = (input.primitive[k] + self.offset[k], input.primitive_rate[k] + self.rate[k]);
@@ -239,17 +220,7 @@ mod tests {
         let at = |k: usize, stance: bool, strike: bool| {
             let x = 0.5 * k as f64 * dt;
             let (foot, rate) = (Vector3::new(x, 0.0, 0.1), Vector3::new(0.5, 0.0, 0.0));
-            let (foot_now, pressed) = (foot, false);
-            ReflexInput {
-                dir: Vector3::x(),
-                stance,
-                strike,
-                foot,
-                primitive: foot,
-                primitive_rate: rate,
-                foot_now,
-                pressed,
-            }
+            ReflexInput { dir: Vector3::x(), stance, strike, foot, primitive: foot, primitive_rate: rate }
         };
         let mut r = StumbleReflex::default();
         assert_eq!(r.update(&p, dt, &at(0, false, false)), 0.0, "idle without a strike");
