@@ -242,7 +242,7 @@ fn airborne_feet_read_no_ground_force() {
             cl.step().unwrap();
             for (i, &c) in feet.iter().enumerate() {
                 airborne[i] =
-                    if cl.world.truth().contacts[c].touching { 0.0 } else { airborne[i] + cl.controller.params.dt };
+                    if cl.world.truth().contacts[c].touching { 0.0 } else { airborne[i] + cl.controller.params().dt };
                 if airborne[i] >= SETTLED - 1e-9 {
                     peak[i] = peak[i].max(cl.controller.state.foot_force[i].norm());
                     samples += 1;
