@@ -641,6 +641,10 @@ pub struct ControllerState {
     pub foot_force: [Vector3<f64>; 4],
     /// The observer of the generalised external force the foot-force estimate reads (Sec. III-A).
     pub external_force: ExternalForceObserver,
+    /// Per leg, the time since one of its joints was last read past its position limit \[s\]:
+    /// the leg gives no foot-force estimate for three observer time constants after
+    /// ([`TouchdownParams::observer_tau`]), the stop's torque being unmeasured.
+    pub since_joint_stop: [f64; 4],
     /// The sustained push the capture point balances, as the robot's low-passed external
     /// acceleration: forward and lateral \[m/s²\] in the horizontal frame, yaw \[rad/s²\]
     /// ([`PushRecoveryParams::disturbance_tau`]; zero when off).
@@ -975,6 +979,7 @@ impl Controller {
                 foot_force_z: [0.0; 4],
                 foot_force: [Vector3::zeros(); 4],
                 external_force: ExternalForceObserver::default(),
+                since_joint_stop: [f64::INFINITY; 4],
                 disturbance: Vector3::zeros(),
                 base_velocity_h: Vector3::zeros(),
                 capture_offsets: [0.0; 4],
@@ -1802,8 +1807,28 @@ impl Controller {
             let actuated = if k >= joints { meas.joint_torque[k - joints] } else { 0.0 };
             self.data.tau[self.binding.velocity_index(k)] - actuated
         });
-        let e = self.state.external_force.filter(&raw, dt, self.params.touchdown.observer_tau);
-        Ok((std::array::from_fn(|i| foot_force_from_torques(&foot_jacobians[i], &e, i)), e))
+        let tau = self.params.touchdown.observer_tau;
+        let e = self.state.external_force.filter(&raw, dt, tau);
+        self.track_joint_stops(&meas.joint_position);
+        let forces = std::array::from_fn(|i| {
+            // DEVIATION (docs/paper-map.md, Sec. III-A): a leg whose joint has been on its stop
+            // within three filter time constants gives no estimate. The stop's torque is real
+            // but no torque sensor reads it, so it would be taken for a ground force (a bounding
+            // front leg swung onto its knee stop read 2–9 kN in the air and fell the bound).
+            let clear = self.state.since_joint_stop[i] >= 3.0 * tau;
+            if clear { foot_force_from_torques(&foot_jacobians[i], &e, i) } else { Vector3::zeros() }
+        });
+        Ok((forces, e))
+    }
+
+    /// Per leg, the time since one of its joints was last read past its position limit
+    /// ([`ControllerState::since_joint_stop`]), from the encoders `q`.
+    fn track_joint_stops(&mut self, q: &[f64; NJ]) {
+        let [lower, upper] = &self.position_limits;
+        for (i, since) in self.state.since_joint_stop.iter_mut().enumerate() {
+            let on_stop = (3 * i..3 * i + 3).any(|k| q[k] < lower[k] || q[k] > upper[k]);
+            *since = if on_stop { 0.0 } else { *since + self.params.dt };
+        }
     }
 
     /// The sustained push the capture point balances ([`PushRecoveryParams::disturbance_tau`]):
