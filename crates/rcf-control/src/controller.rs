@@ -1816,7 +1816,11 @@ impl Controller {
             // but no torque sensor reads it, so it would be taken for a ground force (a bounding
             // front leg swung onto its knee stop read 2–9 kN in the air and fell the bound).
             let clear = self.state.since_joint_stop[i] >= 3.0 * tau;
-            if clear { foot_force_from_torques(&foot_jacobians[i], &e, i) } else { Vector3::zeros() }
+            if clear {
+                foot_force_from_torques(&foot_jacobians[i], &e, i)
+            } else {
+                Vector3::zeros()
+            }
         });
         Ok((forces, e))
     }
@@ -2388,6 +2392,36 @@ mod tests {
         let d = c.estimate_disturbance(&meas, &b, &rb.foot_jacobians, &forces);
         let k = c.params.dt / (0.2 + c.params.dt);
         assert!((d - Vector3::repeat(1.0 - k)).norm() < 1e-9, "{d}");
+    }
+
+    #[test]
+    fn a_leg_on_its_joint_stop_gives_no_force_estimate_until_the_observer_has_forgotten_the_stop() {
+        let mut c = hyq(ControllerParams::default());
+        let model = rcf_dynamics::hyq::model();
+        let rb = c.rigid_body_terms(&standing_measurement(), &[0.0; 6], &[0.0; NJ]).unwrap();
+        let mut meas = standing_measurement();
+        meas.joint_torque = c.feed_forward(&rb, &[0.0; 4]);
+        meas.imu.linear_acceleration = -(meas.imu.orientation.inverse() * model.gravity);
+        let loaded = |c: &mut Controller, meas: &Measurement| {
+            let rb = c.rigid_body_terms(meas, &[0.0; 6], &[0.0; NJ]).unwrap();
+            c.estimate_foot_forces(meas, &rb.foot_jacobians).unwrap().0.map(|f| f.z > 100.0)
+        };
+        assert_eq!(loaded(&mut c, &meas), [true; 4]);
+        // LF's knee read 1 mrad past its upper limit: LF reads nothing, the others as before.
+        let knee = 2;
+        let on_stop = {
+            let mut m = meas;
+            m.joint_position[knee] = c.position_limits[1][knee] + 1e-3;
+            m
+        };
+        assert_eq!(loaded(&mut c, &on_stop), [false, true, true, true]);
+        // Back off the stop: still nothing for three observer time constants, then the load.
+        let (dt, tau) = (c.params.dt, c.params.touchdown.observer_tau);
+        let quiet = (3.0 * tau / dt).round() as usize;
+        for k in 1..quiet {
+            assert_eq!(loaded(&mut c, &meas)[0], false, "tick {k} after the stop");
+        }
+        assert_eq!(loaded(&mut c, &meas), [true; 4]);
     }
 
     #[test]
