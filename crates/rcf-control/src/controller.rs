@@ -2419,7 +2419,7 @@ mod tests {
         let (dt, tau) = (c.params.dt, c.params.touchdown.observer_tau);
         let quiet = (3.0 * tau / dt).round() as usize;
         for k in 1..quiet {
-            assert_eq!(loaded(&mut c, &meas)[0], false, "tick {k} after the stop");
+            assert!(!loaded(&mut c, &meas)[0], "tick {k} after the stop");
         }
         assert_eq!(loaded(&mut c, &meas), [true; 4]);
     }
