@@ -26,7 +26,7 @@ use crate::push_recovery::{
 };
 use crate::robot::{LegNames, RobotBinding};
 use crate::stumble::{is_side_strike, recedes_from_a_face, ReflexInput, StumbleParams, StumbleReflex};
-use crate::touchdown::{foot_force_from_torques, load_timer, ExternalForceObserver, TouchdownParams};
+use crate::touchdown::{foot_force_from_torques, load_timer, MeasuredAcceleration, TouchdownParams};
 use crate::trunk::{fuse_velocity, leg_odometry, stance_jacobian, trunk_torques, BaseRotation, TrunkParams};
 use nalgebra::{DMatrix, Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
 use rcf_dynamics::{self as dy, DynamicsError, Model, ReferenceFrame};
@@ -455,7 +455,7 @@ impl ControllerParams {
         let t = &self.touchdown;
         non_negative("touchdown.force_threshold", t.force_threshold)?;
         non_negative("touchdown.confirm_time", t.confirm_time)?;
-        non_negative("touchdown.observer_tau", t.observer_tau)?;
+        non_negative("touchdown.acceleration_filter_tau", t.acceleration_filter_tau)?;
         non_negative("touchdown.bounce_time", t.bounce_time)?;
         let tr = &self.trunk;
         non_negative("trunk.kp_roll", tr.kp_roll)?;
@@ -639,12 +639,8 @@ pub struct ControllerState {
     pub foot_force_z: [f64; 4],
     /// Estimated foot force \[N\], per leg, world axes (its `z` is [`Self::foot_force_z`]).
     pub foot_force: [Vector3<f64>; 4],
-    /// The observer of the generalised external force the foot-force estimate reads (Sec. III-A).
-    pub external_force: ExternalForceObserver,
-    /// Per leg, the time since one of its joints was last read past its position limit \[s\]:
-    /// the leg gives no foot-force estimate for three observer time constants after
-    /// ([`TouchdownParams::observer_tau`]), the stop's torque being unmeasured.
-    pub since_joint_stop: [f64; 4],
+    /// The measured accelerations the foot-force estimate uses (Sec. III-A).
+    pub measured_acceleration: MeasuredAcceleration,
     /// The sustained push the capture point balances, as the robot's low-passed external
     /// acceleration: forward and lateral \[m/s²\] in the horizontal frame, yaw \[rad/s²\]
     /// ([`PushRecoveryParams::disturbance_tau`]; zero when off).
@@ -978,8 +974,7 @@ impl Controller {
                 load_timer: [0.0; 4],
                 foot_force_z: [0.0; 4],
                 foot_force: [Vector3::zeros(); 4],
-                external_force: ExternalForceObserver::default(),
-                since_joint_stop: [f64::INFINITY; 4],
+                measured_acceleration: MeasuredAcceleration::default(),
                 disturbance: Vector3::zeros(),
                 base_velocity_h: Vector3::zeros(),
                 capture_offsets: [0.0; 4],
@@ -1108,9 +1103,9 @@ impl Controller {
         // Joint-space control (Sec. III-C): touchdown detection (III-A), inverse dynamics, PD.
         let base_acc = self.base_acceleration(&meas.joint_position, &att.rotation);
         let rb = self.rigid_body_terms(&meas, &base_acc, &joints.qdd)?;
-        let (foot_forces, external) = self.estimate_foot_forces(&meas, &rb.foot_jacobians)?;
+        let (foot_forces, b_meas) = self.estimate_foot_forces(&meas, &rb.foot_jacobians)?;
         let foot_force_z = foot_forces.map(|f| f.z);
-        self.state.disturbance = self.estimate_disturbance(&meas, &external, &rb.foot_jacobians, &foot_forces);
+        self.state.disturbance = self.estimate_disturbance(&meas, &b_meas, &rb.foot_jacobians, &foot_forces);
         self.detect_side_strikes(&feet.swing, &joints.q, &foot_forces, &meas, &att);
         self.detect_contact_events(&feet.swing, &foot_forces);
         let tau_ff = self.feed_forward(&rb, &foot_force_z);
@@ -1777,20 +1772,19 @@ impl Controller {
     }
 
     /// The ground force on each foot \[N\] (world axes, paper leg order), estimated from the
-    /// measured joint torques (Sec. III-A) less the robot's own dynamics `M q̈ + h` at the
-    /// measured accelerations (accelerometer, finite-differenced gyro and joint velocities),
-    /// low-passed by the [`ExternalForceObserver`], through the feet's Jacobians
-    /// `foot_jacobians` of this tick's [`Self::rigid_body_terms`] (same `q`, `v`; RNEA runs once
-    /// more with the measured `a`, reusing that call's placements and velocity terms).
-    /// Also returns that generalised external force `M q̈ + h − τ_S` (filtered, controller
-    /// order), whose base rows the push estimate reads.
+    /// measured joint torques (Sec. III-A) with the leg's own dynamics `M q̈ + h` at the measured
+    /// accelerations ([`MeasuredAcceleration`]: accelerometer, differentiated gyro and joint
+    /// velocities), through the feet's Jacobians `foot_jacobians` of this tick's
+    /// [`Self::rigid_body_terms`] (same `q`, `v`; RNEA runs once more with the measured `a`, reusing
+    /// that call's placements and velocity terms).
+    /// Also returns that `M q̈ + h` (controller order), whose base rows the push estimate reads.
     fn estimate_foot_forces(
         &mut self,
         meas: &Measurement,
         foot_jacobians: &[SMatrix<f64, 3, NV>; 4],
     ) -> Result<([Vector3<f64>; 4], SVector<f64, NV>), ControlError> {
-        let dt = self.params.dt;
-        let acc = self.state.external_force.accelerations(&meas.imu.angular_velocity, &meas.joint_velocity, dt);
+        let (dt, tau) = (self.params.dt, self.params.touchdown.acceleration_filter_tau);
+        let acc = self.state.measured_acceleration.update(&meas.imu.angular_velocity, &meas.joint_velocity, dt, tau);
         // The base origin's acceleration in base axes: specific force plus gravity (the IMU at the
         // trunk origin), the gyro's derivative.
         let r = meas.imu.orientation.to_rotation_matrix();
@@ -1802,48 +1796,19 @@ impl Controller {
         // `q` and `v` are those of `rigid_body_terms`'s RNEA (its Jacobian calls since leave the
         // placements and velocity terms as they are).
         dy::rnea_at_last_state(&self.model, &mut self.data, &self.a)?;
-        let joints = dynamics::JOINTS.start;
-        let raw = SVector::<f64, NV>::from_fn(|k, _| {
-            let actuated = if k >= joints { meas.joint_torque[k - joints] } else { 0.0 };
-            self.data.tau[self.binding.velocity_index(k)] - actuated
-        });
-        let tau = self.params.touchdown.observer_tau;
-        let e = self.state.external_force.filter(&raw, dt, tau);
-        self.track_joint_stops(&meas.joint_position);
-        let forces = std::array::from_fn(|i| {
-            // DEVIATION (docs/paper-map.md, Sec. III-A): a leg whose joint has been on its stop
-            // within three filter time constants gives no estimate. The stop's torque is real
-            // but no torque sensor reads it, so it would be taken for a ground force (a bounding
-            // front leg swung onto its knee stop read 2–9 kN in the air and fell the bound).
-            let clear = self.state.since_joint_stop[i] >= 3.0 * tau;
-            if clear {
-                foot_force_from_torques(&foot_jacobians[i], &e, i)
-            } else {
-                Vector3::zeros()
-            }
-        });
-        Ok((forces, e))
-    }
-
-    /// Per leg, the time since one of its joints was last read past its position limit
-    /// ([`ControllerState::since_joint_stop`]), from the encoders `q`.
-    fn track_joint_stops(&mut self, q: &[f64; NJ]) {
-        let [lower, upper] = &self.position_limits;
-        for (i, since) in self.state.since_joint_stop.iter_mut().enumerate() {
-            let on_stop = (3 * i..3 * i + 3).any(|k| q[k] < lower[k] || q[k] > upper[k]);
-            *since = if on_stop { 0.0 } else { *since + self.params.dt };
-        }
+        let b = SVector::<f64, NV>::from_fn(|k, _| self.data.tau[self.binding.velocity_index(k)]);
+        Ok((std::array::from_fn(|i| foot_force_from_torques(&foot_jacobians[i], &b, &meas.joint_torque, i)), b))
     }
 
     /// The sustained push the capture point balances ([`PushRecoveryParams::disturbance_tau`]):
-    /// the external acceleration ([`external_acceleration`]: the base rows of `external`, the
-    /// generalised external force of [`Self::estimate_foot_forces`], less the estimated foot forces
+    /// the external acceleration ([`external_acceleration`]: the base rows of `b_meas`, the
+    /// whole-body `M q̈ + h` at the measured accelerations, less the estimated foot forces
     /// `forces` through the feet's Jacobians' base columns), low-passed. Zero when the option is
     /// off.
     fn estimate_disturbance(
         &self,
         meas: &Measurement,
-        external: &SVector<f64, NV>,
+        b_meas: &SVector<f64, NV>,
         foot_jacobians: &[SMatrix<f64, 3, NV>; 4],
         forces: &[Vector3<f64>; 4],
     ) -> Vector3<f64> {
@@ -1851,7 +1816,7 @@ impl Controller {
             return Vector3::zeros();
         };
         let base = dynamics::BASE.start;
-        let wrench: [f64; 6] = std::array::from_fn(|r| external[base + r]);
+        let wrench: [f64; 6] = std::array::from_fn(|r| b_meas[base + r]);
         let mut ground = [0.0; 6];
         for (j, f) in foot_jacobians.iter().zip(forces) {
             let share = j.fixed_view::<3, 6>(0, base).transpose() * f;
@@ -2392,36 +2357,6 @@ mod tests {
         let d = c.estimate_disturbance(&meas, &b, &rb.foot_jacobians, &forces);
         let k = c.params.dt / (0.2 + c.params.dt);
         assert!((d - Vector3::repeat(1.0 - k)).norm() < 1e-9, "{d}");
-    }
-
-    #[test]
-    fn a_leg_on_its_joint_stop_gives_no_force_estimate_until_the_observer_has_forgotten_the_stop() {
-        let mut c = hyq(ControllerParams::default());
-        let model = rcf_dynamics::hyq::model();
-        let rb = c.rigid_body_terms(&standing_measurement(), &[0.0; 6], &[0.0; NJ]).unwrap();
-        let mut meas = standing_measurement();
-        meas.joint_torque = c.feed_forward(&rb, &[0.0; 4]);
-        meas.imu.linear_acceleration = -(meas.imu.orientation.inverse() * model.gravity);
-        let loaded = |c: &mut Controller, meas: &Measurement| {
-            let rb = c.rigid_body_terms(meas, &[0.0; 6], &[0.0; NJ]).unwrap();
-            c.estimate_foot_forces(meas, &rb.foot_jacobians).unwrap().0.map(|f| f.z > 100.0)
-        };
-        assert_eq!(loaded(&mut c, &meas), [true; 4]);
-        // LF's knee read 1 mrad past its upper limit: LF reads nothing, the others as before.
-        let knee = 2;
-        let on_stop = {
-            let mut m = meas;
-            m.joint_position[knee] = c.position_limits[1][knee] + 1e-3;
-            m
-        };
-        assert_eq!(loaded(&mut c, &on_stop), [false, true, true, true]);
-        // Back off the stop: still nothing for three observer time constants, then the load.
-        let (dt, tau) = (c.params.dt, c.params.touchdown.observer_tau);
-        let quiet = (3.0 * tau / dt).round() as usize;
-        for k in 1..quiet {
-            assert!(!loaded(&mut c, &meas)[0], "tick {k} after the stop");
-        }
-        assert_eq!(loaded(&mut c, &meas), [true; 4]);
     }
 
     #[test]

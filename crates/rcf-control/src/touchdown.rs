@@ -2,12 +2,11 @@
 //!
 //! The force the ground exerts on foot `i` is estimated from the leg's measured joint torques
 //! minus the torques the leg needs for its own motion: with `τ = b_j − J_c,jᵀ λ` (see
-//! [`crate::inverse_dynamics`]), the robot's generalised external force
-//! `e = M q̈ + h − τ_S = Σ J_iᵀ f_i (+ a push)` is read from the measured torques, velocities and
-//! accelerations ([`ExternalForceObserver`]), and `f_i = (J_i,legᵀ)⁻¹ e_leg`, where `J_i,leg` is
-//! the 3 × 3 block of the foot's Jacobian on the leg's own joints and `e_leg` the leg's rows of `e`.
+//! [`crate::inverse_dynamics`]), `λ_i = −(J_i,legᵀ)⁻¹ (τ_meas − b_leg)`, where `J_i,leg` is the
+//! 3 × 3 block of the foot's Jacobian on the leg's own joints and `b_leg` the leg's rows of
+//! `M q̈ + h` (from RNEA) at the *measured* accelerations ([`MeasuredAcceleration`]).
 
-use crate::coords::{dynamics, NJ, NV};
+use crate::coords::{dynamics, leg_values, NJ, NV};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 /// Touchdown detection parameters.
@@ -28,82 +27,52 @@ pub struct TouchdownParams {
     /// must be left alone: extending it rolls the trunk further (measured: rejecting at any time
     /// in the first half of the stance felled the trot at 250 N with and without push recovery).
     pub bounce_time: f64,
-    /// Time constant of the external-force observer: the first-order low pass the estimated
-    /// generalised external force goes through \[s\] (default 0.0025, 64 Hz; see
-    /// [`ExternalForceObserver`]). The estimate lags the stance feet's real loads by this much,
-    /// and they weight the leg odometry and time the touchdowns: measured with typical sensor
-    /// noise (`SensorConfig::typical`), 5 ms cost push recovery its effect at Table I's 300 N·m
-    /// (50 trials: yaw with / without 1.00 and 1.02 on two seed sets, against 0.84 and 0.84 with
-    /// 2.5 ms). Shorter lets the noise through: the largest force a foot read after 15 ms in the
-    /// air was 35 N with 1 ms, 20 N with 2.5 ms (the touchdown threshold is 50 N).
-    pub observer_tau: f64,
+    /// Time constant of the low-pass filter on the finite-differenced joint and trunk angular
+    /// velocities that give the foot-force estimate its accelerations \[s\] (default 0.005; see
+    /// [`MeasuredAcceleration`]).
+    pub acceleration_filter_tau: f64,
 }
 
 impl Default for TouchdownParams {
     fn default() -> Self {
-        Self { force_threshold: 50.0, confirm_time: 0.001, bounce_time: 0.0, observer_tau: 0.0025 }
+        Self { force_threshold: 50.0, confirm_time: 0.001, bounce_time: 0.0, acceleration_filter_tau: 0.005 }
     }
 }
 
-/// The robot's generalised external force `e = M(q) q̈ + h(q, q̇) − τ_S` (the ground forces and any
-/// push through their Jacobians), from real sensors only and low-passed: a discrete
-/// generalised-momentum observer.
+/// The generalised acceleration the foot-force estimate subtracts, from real sensors only:
+/// the trunk's linear acceleration from the accelerometer, its angular acceleration and the joint
+/// accelerations as low-passed finite differences of the gyro and the joint velocity readings.
 ///
-/// The momentum observer (De Luca and Mattone, ICRA 2005; used for contact estimation on legged
-/// robots since MIT's Cheetah 3) integrates `ṗ = τ_S + e − Cᵀq̇ + g` with `p = M q̇` and returns
-/// `r` with `ṙ = (e − r)/τ`: the external force through a first-order low pass, without
-/// differentiating a velocity. At a fixed tick the same `r` is the low pass of the residual
-/// `M Δq̇/Δt + h − τ_S` (the momentum's increment less the known forces' impulse, `M` changing
-/// by a negligible amount in a tick), which is how it is computed here: [`Self::accelerations`]
-/// gives the raw finite differences of the gyro and the joint velocities, the controller's RNEA
-/// turns them (with the accelerometer's reading) into `M q̈ + h`, and [`Self::filter`] low-passes
-/// the residual. Every term goes through the same filter.
-///
-/// DEVIATION (docs/paper-map.md, Sec. III-A): the paper does not say how its torque-based
-/// estimate obtains the leg's dynamics. With the *desired* accelerations, a swing leg that lags
-/// its target (a capture step retargeted at 1–2 m/s) read its own inertia as ground force
-/// (a 300 N·m yaw push: an airborne foot read 111 N, was taken as touched down 2 cm above the
-/// ground, and the trunk fell over the one foot left). With low-passed accelerations against raw
-/// torques (this estimate's previous form), a torque step in the air — the swing PD at lift-off,
-/// a retargeted capture step — moves `q̈` at once but its filtered copy 5 ms later, and the
-/// leg's `M Δq̈` was read as ground force: bounding front feet in the air read −260…−365 N
-/// sideways and were taken as struck by an obstacle.
+/// DEVIATION (docs/paper-map.md, Sec. III-A): the paper does not say which accelerations its
+/// torque-based touchdown estimate uses. With the *desired* ones, a swing leg that lags its
+/// target (a capture step retargeted at 1–2 m/s) reads its own inertia as ground force: measured
+/// in a 300 N·m yaw push, an airborne foot read 111 N, was taken as touched down 2 cm above the
+/// ground and stayed in the air for its whole stance, and the trunk fell over the one foot left.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct ExternalForceObserver {
+pub struct MeasuredAcceleration {
     /// Last tick's readings, `[ω_b (3), q̇ (NJ)]`; `None` before the first.
     previous: Option<[f64; 3 + NJ]>,
-    /// The filtered external force (the order of [`crate::coords::dynamics`]); `None` before the
-    /// first tick.
-    external: Option<SVector<f64, NV>>,
+    /// The filtered derivative of the same, `[ω̇_b, q̈]`.
+    filtered: [f64; 3 + NJ],
 }
 
-impl ExternalForceObserver {
+impl MeasuredAcceleration {
     /// Takes this tick's gyro reading `gyro` (base axes) \[rad/s\] and joint velocities `qd`
-    /// \[rad/s\]; returns the raw finite differences `[ω̇_b, q̈]` over the tick `dt` (zero on the
-    /// first tick).
-    pub fn accelerations(&mut self, gyro: &Vector3<f64>, qd: &[f64; NJ], dt: f64) -> [f64; 3 + NJ] {
+    /// \[rad/s\]; returns the filtered `[ω̇_b, q̈]` (zero on the first tick). `dt` is the tick and
+    /// `tau` the filter's time constant \[s\] (0: the raw difference).
+    pub fn update(&mut self, gyro: &Vector3<f64>, qd: &[f64; NJ], dt: f64, tau: f64) -> [f64; 3 + NJ] {
         let mut now = [0.0; 3 + NJ];
         now[..3].copy_from_slice(gyro.as_slice());
         now[3..].copy_from_slice(qd);
-        let acc = match self.previous {
-            Some(prev) => std::array::from_fn(|k| (now[k] - prev[k]) / dt),
-            None => [0.0; 3 + NJ],
-        };
+        if let Some(prev) = self.previous {
+            let alpha = dt / (tau + dt);
+            for k in 0..3 + NJ {
+                let raw = (now[k] - prev[k]) / dt;
+                self.filtered[k] += alpha * (raw - self.filtered[k]);
+            }
+        }
         self.previous = Some(now);
-        acc
-    }
-
-    /// Takes this tick's raw external force `raw` (`M q̈ + h − τ_S` at [`Self::accelerations`]);
-    /// returns it low-passed with the time constant `tau` \[s\] over the tick `dt` (0: `raw`
-    /// itself). The first tick's value starts the filter.
-    pub fn filter(&mut self, raw: &SVector<f64, NV>, dt: f64, tau: f64) -> SVector<f64, NV> {
-        let alpha = dt / (tau + dt);
-        let e = match self.external {
-            Some(e) => e + (raw - e) * alpha,
-            None => *raw,
-        };
-        self.external = Some(e);
-        e
+        self.filtered
     }
 }
 
@@ -119,15 +88,21 @@ pub fn load_timer(timer: f64, fz: f64, threshold: f64, dt: f64) -> f64 {
 }
 
 /// Estimated ground force on foot `leg` (world frame) \[N\]. `j_foot` is the foot's 3 × 18 linear
-/// Jacobian (LocalWorldAligned), `external` the generalised external force
-/// ([`ExternalForceObserver`]), both in the order of [`crate::coords::dynamics`].
-pub fn foot_force_from_torques(j_foot: &SMatrix<f64, 3, NV>, external: &SVector<f64, NV>, leg: usize) -> Vector3<f64> {
+/// Jacobian (LocalWorldAligned), `b` the RNEA output `M q̈ + h` (both in the order of
+/// [`crate::coords::dynamics`]), `tau_meas` the 12 measured torques.
+pub fn foot_force_from_torques(
+    j_foot: &SMatrix<f64, 3, NV>,
+    b: &SVector<f64, NV>,
+    tau_meas: &[f64; NJ],
+    leg: usize,
+) -> Vector3<f64> {
     let c0 = dynamics::leg(leg).start;
     let jl: Matrix3<f64> = j_foot.fixed_view::<3, 3>(0, c0).into_owned();
-    let e = external.fixed_rows::<3>(c0).into_owned();
+    let t = leg_values(tau_meas, leg);
+    let r = Vector3::new(t[0] - b[c0], t[1] - b[c0 + 1], t[2] - b[c0 + 2]);
     // A leg at a singularity gives no force estimate (a torque there maps to any force).
     match crate::leg_ik::leg_jacobian_inverse(&jl.transpose()) {
-        Some(inv) => inv * e,
+        Some(inv) => -(inv * r),
         None => Vector3::zeros(),
     }
 }
@@ -153,39 +128,27 @@ mod tests {
     }
 
     #[test]
-    fn the_observer_differences_the_velocities_without_a_filter() {
-        let dt = 0.001;
-        let mut o = ExternalForceObserver::default();
-        // Velocities growing at 2 rad/s² (gyro) and 3 rad/s² (joints): the slope from the second
-        // tick on, zero on the first.
+    fn the_measured_acceleration_differentiates_a_ramp_and_starts_at_zero() {
+        let (dt, tau) = (0.001, 0.005);
+        let mut m = MeasuredAcceleration::default();
+        // Velocities growing at 2 rad/s² (gyro) and 3 rad/s² (joints).
         let at = |k: f64| (Vector3::repeat(2.0 * k * dt), [3.0 * k * dt; NJ]);
         let (w, qd) = at(0.0);
-        assert_eq!(o.accelerations(&w, &qd, dt), [0.0; 3 + NJ]);
-        let (w, qd) = at(1.0);
-        let a = o.accelerations(&w, &qd, dt);
+        assert_eq!(m.update(&w, &qd, dt, tau), [0.0; 3 + NJ]);
+        let mut a = [0.0; 3 + NJ];
+        for k in 1..200 {
+            let (w, qd) = at(k as f64);
+            a = m.update(&w, &qd, dt, tau);
+        }
+        // After 40 time constants the filter has converged to the ramp's slope.
         for (k, v) in a.iter().enumerate() {
             let e = if k < 3 { 2.0 } else { 3.0 };
             assert!((v - e).abs() < 1e-9, "{k}: {v}");
         }
-    }
-
-    #[test]
-    fn the_observer_starts_at_the_first_reading_and_low_passes_the_rest() {
-        let (dt, tau) = (0.001, 0.005);
-        let mut o = ExternalForceObserver::default();
-        let first = SVector::<f64, NV>::repeat(100.0);
-        assert_eq!(o.filter(&first, dt, tau), first);
-        // A step to 0: one tick moves it by dt / (tau + dt); after 40 time constants it is there.
-        let zero = SVector::<f64, NV>::zeros();
-        let one = o.filter(&zero, dt, tau);
-        assert!((one[0] - 100.0 * (1.0 - dt / (tau + dt))).abs() < 1e-12, "{}", one[0]);
-        let mut e = one;
-        for _ in 0..200 {
-            e = o.filter(&zero, dt, tau);
-        }
-        assert!(e.amax() < 1e-9, "{e}");
-        // tau = 0: the raw value at once.
-        assert_eq!(ExternalForceObserver::default().filter(&first, dt, 0.0), first);
-        assert_eq!(o.filter(&first, dt, 0.0), first);
+        // tau = 0: the raw difference at once.
+        let mut raw = MeasuredAcceleration::default();
+        raw.update(&Vector3::zeros(), &[0.0; NJ], dt, 0.0);
+        let a = raw.update(&Vector3::new(0.001, 0.0, 0.0), &[0.002; NJ], dt, 0.0);
+        assert!((a[0] - 1.0).abs() < 1e-12 && (a[3] - 2.0).abs() < 1e-12);
     }
 }

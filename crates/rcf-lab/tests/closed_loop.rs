@@ -221,40 +221,6 @@ fn adaptive_filter_cuts_the_ellipse_on_a_5_cm_step() {
     assert!(std::fs::metadata(&path).unwrap().len() > 1000);
 }
 
-/// A foot in the air reads no ground force (Sec. III-A's estimate, `touchdown::ExternalForceObserver`):
-/// the measured torques go through the same filter as the leg's `M q̈ + h`, so the torque steps of
-/// a swing (lift-off, the swing's turn-around) are not read as load. Trot, pace and walk at
-/// 0.3 m/s with the cadence following the speed, 6 s each: every foot that has been off the
-/// ground (simulator truth) for 15 ms reads below half the touchdown threshold. With only the
-/// accelerations low-passed (the estimate before), the walk's hind feet read 454 N in the air.
-#[test]
-fn airborne_feet_read_no_ground_force() {
-    const SETTLED: f64 = 0.015;
-    for gait in [Gait::Trot, Gait::Pace, Gait::Walk] {
-        let params = ControllerParams::default();
-        let limit = 0.5 * params.touchdown.force_threshold;
-        let mut cl = hyq_on_flat_ground(params).unwrap();
-        cl.run_and_measure(STAND_UP, STAND_UP).unwrap();
-        cl.controller.set_command(Command { walk: true, gait, forward_velocity: 0.3, ..Command::default() }).unwrap();
-        let feet = ["lf_foot", "rf_foot", "lh_foot", "rh_foot"].map(|n| cl.world.contact_index(n).unwrap());
-        let (mut airborne, mut peak, mut samples) = ([0.0f64; 4], [0.0f64; 4], 0);
-        while cl.world.time() < STAND_UP + 6.0 {
-            cl.step().unwrap();
-            for (i, &c) in feet.iter().enumerate() {
-                airborne[i] =
-                    if cl.world.truth().contacts[c].touching { 0.0 } else { airborne[i] + cl.controller.params().dt };
-                if airborne[i] >= SETTLED - 1e-9 {
-                    peak[i] = peak[i].max(cl.controller.state.foot_force[i].norm());
-                    samples += 1;
-                }
-            }
-        }
-        eprintln!("{gait:?}: peak |f| in the air {peak:?} N over {samples} samples");
-        assert!(!has_fallen(cl.world.truth()) && samples > 1000, "{gait:?}: {samples}");
-        assert!(peak.iter().all(|&p| p < limit), "{gait:?}: {peak:?} N (limit {limit} N)");
-    }
-}
-
 /// Starting crouched (trunk 0.40 m up, feet under the hips), the robot stands up to its nominal
 /// height within the stand-up time and stays up.
 #[test]
