@@ -732,7 +732,7 @@ fn run_and_write<E: rcf_sim::Engine>(
     let html = dir.join(format!("{}.html", run.name()));
     rcf_lab::view::write_replay(&html, &replay.finish(run.name()))?;
     if !quiet {
-        println!("3D replay (open in a browser): {}", html.display());
+        outln!("3D replay (open in a browser): {}", html.display());
     }
     Ok(run.summary())
 }

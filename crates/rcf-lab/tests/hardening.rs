@@ -266,6 +266,31 @@ fn a_closed_stdout_is_not_a_panic() {
     std::fs::remove_dir_all(&d).ok();
 }
 
+/// The reader takes the first line and goes away (`rcf run … | head -1`): the lines written after
+/// it (the last is the 3D replay's path, written after the replay file) end the run quietly.
+#[test]
+fn a_stdout_closed_after_the_first_line_is_not_a_panic() {
+    use std::io::BufRead;
+    let d = tmp("pipe-head");
+    let scenario = d.join("short.toml");
+    std::fs::write(&scenario, "duration = 0.05\n").unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_rcf"))
+        .arg("run")
+        .arg(&scenario)
+        .arg("--out")
+        .arg(d.join("out"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = String::new();
+    std::io::BufReader::new(child.stdout.take().unwrap()).read_line(&mut first).unwrap();
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!first.is_empty() && out.status.success() && !err.contains("panicked"), "{:?}: {err}", out.status);
+    std::fs::remove_dir_all(&d).ok();
+}
+
 #[test]
 fn run_exits_non_zero_when_an_expectation_fails() {
     let d = tmp("expect");
