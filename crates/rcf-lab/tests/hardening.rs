@@ -245,9 +245,11 @@ fn model_fixed_base_needs_a_urdf() {
     assert_clear_error(&rcf(&["model", "--fixed-base"]), &["--urdf"]);
 }
 
-#[test]
-fn a_closed_stdout_is_not_a_panic() {
-    let d = tmp("pipe");
+/// `rcf run` of a 0.05 s scenario with its standard output read by `reader` (which takes the pipe
+/// and drops it, as a reader that goes away): returns what `reader` read, and asserts that the
+/// run ended successfully without a panic.
+fn run_with_a_reader_that_goes_away(name: &str, reader: impl FnOnce(std::process::ChildStdout) -> String) -> String {
+    let d = tmp(name);
     let scenario = d.join("short.toml");
     std::fs::write(&scenario, "duration = 0.05\n").unwrap();
     let mut child = Command::new(env!("CARGO_BIN_EXE_rcf"))
@@ -259,11 +261,18 @@ fn a_closed_stdout_is_not_a_panic() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    drop(child.stdout.take()); // the reader goes away, as with `| true`
+    let read = reader(child.stdout.take().unwrap());
     let out = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success() && !err.contains("panicked"), "{:?}: {err}", out.status);
+    assert!(out.status.success() && !err.contains("panicked"), "{name}: {:?}: {err}", out.status);
     std::fs::remove_dir_all(&d).ok();
+    read
+}
+
+#[test]
+fn a_closed_stdout_is_not_a_panic() {
+    // The reader goes away at once, as with `| true`.
+    run_with_a_reader_that_goes_away("pipe", |_| String::new());
 }
 
 /// The reader takes the first line and goes away (`rcf run … | head -1`): the lines written after
@@ -271,24 +280,12 @@ fn a_closed_stdout_is_not_a_panic() {
 #[test]
 fn a_stdout_closed_after_the_first_line_is_not_a_panic() {
     use std::io::BufRead;
-    let d = tmp("pipe-head");
-    let scenario = d.join("short.toml");
-    std::fs::write(&scenario, "duration = 0.05\n").unwrap();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_rcf"))
-        .arg("run")
-        .arg(&scenario)
-        .arg("--out")
-        .arg(d.join("out"))
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut first = String::new();
-    std::io::BufReader::new(child.stdout.take().unwrap()).read_line(&mut first).unwrap();
-    let out = child.wait_with_output().unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!first.is_empty() && out.status.success() && !err.contains("panicked"), "{:?}: {err}", out.status);
-    std::fs::remove_dir_all(&d).ok();
+    let first = run_with_a_reader_that_goes_away("pipe-head", |stdout| {
+        let mut line = String::new();
+        std::io::BufReader::new(stdout).read_line(&mut line).unwrap();
+        line
+    });
+    assert!(!first.is_empty());
 }
 
 #[test]
