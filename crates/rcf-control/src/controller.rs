@@ -482,6 +482,9 @@ impl ControllerParams {
         if let Some(x) = pr.sagittal_max_offset {
             positive("push_recovery.sagittal_max_offset", x)?;
         }
+        if let Some(m) = pr.workspace_margin {
+            non_negative("push_recovery.workspace_margin", m)?;
+        }
         positive("max_acceleration", self.max_acceleration)?;
         positive("gait_change_rate", self.gait_change_rate)?;
         if let Some(k) = self.heading_gain {
@@ -1090,6 +1093,7 @@ impl Controller {
         // Push recovery (Sec. IV-B, Eqs. 28–29) feeds the CPG's Δy_c.
         self.state.capture_offsets = self.capture_offsets(att.yaw_rate);
         self.state.sagittal_offsets = self.sagittal_offsets(att.yaw_rate);
+        self.fit_capture_steps_to_workspace(&att.attitude);
         // Motion generation (Sec. III): CPG and output filters (Eqs. 1–9), kinematic adjustment
         // (III-B) and k⁻¹.
         let feet = self.foot_targets(meas.time)?;
@@ -1307,6 +1311,42 @@ impl Controller {
             let yaw = along * self.nominal.yaw_lever * (self.capture_factor(j) * yaw_rate + h_over_g * yaw_disturbance);
             ((h_over_g.sqrt() * dv + h_over_g * e.x + yaw) * pr.gain).clamp(-max, max)
         })
+    }
+
+    /// The swing legs' capture steps (lateral and sagittal offsets) scaled down together, each
+    /// leg's until the IK reaches its landing foothold in the base frame with every joint
+    /// [`PushRecoveryParams::workspace_margin`] inside its limits ([`LegGeometry::reach_along`]).
+    /// The foothold is the leg's ellipse origin plus its primitive's touchdown end and the offsets
+    /// (horizontal frame), mapped as the leg's targets are this tick (`att`, the kinematic
+    /// adjustment): a rolled trunk narrows the inward step's room and widens the outward one's.
+    /// Stance legs keep theirs; a leg whose foothold without offsets is already out of reach keeps
+    /// its offsets (no fraction of them helps). Nothing when the option is off.
+    fn fit_capture_steps_to_workspace(&mut self, att: &Attitude) {
+        let Some(margin) = self.params.push_recovery.workspace_margin.filter(|_| self.stepping()) else {
+            return;
+        };
+        let (c, k) = (self.command, self.kinematic_adjustment_gain());
+        let v = self.state.velocity_command + Vector3::new(0.0, 0.0, self.state.heading_correction);
+        for (i, leg) in self.legs.iter().enumerate() {
+            let (dy, dx) = (self.state.capture_offsets[i], self.state.sagittal_offsets[i]);
+            if self.state.stance[i] || (dx == 0.0 && dy == 0.0) {
+                continue;
+            }
+            let o = self.ellipse_origin(i);
+            // The primitive's touchdown end (u = 1, z̄ = 0; [`leg_primitive`]).
+            let vi = stance_velocity(&v, &o);
+            let speed = vi.norm();
+            let l_i = speed * c.duty_factor / c.step_frequency_hz;
+            let end = if speed > 1e-9 { vi / speed * (l_i * (0.5 - c.stance_shift)) } else { Vector3::zeros() };
+            let a = self.leg_attitude(i, att);
+            let to_base = |x: &Vector3<f64>| horizontal_to_base(&a, k, x, &Vector3::zeros(), &Vector3::zeros()).0;
+            let from = to_base(&(o + end));
+            let to = to_base(&(o + end + Vector3::new(dx, dy, 0.0)));
+            if let Some(s) = leg.reach_along(&from, &to, margin) {
+                self.state.capture_offsets[i] = s * dy;
+                self.state.sagittal_offsets[i] = s * dx;
+            }
+        }
     }
 
     /// The capture point's `Δy / v` \[s\] of leg `leg` (its ellipse origin's height `z_0j`) for the
@@ -1600,12 +1640,22 @@ impl Controller {
         s.leg_attitude.of(i, s.stance[i], time, 0.5 * phase / c.step_frequency_hz, att, &desired)
     }
 
+    /// The kinematic adjustment's gain in force this tick (Sec. III-B): zero when it is off or
+    /// while standing up.
+    fn kinematic_adjustment_gain(&self) -> f64 {
+        let use_ka = self.params.kinematic_adjustment && self.state.status != Status::StandingUp;
+        if use_ka {
+            self.params.kinematic_adjustment_gain
+        } else {
+            0.0
+        }
+    }
+
     /// Kinematic adjustment (Sec. III-B) of the foot targets `feet` by each leg's attitude (from the
     /// measured `att`, [`Self::leg_attitude`]), then the leg IK (`k⁻¹`) and the leg Jacobians for
     /// the joint rates and accelerations.
     fn joint_targets(&self, att: &Attitude, feet: &FootTargets) -> JointTargets {
-        let use_ka = self.params.kinematic_adjustment && self.state.status != Status::StandingUp;
-        let k = if use_ka { self.params.kinematic_adjustment_gain } else { 0.0 };
+        let k = self.kinematic_adjustment_gain();
         let mut out = JointTargets { q: [0.0; NJ], qd: [0.0; NJ], qdd: [0.0; NJ], clamped: false };
         for (i, leg) in self.legs.iter().enumerate() {
             let a = self.leg_attitude(i, att);
@@ -2305,6 +2355,50 @@ mod tests {
         // RF (right) steps out by the clamp; LH (left) stops 3 cm from the midline.
         assert_eq!(d[1], -p.push_recovery.max_offset);
         assert!((c.nominal.origins[2].y + d[2] - p.push_recovery.min_midline_distance).abs() < 1e-15, "{d:?}");
+    }
+
+    #[test]
+    fn capture_steps_are_fitted_to_the_legs_workspace_in_the_base_frame() {
+        let mut p = ControllerParams::default();
+        p.push_recovery.enabled = true;
+        let margin = p.push_recovery.workspace_margin.unwrap();
+        let mut c = hyq(p);
+        c.state.status = Status::Walking;
+        c.state.stance = [true, false, false, true];
+        // Past the kinematic adjustment's blend: the swing targets are mapped with the roll.
+        c.state.swing_time = [1.0; 4];
+        // RF steps 0.7 m inward and LH 0.7 m outward (beyond both legs' reach), RF 0.3 m forward.
+        let (dy, dx) = ([0.7; 4], [0.0, 0.3, 0.0, 0.0]);
+        let fitted = |c: &mut Controller, roll: f64| {
+            c.state.capture_offsets = dy;
+            c.state.sagittal_offsets = dx;
+            c.fit_capture_steps_to_workspace(&Attitude { roll, ..Attitude::default() });
+            (c.state.capture_offsets, c.state.sagittal_offsets)
+        };
+        for roll in [0.0, 0.2, -0.2] {
+            let (y, x) = fitted(&mut c, roll);
+            // Stance legs keep theirs.
+            assert_eq!((y[0], y[3], x[0], x[3]), (dy[0], dy[3], dx[0], dx[3]));
+            let att = Attitude { roll, ..Attitude::default() };
+            let k = c.kinematic_adjustment_gain();
+            for i in [1, 2] {
+                // Scaled together, and the landing foothold is reached with the margin, but a step
+                // 1 % longer is not.
+                let s = y[i] / dy[i];
+                assert!(s > 0.0 && s < 1.0 && (x[i] - s * dx[i]).abs() < 1e-15, "leg {i}: {s}");
+                let a = c.leg_attitude(i, &att);
+                let foothold = |f: f64| {
+                    let h = c.nominal.origins[i] + Vector3::new(f * x[i], f * y[i], 0.0);
+                    horizontal_to_base(&a, k, &h, &Vector3::zeros(), &Vector3::zeros()).0
+                };
+                assert!(c.legs[i].reaches(&foothold(1.0), margin), "leg {i}, roll {roll}");
+                assert!(!c.legs[i].reaches(&foothold(1.01), margin), "leg {i}, roll {roll}");
+            }
+        }
+        // The room depends on the roll (the base frame's), and the option off leaves the steps alone.
+        assert_ne!(fitted(&mut c, 0.2).0[1], fitted(&mut c, -0.2).0[1]);
+        c.params.push_recovery.workspace_margin = None;
+        assert_eq!(fitted(&mut c, 0.2), (dy, dx));
     }
 
     #[test]

@@ -212,6 +212,39 @@ impl LegGeometry {
         IkSolution { q, clamped_reach, clamped_limits }
     }
 
+    /// Whether the IK ([`Self::inverse`]) puts the foot at `foot_b` (base frame) without clamping
+    /// it to the leg's reach, with every joint at least `margin` \[rad\] inside its limits.
+    pub fn reaches(&self, foot_b: &Vector3<f64>, margin: f64) -> bool {
+        let sol = self.inverse(foot_b);
+        !(sol.clamped_reach || sol.clamped_limits)
+            && sol.q.iter().zip(&self.limits).all(|(&q, &(lo, hi))| q >= lo + margin && q <= hi - margin)
+    }
+
+    /// How far along the segment from `from` to `to` (base frame) the foot stays reachable
+    /// ([`Self::reaches`] with `margin` \[rad\]): the fraction `s` ∈ \[0, 1\] of the segment, 1
+    /// when `to` is reachable, else found by bisection to 2⁻¹⁰ of the segment (on the reachable
+    /// side). `None` when `from` itself is out of reach (or not finite): then no fraction of the
+    /// segment helps. Assumes the reachable part of the segment is one piece from `from`, as it is
+    /// for a segment inside one leg's workspace cross-section; allocation-free.
+    pub fn reach_along(&self, from: &Vector3<f64>, to: &Vector3<f64>, margin: f64) -> Option<f64> {
+        if !(from.iter().chain(to.iter()).all(|x| x.is_finite()) && self.reaches(from, margin)) {
+            return None;
+        }
+        if self.reaches(to, margin) {
+            return Some(1.0);
+        }
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for _ in 0..10 {
+            let mid = 0.5 * (lo + hi);
+            if self.reaches(&from.lerp(to, mid), margin) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        Some(lo)
+    }
+
     /// The 3×3 Jacobian ∂(foot position in the base frame)/∂(HAA, HFE, KFE), analytic.
     pub fn jacobian(&self, q: &[f64; 3]) -> Matrix3<f64> {
         if !self.sagittal {
@@ -323,5 +356,27 @@ mod tests {
         assert!(leg_jacobian_inverse(&leg.jacobian(&[0.0, 0.7, 0.0])).is_none());
         assert!(leg_jacobian_inverse(&leg.jacobian(&[0.0, 0.7, 1e-5])).is_none());
         assert!(leg_jacobian_inverse(&(j * f64::NAN)).is_none());
+    }
+
+    #[test]
+    fn the_reach_along_a_segment_ends_where_a_joint_limit_or_the_reach_begins() {
+        let legs = hyq_legs(&rcf_dynamics::hyq::model()).unwrap();
+        let lf = &legs[0];
+        // LF's foot 0.58 m below its hip: reachable; 1 m outward along y: not (the HAA range ends).
+        let from = lf.hip + Vector3::new(0.0, 0.12, -0.58);
+        let to = from + Vector3::new(0.0, 1.0, 0.0);
+        assert!(lf.reaches(&from, 0.0) && !lf.reaches(&to, 0.0));
+        let s = lf.reach_along(&from, &to, 0.0).unwrap();
+        assert!(s > 0.05 && s < 0.95, "{s}");
+        // The point found is reachable, one bisection step further is not.
+        assert!(lf.reaches(&from.lerp(&to, s), 0.0));
+        assert!(!lf.reaches(&from.lerp(&to, s + 2.0 / 1024.0), 0.0));
+        // A margin inside the joint limits shortens it; a reachable end gives the whole segment.
+        assert!(lf.reach_along(&from, &to, 0.1).unwrap() < s);
+        let near = from + Vector3::new(0.0, 0.01, 0.0);
+        assert_eq!(lf.reach_along(&from, &near, 0.0), Some(1.0));
+        // From a point out of reach (or not finite) no fraction is given.
+        assert_eq!(lf.reach_along(&to, &from, 0.0), None);
+        assert_eq!(lf.reach_along(&(from * f64::NAN), &from, 0.0), None);
     }
 }

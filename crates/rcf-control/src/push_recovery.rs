@@ -69,6 +69,13 @@ pub struct PushRecoveryParams {
     /// 197 N·m on average during the push with push recovery, 258 N·m without (of about 330–390
     /// N·m friction allows): the capture steps at their clamp cost grip.
     pub stance_yaw_balance: bool,
+    /// DEVIATION (beyond the paper, docs/paper-map.md; issue #12): the capture steps kept inside
+    /// each leg's workspace. With `Some(m)` a swing leg's lateral and sagittal offsets are scaled
+    /// down together until the IK reaches its landing foothold, mapped into the base frame with
+    /// the attitude the leg's targets are mapped with (roll and pitch, the kinematic
+    /// adjustment), with every joint at least `m` \[rad\] inside its limits; `None`: the fixed
+    /// clamps only ([`Self::max_offset`], [`Self::sagittal_max_offset`]), in the horizontal frame.
+    pub workspace_margin: Option<f64>,
 }
 
 /// The model behind the capture point.
@@ -129,6 +136,7 @@ impl Default for PushRecoveryParams {
             sagittal_max_offset: Some(0.2),
             disturbance_tau: Some(0.2),
             stance_yaw_balance: true,
+            workspace_margin: Some(0.05),
         }
     }
 }

@@ -112,6 +112,10 @@ struct Args {
     /// (`PushRecoveryParams::sagittal_max_offset`; the lab's ±0.2 m in x).
     #[arg(long)]
     sagittal: Option<f64>,
+    /// Keep the capture steps inside the legs' workspace with every joint this far inside its
+    /// limits [rad] (`PushRecoveryParams::workspace_margin`; negative: off).
+    #[arg(long, allow_negative_numbers = true)]
+    workspace_margin: Option<f64>,
 }
 
 impl Args {
@@ -158,6 +162,9 @@ impl Args {
         }
         if let Some(x) = self.sagittal {
             p.push_recovery.sagittal_max_offset = Some(x);
+        }
+        if let Some(m) = self.workspace_margin {
+            p.push_recovery.workspace_margin = (m >= 0.0).then_some(m);
         }
         p
     }

@@ -513,6 +513,12 @@ fn the_sagittal_capture_point_reaches_the_controller_and_a_bad_one_is_named() {
     assert!(!params("[controller]\npush_recovery_yaw_balance = false\n").push_recovery.stance_yaw_balance);
     let e = parse_err("[controller]\npush_recovery_sagittal_offset = -0.1\n");
     assert_points_at(&e, "controller.push_recovery_sagittal_offset", 2, "-0.1");
+    // The workspace fit of the capture steps: 0.05 rad inside the joint limits by default.
+    assert_eq!(params("").push_recovery.workspace_margin, Some(0.05));
+    let fit = params("[controller]\npush_recovery_workspace_margin = 0.1\n");
+    assert_eq!(fit.push_recovery.workspace_margin, Some(0.1));
+    let e = parse_err("[controller]\npush_recovery_workspace_margin = 2.0\n");
+    assert_points_at(&e, "controller.push_recovery_workspace_margin", 2, "2");
 }
 
 #[test]

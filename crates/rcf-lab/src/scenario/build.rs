@@ -279,6 +279,9 @@ impl Scenario {
         if let Some(x) = c.push_recovery_sagittal_offset {
             p.push_recovery.sagittal_max_offset = Some(x);
         }
+        if let Some(m) = c.push_recovery_workspace_margin {
+            p.push_recovery.workspace_margin = Some(m);
+        }
         if let Some(lever) = c.push_recovery_yaw_lever {
             p.push_recovery.yaw_lever = Some(lever);
         }

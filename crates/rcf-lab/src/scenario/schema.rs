@@ -381,6 +381,9 @@ pub struct ControllerSwitches {
     /// A sagittal capture point beyond the paper, clamped to ± this \[m\], > 0
     /// (`push_recovery.sagittal_max_offset`; default 0.2 m, the lab's x clamp).
     pub push_recovery_sagittal_offset: Option<f64>,
+    /// The capture steps kept inside the legs' workspace, every joint this far inside its limits
+    /// \[rad\], in \[0, 0.5\] (`push_recovery.workspace_margin`; default 0.05).
+    pub push_recovery_workspace_margin: Option<f64>,
     /// Kinematic adjustment (default on).
     pub kinematic_adjustment: Option<bool>,
     /// Scale of the angles the kinematic adjustment compensates, ≥ 0 (default 1: full, the

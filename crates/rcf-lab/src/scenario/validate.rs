@@ -311,6 +311,14 @@ impl Scenario {
         if let Some(x) = c.push_recovery_sagittal_offset {
             self.check("controller.push_recovery_sagittal_offset", x, x > 0.0 && x <= 0.5, "an offset in (0, 0.5] m")?;
         }
+        if let Some(m) = c.push_recovery_workspace_margin {
+            self.check(
+                "controller.push_recovery_workspace_margin",
+                m,
+                (0.0..=0.5).contains(&m),
+                "a margin in [0, 0.5] rad",
+            )?;
+        }
         let non_negative = [
             ("controller.push_recovery_gain", c.push_recovery_gain),
             ("controller.push_recovery_yaw_lever", c.push_recovery_yaw_lever),
