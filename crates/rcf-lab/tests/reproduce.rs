@@ -44,8 +44,9 @@ fn quick_reproduce_writes_the_report_and_the_results_point_the_right_way() {
         assert!(len > 100_000, "{replay}: {len} bytes");
         assert!(md.contains(&format!("]({replay})")), "{replay} not linked from the report");
     }
-    // quick: 1 torque, 1 force, 400 N with noise, margin, narrow, Fig. 7, Fig. 8, Fig. 4.
-    assert_eq!(r.rows.len(), 8);
+    // quick: 1 torque, 1 force, 400 N with noise, margin, margin over phases, narrow, Fig. 7,
+    // Fig. 8, Fig. 4.
+    assert_eq!(r.rows.len(), 9);
     let res = &r.results;
 
     // summary.json: the required keys, the results' numbers, the limit beside the margins.
@@ -66,6 +67,24 @@ fn quick_reproduce_writes_the_report_and_the_results_point_the_right_way() {
     let expected: Vec<(&str, &str)> = configs.iter().flat_map(|&c| [(c, "LF_RH"), (c, "RF_LH")]).collect();
     assert_eq!(keys, expected);
     assert_eq!(lateral[5]["held_up_to_n"].as_f64(), Some(res.lateral.scans[2].margin_per_pair[1]));
+    // The margins over push phases: the swing start's scan is the first phase, so no phase-scan
+    // margin exceeds it; each is the lowest of its phases'.
+    let phased = json["lateral_phases"].as_array().unwrap();
+    let keys: Vec<(&str, &str)> =
+        phased.iter().map(|l| (l["config"].as_str().unwrap(), l["pair"].as_str().unwrap())).collect();
+    assert_eq!(keys, expected);
+    for (k, entry) in phased.iter().enumerate() {
+        let (c, pair) = (k / 2, k % 2);
+        let s = &res.lateral.phase_scans[c];
+        assert_eq!(s.phases, [0.0, 0.25], "quick: the swing start and a quarter cycle");
+        assert_eq!(s.scans[0], res.lateral.scans[c]);
+        let per_phase: Vec<f64> =
+            entry["held_up_to_per_phase_n"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+        let lowest = per_phase.iter().copied().fold(f64::INFINITY, f64::min);
+        assert_eq!(entry["held_up_to_n"].as_f64(), Some(lowest), "{entry}");
+        assert!(lowest <= res.lateral.scans[c].margin_per_pair[pair]);
+    }
+    assert!(md.contains("push phases"), "the phase scan's row");
     let limit = json["limits"]["lateral_push_1s_n"].as_f64().unwrap();
     assert_eq!(limit, res.limits.lateral_push_1s_n);
     assert!(json["limits"]["yaw_torque_1s_nm"].as_f64().unwrap() > 0.0);

@@ -3,7 +3,7 @@
 //! their outcomes.
 
 use super::results::{
-    params, BeyondThePaper, HeldCount, Impulse, LateralPush, LateralPushes, Limits, NarrowStance, PairScan,
+    params, BeyondThePaper, HeldCount, Impulse, LateralPush, LateralPushes, Limits, NarrowStance, PairScan, PhaseScan,
     RollResponse, TableI, YawComparison, CONFIGS, TABLE_I,
 };
 use super::Runner;
@@ -111,11 +111,30 @@ impl OnEngine for &PushJob {
 /// The jobs of a scan of lateral pushes with `params`: for each force, from LF/RH then RF/LH
 /// (the order [`PairScan::new`] reads).
 fn pair_scan_jobs(params: ControllerParams, config: SimConfig, forces: &[f64]) -> Vec<PushJob> {
+    pair_scan_jobs_at(params, config, forces, 0.0)
+}
+
+/// [`pair_scan_jobs`] with each push starting `phase` of the gait cycle after its pair's swing
+/// start ([`PushSpec::phase`]).
+fn pair_scan_jobs_at(params: ControllerParams, config: SimConfig, forces: &[f64], phase: f64) -> Vec<PushJob> {
     forces
         .iter()
-        .flat_map(|&f| [0, 1].map(|pair_leg| PushJob::new(params, PushSpec { pair_leg, ..PushSpec::lateral(f) })))
+        .flat_map(|&f| {
+            [0, 1].map(|pair_leg| PushJob::new(params, PushSpec { pair_leg, phase, ..PushSpec::lateral(f) }))
+        })
         .map(|j| j.with_config(config))
         .collect()
+}
+
+/// The push phases of the phase scans ([`PhaseScan`]): every 1/16 of the cycle over the half
+/// cycle from one pair's swing start to the other's (with both pairs, every instant of a trot's
+/// cycle, each seen from both sides); the swing start and a quarter cycle for CI.
+pub fn scan_phases(quick: bool) -> Vec<f64> {
+    if quick {
+        vec![0.0, 0.25]
+    } else {
+        (0..8).map(|k| k as f64 / 16.0).collect()
+    }
 }
 
 /// The physical limits of a 1 s push on HyQ in its default stance and trot (the optimistic model
@@ -183,10 +202,19 @@ pub fn lateral_pushes(scan: &[f64], quick: bool, run: Runner) -> Result<LateralP
     for c in &CONFIGS {
         jobs.extend(pair_scan_jobs(c.params(), SimConfig::default(), scan));
     }
+    // The scans at the later phases (the first, the swing start, is the scan above).
+    let phases = scan_phases(quick);
+    for c in &CONFIGS {
+        for &phase in &phases[1..] {
+            jobs.extend(pair_scan_jobs_at(c.params(), SimConfig::default(), scan, phase));
+        }
+    }
     let (o, replays): (Vec<PushOutcome>, Vec<Option<Replay>>) =
         run_trials(&jobs, "Fig. 6 (lateral pushes)", run)?.into_iter().unzip();
     let (pushed, rest) = o.split_at(3 * forces.len());
-    let (control, scans) = rest.split_at(3);
+    let (control, rest) = rest.split_at(3);
+    let per_scan = 2 * scan.len();
+    let (scans, later) = rest.split_at(3 * per_scan);
     let pushes = forces
         .iter()
         .zip(pushed.chunks_exact(3).zip(replays.chunks_exact(3)))
@@ -196,12 +224,18 @@ pub fn lateral_pushes(scan: &[f64], quick: bool, run: Runner) -> Result<LateralP
             replays: [r[0].clone(), r[1].clone(), r[2].clone()],
         })
         .collect();
-    let per_scan = 2 * scan.len();
     let scan_of = |c: usize| PairScan::new(scan, &scans[c * per_scan..(c + 1) * per_scan]);
+    let per_config = (phases.len() - 1) * per_scan;
+    let phase_scan_of = |c: usize| {
+        let at_later =
+            later[c * per_config..(c + 1) * per_config].chunks_exact(per_scan).map(|o| PairScan::new(scan, o));
+        PhaseScan::new(phases.clone(), std::iter::once(scan_of(c)).chain(at_later).collect())
+    };
     Ok(LateralPushes {
         pushes,
         control_fell: [0, 1, 2].map(|c| control[c].fell),
         scans: [scan_of(0), scan_of(1), scan_of(2)],
+        phase_scans: [phase_scan_of(0), phase_scan_of(1), phase_scan_of(2)],
         noisy_400: noisy_400(quick, run)?,
     })
 }

@@ -256,6 +256,7 @@ fn fig6(l: &LateralPushes, limits: &Limits, robot: Robot) -> String {
         b.margin,
         c.margin
     );
+    s += &phase_scan_table(l);
     for p in &l.pushes {
         s += &format!("![lateral push {f:.0} N](fig6_lateral_{f:.0}N.svg)\n\n", f = p.force);
         let links: Vec<String> = p
@@ -275,6 +276,29 @@ fn fig6(l: &LateralPushes, limits: &Limits, robot: Robot) -> String {
     if !l.fig6_matches_paper() {
         s += &fig6_differences(l, &bounds);
     }
+    s
+}
+
+/// The same scan with the pushes at several phases of the gait: every push held up to, per
+/// configuration, phase and pair, and over all of them.
+fn phase_scan_table(l: &LateralPushes) -> String {
+    let phases = &l.phase_scans[0].phases;
+    let head: Vec<String> = phases.iter().map(|p| format!("{p:.4}")).collect();
+    let mut s = format!(
+        "The same scan with each push starting at {} phases of the gait (the fraction of the cycle after its pair's \
+         swing start): a trot in place is periodic, and a push can come at any instant of it. Every push held up \
+         to, in N, LF/RH / RF/LH:\n\n| configuration | {} | every phase | median |\n|---|{}---|---|\n",
+        phases.len(),
+        head.join(" | "),
+        "---|".repeat(phases.len())
+    );
+    for (c, p) in CONFIGS.iter().zip(&l.phase_scans) {
+        let cells: Vec<String> =
+            p.scans.iter().map(|x| format!("{:.0} / {:.0}", x.margin_per_pair[0], x.margin_per_pair[1])).collect();
+        s += &format!("| {} | {} | {:.0} | {:.0} |\n", c.label, cells.join(" | "), p.margin, p.median);
+    }
+    let order = if l.phase_margins_in_paper_order() { "holds" } else { "does not hold" };
+    s += &format!("\nOver every phase the paper's order neither < PR only ≤ PR + KA {order}.\n\n");
     s
 }
 

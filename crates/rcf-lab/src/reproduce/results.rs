@@ -153,6 +153,42 @@ impl PairScan {
     }
 }
 
+/// The same scan with the pushes starting at several phases of the gait: a trot in place is
+/// periodic, and a push may come at any instant of it (the paper's came by hand). A scan at the
+/// swing start alone reads one instant: a configuration's margin there moves by 50–100 N from one
+/// phase to the next (docs/history.md).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PhaseScan {
+    /// The pushes' phases: the fraction of the gait cycle after their pair's swing start.
+    pub phases: Vec<f64>,
+    /// The scan at each phase.
+    pub scans: Vec<PairScan>,
+    /// Every push held at every phase and both pairs up to this force \[N\].
+    pub margin: f64,
+    /// Per pair (LF/RH, RF/LH): every push held at every phase up to \[N\].
+    pub margin_per_pair: [f64; 2],
+    /// The median over phases and pairs of the force every push was held up to \[N\].
+    pub median: f64,
+}
+
+impl PhaseScan {
+    /// The scans `scans` at the phases `phases` (one each, of the same forces).
+    pub fn new(phases: Vec<f64>, scans: Vec<PairScan>) -> Self {
+        assert_eq!(phases.len(), scans.len(), "one scan per phase");
+        let lowest = |m: &mut dyn Iterator<Item = f64>| m.fold(f64::INFINITY, f64::min);
+        let margin_at = |k: usize| lowest(&mut scans.iter().map(|s| s.margin_per_pair[k]));
+        let mut cells: Vec<f64> = scans.iter().flat_map(|s| s.margin_per_pair).collect();
+        cells.sort_by(f64::total_cmp);
+        let median = match cells.len() {
+            0 => 0.0,
+            n if n % 2 == 1 => cells[n / 2],
+            n => 0.5 * (cells[n / 2 - 1] + cells[n / 2]),
+        };
+        let margin_per_pair = [margin_at(0), margin_at(1)].map(|m| if m.is_finite() { m } else { 0.0 });
+        Self { margin: margin_per_pair[0].min(margin_per_pair[1]), margin_per_pair, median, phases, scans }
+    }
+}
+
 /// The paper's Table I (yaw displacement \[deg\], PR on / off) for 100, 200, 300 N·m.
 pub const TABLE_I: [(f64, f64, f64); 3] = [(100.0, 23.5, 31.5), (200.0, 47.0, 60.2), (300.0, 60.7, 85.4)];
 
@@ -264,6 +300,9 @@ pub struct LateralPushes {
     pub control_fell: [bool; 3],
     /// Per configuration: the force scan at both pairs.
     pub scans: [PairScan; 3],
+    /// Per configuration: the force scan at both pairs and several push phases (the first the
+    /// swing start, `scans`).
+    pub phase_scans: [PhaseScan; 3],
     /// Per configuration: 400 N with typical sensor noise over several seeds at both pairs.
     pub noisy_400: [HeldCount; 3],
 }
@@ -278,13 +317,29 @@ impl LateralPushes {
 
     /// The paper's margins: PR + KA holds 600 N, PR only 500 N.
     pub fn margins_match_paper(&self) -> bool {
-        self.scans[0].margin >= 600.0 && self.scans[1].margin >= 500.0
+        paper_margins([self.scans[0].margin, self.scans[1].margin])
+    }
+
+    /// The paper's margins over the phase scans.
+    pub fn phase_margins_match_paper(&self) -> bool {
+        paper_margins([self.phase_scans[0].margin, self.phase_scans[1].margin])
+    }
+
+    /// The paper's order of the margins over the phase scans, neither < PR only ≤ PR + KA.
+    pub fn phase_margins_in_paper_order(&self) -> bool {
+        let [ka, pr, none] = self.phase_scans.each_ref().map(|s| s.margin);
+        none < pr && pr <= ka
     }
 
     /// Every Fig. 6 verdict matches (each push, and the noisy count).
     pub fn fig6_matches_paper(&self) -> bool {
         self.pushes.iter().all(LateralPush::matches_paper) && self.noisy_matches_paper()
     }
+}
+
+/// The paper's margins (Fig. 6): PR + KA (`m[0]`) holds 600 N, PR only (`m[1]`) 500 N.
+fn paper_margins(m: [f64; 2]) -> bool {
+    m[0] >= 600.0 && m[1] >= 500.0
 }
 
 /// One push of a scan at one pair.

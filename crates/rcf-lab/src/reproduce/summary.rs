@@ -127,7 +127,39 @@ fn lateral_rows(l: &LateralPushes, limits: &Limits, quick: bool) -> Vec<Row> {
         ),
         matches: l.margins_match_paper(),
     });
+    rows.push(phase_scan_row(l, limits, quick));
     rows
+}
+
+/// The lateral margins over pushes at several phases of the gait ([`super::results::PhaseScan`]).
+fn phase_scan_row(l: &LateralPushes, limits: &Limits, quick: bool) -> Row {
+    let s = &l.phase_scans;
+    let margins: Vec<String> = CONFIGS
+        .iter()
+        .zip(s)
+        .enumerate()
+        .map(|(i, (c, p))| {
+            let (median, ratio) = if i == 0 { ("median ", " × limit") } else { ("", "") };
+            let r = limits.lateral_ratio(p.margin, None);
+            format!("{} {:.0} N ({median}{:.0} N; {r:.2}{ratio})", c.label, p.margin, p.median)
+        })
+        .collect();
+    let order = if l.phase_margins_in_paper_order() { "holds" } else { "does not hold" };
+    Row {
+        experiment: format!(
+            "Lateral push, 1 s, both pairs × {} push phases (every {:.4} cycle from each pair's swing start): every push held up to ({:.0} N steps)",
+            s[0].phases.len(),
+            scan_step(s[0].phases.iter().copied()),
+            scan_step(l.scans[0].forces())
+        ),
+        paper: "PR + KA ≥ 600 N, PR only ≥ 500 N, neither < 400 N".into(),
+        measured: format!(
+            "{}; the paper's order neither < PR only ≤ PR + KA {order}{}",
+            margins.join(", "),
+            if quick { " (quick scan)" } else { "" }
+        ),
+        matches: l.phase_margins_match_paper(),
+    }
 }
 
 fn narrow_row(n: &NarrowStance) -> Row {

@@ -15,6 +15,8 @@ pub struct Summary {
     pub yaw: Vec<YawEntry>,
     /// Every 1 s lateral push held up to, per configuration and pair.
     pub lateral: Vec<LateralEntry>,
+    /// The same over pushes at several phases of the gait ([`super::results::PhaseScan`]).
+    pub lateral_phases: Vec<LateralPhasesEntry>,
     /// The optimistic physical limits.
     pub limits: LimitsEntry,
     /// How the paper's pushes fit each stance.
@@ -57,6 +59,23 @@ pub struct LateralEntry {
     /// `LF_RH` or `RF_LH`.
     pub pair: &'static str,
     /// The largest force such that every 1 s push up to it (the scan's steps) was held \[N\].
+    pub held_up_to_n: f64,
+    /// `held_up_to_n` over the physical limit for this pair's push timing.
+    pub ratio_to_limit: f64,
+}
+
+/// The lateral margin of one configuration at one pair over pushes at several phases.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LateralPhasesEntry {
+    /// `pr_ka`, `pr` or `none`.
+    pub config: &'static str,
+    /// `LF_RH` or `RF_LH`.
+    pub pair: &'static str,
+    /// The pushes' phases: the fraction of the gait cycle after the pair's swing start.
+    pub phases: Vec<f64>,
+    /// Per phase: the largest force such that every push up to it was held \[N\].
+    pub held_up_to_per_phase_n: Vec<f64>,
+    /// The largest force such that every push up to it was held at every phase \[N\].
     pub held_up_to_n: f64,
     /// `held_up_to_n` over the physical limit for this pair's push timing.
     pub ratio_to_limit: f64,
@@ -119,10 +138,25 @@ pub fn summary(res: &Results, rows: &[Row]) -> Summary {
             })
         })
         .collect();
+    let lateral_phases = CONFIGS
+        .iter()
+        .zip(&res.lateral.phase_scans)
+        .flat_map(|(c, s)| {
+            (0..2).map(move |k| LateralPhasesEntry {
+                config: config_key(c),
+                pair: PAIRS[k],
+                phases: s.phases.clone(),
+                held_up_to_per_phase_n: s.scans.iter().map(|p| p.margin_per_pair[k]).collect(),
+                held_up_to_n: s.margin_per_pair[k],
+                ratio_to_limit: lim.lateral_ratio(s.margin_per_pair[k], Some(k)),
+            })
+        })
+        .collect();
     Summary {
         rows: rows.to_vec(),
         yaw: yaw.collect(),
         lateral,
+        lateral_phases,
         limits: LimitsEntry {
             lateral_push_1s_n: lim.lateral_push_1s_n,
             yaw_torque_1s_nm: lim.yaw_torque_1s_nm,
