@@ -482,6 +482,14 @@ impl ControllerParams {
         if let Some(x) = pr.sagittal_max_offset {
             positive("push_recovery.sagittal_max_offset", x)?;
         }
+        if pr.sagittal_capture && pr.sagittal_max_offset.is_none() && pr.workspace_margin.is_none() {
+            // Unbounded: the sagittal capture point needs the fixed clamp or the workspace fit.
+            return Err(ControlError::Param {
+                field: "push_recovery.sagittal_max_offset",
+                value: f64::INFINITY,
+                expected: "a clamp in m when push_recovery.workspace_margin is off (else nothing bounds the sagittal capture point)",
+            });
+        }
         if let Some(m) = pr.workspace_margin {
             non_negative("push_recovery.workspace_margin", m)?;
         }
@@ -1293,9 +1301,11 @@ impl Controller {
     /// the robot fell; along the circle, 77° (`examples/push_table.rs yaw`).
     fn sagittal_offsets(&self, yaw_rate: f64) -> [f64; 4] {
         let pr = &self.params.push_recovery;
-        let Some(max) = pr.sagittal_max_offset.filter(|_| self.stepping() && pr.enabled) else {
+        if !(pr.sagittal_capture && self.stepping() && pr.enabled) {
             return [0.0; 4];
-        };
+        }
+        // Without a fixed clamp the workspace fit bounds it ([`Self::fit_capture_steps_to_workspace`]).
+        let max = pr.sagittal_max_offset.unwrap_or(f64::INFINITY);
         let g = self.model.gravity.norm();
         let dv = self.state.base_velocity_h.x - self.state.velocity_command.x;
         let e = &self.state.disturbance;
@@ -2245,8 +2255,9 @@ mod tests {
         c.state.stance = [true, false, false, true];
         c.state.base_velocity_h = Vector3::new(0.4, 0.0, 0.0);
         c.state.sagittal_offsets = [0.01; 4];
-        // On by default with the lab's ±0.2 m; `None` switches it off.
-        assert_eq!(c.params.push_recovery.sagittal_max_offset, Some(0.2));
+        // On by default, bounded by the workspace fit alone.
+        assert!(c.params.push_recovery.sagittal_capture);
+        assert_eq!(c.params.push_recovery.sagittal_max_offset, None);
         let d = c.sagittal_offsets(0.0);
         let h_over_g = 0.58f64 / c.model.gravity.norm();
         assert_eq!((d[0], d[3]), (0.01, 0.01), "stance legs keep theirs");
@@ -2256,9 +2267,18 @@ mod tests {
         let d = c.sagittal_offsets(0.0);
         assert!((d[1] - 0.4 * h_over_g.sqrt() - h_over_g).abs() < 1e-12, "{d:?}");
         c.state.base_velocity_h.x = 5.0;
-        assert_eq!(c.sagittal_offsets(0.0)[1], 0.2, "clamped");
-        c.params.push_recovery.sagittal_max_offset = None;
+        assert!(c.sagittal_offsets(0.0)[1] > 1.0, "no fixed clamp by default");
+        c.params.push_recovery.sagittal_max_offset = Some(0.2);
+        assert_eq!(c.sagittal_offsets(0.0)[1], 0.2, "the lab's clamp");
+        c.params.push_recovery.sagittal_capture = false;
         assert_eq!(c.sagittal_offsets(0.0), [0.0; 4]);
+        // Neither the clamp nor the workspace fit: nothing would bound it, a named error.
+        let mut p = ControllerParams::default();
+        p.push_recovery.workspace_margin = None;
+        let e = p.validate().unwrap_err().to_string();
+        assert!(e.contains("push_recovery.sagittal_max_offset") && e.contains("workspace_margin"), "{e}");
+        p.push_recovery.sagittal_max_offset = Some(0.2);
+        assert!(p.validate().is_ok());
     }
 
     #[test]

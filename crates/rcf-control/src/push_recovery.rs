@@ -32,10 +32,15 @@ pub struct PushRecoveryParams {
     pub leg_lateral_stiffness: Option<f64>,
     /// DEVIATION (beyond the paper, whose push recovery is lateral and yaw only): a sagittal
     /// capture point for the swing legs, `Δx_c = √(−z_0j/g) (ẋ_b − V_x,cmd)` plus the sustained
-    /// push's `(h_j/g) a_x` ([`Self::disturbance_tau`]), clamped to ±this \[m\] (default
-    /// `Some(0.2)`: the lab's ±0.2 m in x, notes; `None`: off). Without it, forward pushes let the
-    /// trot in place's trunk run ahead of its feet, and the lateral capture point amplified the
-    /// sideways sway: the robustness map held less forward with push recovery than without
+    /// push's `(h_j/g) a_x` ([`Self::disturbance_tau`]) (default on). Without it, forward pushes
+    /// let the trot in place's trunk run ahead of its feet, and the lateral capture point
+    /// amplified the sideways sway: the robustness map held less forward with push recovery than
+    /// without (docs/paper-map.md).
+    pub sagittal_capture: bool,
+    /// A fixed clamp of the sagittal capture point, ±this \[m\] (default `None`: the legs'
+    /// workspace alone bounds it, [`Self::workspace_margin`]; the lab's ±0.2 m in x, notes, is
+    /// `Some(0.2)`). Measured: the lab's clamp bound forward pushes that want steps of about
+    /// 0.4 m, and the robustness map then held less forward with push recovery than without
     /// (docs/paper-map.md).
     pub sagittal_max_offset: Option<f64>,
     /// DEVIATION (beyond the paper, docs/paper-map.md): the capture point under a sustained push.
@@ -133,7 +138,8 @@ impl Default for PushRecoveryParams {
             gain: 1.0,
             model: CaptureModel::Lip,
             leg_lateral_stiffness: None,
-            sagittal_max_offset: Some(0.2),
+            sagittal_capture: true,
+            sagittal_max_offset: None,
             disturbance_tau: Some(0.2),
             stance_yaw_balance: true,
             workspace_margin: Some(0.05),

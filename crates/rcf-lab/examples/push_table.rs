@@ -109,11 +109,13 @@ struct Args {
     #[arg(long)]
     search_depth: Option<f64>,
     /// The sagittal capture point for the swing legs, clamped to ±this [m]
-    /// (`PushRecoveryParams::sagittal_max_offset`; the lab's ±0.2 m in x).
+    /// (`PushRecoveryParams::sagittal_max_offset`; default: the workspace alone; the lab's ±0.2 m
+    /// in x).
     #[arg(long)]
     sagittal: Option<f64>,
     /// Keep the capture steps inside the legs' workspace with every joint this far inside its
-    /// limits [rad] (`PushRecoveryParams::workspace_margin`; negative: off).
+    /// limits [rad] (`PushRecoveryParams::workspace_margin`; negative: off, which needs
+    /// `--sagittal`).
     #[arg(long, allow_negative_numbers = true)]
     workspace_margin: Option<f64>,
 }

@@ -501,7 +501,7 @@ fn capture_model_reaches_the_controller_and_a_bad_one_is_named() {
 fn the_sagittal_capture_point_reaches_the_controller_and_a_bad_one_is_named() {
     let params =
         |text: &str| *Scenario::parse(text, "s.toml").unwrap().build().unwrap().closed_loop.controller.params();
-    assert_eq!(params("").push_recovery.sagittal_max_offset, Some(0.2), "the lab's ±0.2 m by default");
+    assert_eq!(params("").push_recovery.sagittal_max_offset, None, "the workspace alone by default");
     let on = params("[controller]\npush_recovery = true\npush_recovery_sagittal_offset = 0.15\n");
     assert_eq!(on.push_recovery.sagittal_max_offset, Some(0.15));
     // The sustained-push term: on by default, off for the paper's velocity-only points.

@@ -232,14 +232,15 @@ pub struct LimitSetup {
 pub struct StepWorkspace {
     /// Largest lateral offset from the nominal foothold \[m\] (`max_offset`).
     pub lateral: f64,
-    /// Largest forward or backward offset \[m\] (`sagittal_max_offset`; infinite when off).
+    /// Largest forward or backward offset \[m\] (`sagittal_max_offset`; infinite without a fixed
+    /// clamp: the joint limits bound it).
     pub sagittal: f64,
     /// Smallest distance from the centre line \[m\] (`min_midline_distance`).
     pub min_midline_distance: f64,
 }
 
 impl StepWorkspace {
-    /// The controller's default clamps (HyQ's: ±0.25 m lateral, ±0.2 m sagittal, 0.03 m).
+    /// The controller's default clamps (HyQ's: ±0.25 m lateral, no fixed sagittal clamp, 0.03 m).
     pub fn controller_default() -> Self {
         let p = rcf_control::push_recovery::PushRecoveryParams::default();
         Self {

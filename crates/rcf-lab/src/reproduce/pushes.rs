@@ -349,7 +349,7 @@ fn stiff() -> ControllerParams {
 fn paper_capture_point() -> ControllerParams {
     let mut p = params(true, true);
     p.push_recovery.disturbance_tau = None;
-    p.push_recovery.sagittal_max_offset = None;
+    p.push_recovery.sagittal_capture = false;
     p
 }
 

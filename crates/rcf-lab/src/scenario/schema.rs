@@ -378,8 +378,9 @@ pub struct ControllerSwitches {
     /// default; false: the yaw capture point balances it with its foothold instead;
     /// `push_recovery.stance_yaw_balance`).
     pub push_recovery_yaw_balance: Option<bool>,
-    /// A sagittal capture point beyond the paper, clamped to ± this \[m\], > 0
-    /// (`push_recovery.sagittal_max_offset`; default 0.2 m, the lab's x clamp).
+    /// A fixed clamp of the sagittal capture point (beyond the paper), ± this \[m\], > 0
+    /// (`push_recovery.sagittal_max_offset`; default: no fixed clamp, the legs' workspace bounds
+    /// it; the lab's x clamp is 0.2 m).
     pub push_recovery_sagittal_offset: Option<f64>,
     /// The capture steps kept inside the legs' workspace, every joint this far inside its limits
     /// \[rad\], in \[0, 0.5\] (`push_recovery.workspace_margin`; default 0.05).
