@@ -323,3 +323,33 @@ fn cli_rejects_bad_shards_and_reports_merge_errors() {
     assert!(dir.join("out/robustness.svg").exists());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Issue #12: the robustness map of `rcf sweep`'s defaults (8 directions × 2 phases, 0–1000 N to
+/// 25 N, 4 check pushes) holds at least as much with push recovery as without in every cell, and
+/// its median rises well above the one without.
+#[test]
+fn push_recovery_holds_at_least_as_much_in_every_cell_of_the_robustness_map() {
+    let map = |push_recovery: bool| {
+        let g = SweepGrid {
+            directions: 8,
+            phases: 2,
+            bisection: Bisection { lo: 0.0, hi: 1000.0, tolerance: 25.0 },
+            push_recovery,
+            checks: 4,
+            ..grid(8, 2)
+        };
+        let rows = run_sweep(&g, Shard::ALL, &ProgressBar::hidden()).unwrap();
+        eprintln!("{}", to_csv(&g, Shard::ALL, &rows));
+        rows.iter().map(|r| r.largest_force_held.unwrap_or(0.0)).collect::<Vec<f64>>()
+    };
+    let (on, off) = (map(true), map(false));
+    for (k, (a, b)) in on.iter().zip(&off).enumerate() {
+        assert!(a >= b, "cell {k}: {a} N held with push recovery, {b} N without ({on:?} vs {off:?})");
+    }
+    let median = |v: &[f64]| {
+        let mut s = v.to_vec();
+        s.sort_by(f64::total_cmp);
+        0.5 * (s[s.len() / 2 - 1] + s[s.len() / 2])
+    };
+    assert!(median(&on) > 1.5 * median(&off), "medians {} vs {}", median(&on), median(&off));
+}
