@@ -677,7 +677,7 @@ pub struct ControllerState {
     /// Capture-point offsets fed to the CPG (Eq. 2) \[m\], per leg; updated only while the leg swings.
     pub capture_offsets: [f64; 4],
     /// Sagittal capture-point offsets \[m\], per leg, added to the primitive's x̄; updated only
-    /// while the leg swings ([`PushRecoveryParams::sagittal_max_offset`]; zero when off).
+    /// while the leg swings ([`PushRecoveryParams::sagittal_capture`]; zero when off).
     pub sagittal_offsets: [f64; 4],
     /// The trunk controller produced torques this tick (false: off, fewer than two stance legs,
     /// or a singular J_H).
@@ -1284,11 +1284,12 @@ impl Controller {
     }
 
     /// The sagittal capture-point offsets of the swing legs (stance legs keep theirs), see
-    /// [`PushRecoveryParams::sagittal_max_offset`]: `√(−z_0j/g)` times the estimated forward
+    /// [`PushRecoveryParams::sagittal_capture`]: `√(−z_0j/g)` times the estimated forward
     /// velocity less the commanded one, plus `h_j/g` times the sustained forward push
     /// ([`PushRecoveryParams::disturbance_tau`]), plus the forward part of the yaw step at the
-    /// yaw rate `yaw_rate` \[rad/s\]. Zero when push recovery or the option is off, or not
-    /// stepping.
+    /// yaw rate `yaw_rate` \[rad/s\], clamped by [`PushRecoveryParams::sagittal_max_offset`] if
+    /// set (the workspace fit bounds it next, [`Self::fit_capture_steps_to_workspace`]). Zero when
+    /// push recovery or the option is off, or not stepping.
     ///
     /// DEVIATION (beyond Eqs. 28–29, docs/paper-map.md): the yaw capture step points along the
     /// circle the leg's hip moves on about the trunk's vertical axis, not only sideways: the
