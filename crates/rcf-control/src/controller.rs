@@ -1345,10 +1345,8 @@ impl Controller {
             }
             let o = self.ellipse_origin(i);
             // The primitive's touchdown end (u = 1, z̄ = 0; [`leg_primitive`]).
-            let vi = stance_velocity(&v, &o);
-            let speed = vi.norm();
-            let l_i = speed * c.duty_factor / c.step_frequency_hz;
-            let end = if speed > 1e-9 { vi / speed * (l_i * (0.5 - c.stance_shift)) } else { Vector3::zeros() };
+            let (dir, l_i) = step_direction_and_length(&stance_velocity(&v, &o), &c);
+            let end = dir * (l_i * (0.5 - c.stance_shift));
             let a = self.leg_attitude(i, att);
             let to_base = |x: &Vector3<f64>| horizontal_to_base(&a, k, x, &Vector3::zeros(), &Vector3::zeros()).0;
             let from = to_base(&(o + end));
@@ -2086,12 +2084,18 @@ fn stance_velocity(v: &Vector3<f64>, o: &Vector3<f64>) -> Vector3<f64> {
 /// scaled by the leg's step length `|V_i| D_f / f` and the step height, its centre moved back along
 /// `vi` by the command's `stance_shift` of the step length.
 fn leg_primitive(s: &CpgState, d: &CpgState, i: usize, vi: &Vector3<f64>, c: &Command) -> (Vector3<f64>, Vector3<f64>) {
-    let speed = vi.norm();
-    let dir = if speed > 1e-9 { vi / speed } else { Vector3::x() };
-    let l_i = speed * c.duty_factor / c.step_frequency_hz;
+    let (dir, l_i) = step_direction_and_length(vi, c);
     let xp = dir * (s.u[i] * l_i / 2.0 - c.stance_shift * l_i) + Vector3::new(0.0, s.y[i], s.w[i] * c.step_height);
     let xdp = dir * (d.u[i] * l_i / 2.0) + Vector3::new(0.0, d.y[i], d.w[i] * c.step_height);
     (xp, xdp)
+}
+
+/// The direction of a leg's step and its length `|V_i| D_f / f` \[m\] for its stance velocity
+/// `vi` under the command `c` (+x and zero length when the leg does not move).
+fn step_direction_and_length(vi: &Vector3<f64>, c: &Command) -> (Vector3<f64>, f64) {
+    let speed = vi.norm();
+    let dir = if speed > 1e-9 { vi / speed } else { Vector3::x() };
+    (dir, speed * c.duty_factor / c.step_frequency_hz)
 }
 
 /// The trunk origin's mean height above the stance feet \[m\], from the legs' kinematics at joint

@@ -79,7 +79,9 @@ pub struct PushRecoveryParams {
     /// down together until the IK reaches its landing foothold, mapped into the base frame with
     /// the attitude the leg's targets are mapped with (roll and pitch, the kinematic
     /// adjustment), with every joint at least `m` \[rad\] inside its limits; `None`: the fixed
-    /// clamps only ([`Self::max_offset`], [`Self::sagittal_max_offset`]), in the horizontal frame.
+    /// clamps only ([`Self::max_offset`], [`Self::sagittal_max_offset`]), in the horizontal frame
+    /// (the sagittal capture point then needs `sagittal_max_offset`: the parameters are refused
+    /// without it).
     pub workspace_margin: Option<f64>,
 }
 

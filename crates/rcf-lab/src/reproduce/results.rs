@@ -175,8 +175,8 @@ impl PhaseScan {
     /// The scans `scans` at the phases `phases` (one each, of the same forces).
     pub fn new(phases: Vec<f64>, scans: Vec<PairScan>) -> Self {
         assert_eq!(phases.len(), scans.len(), "one scan per phase");
-        let lowest = |m: &mut dyn Iterator<Item = f64>| m.fold(f64::INFINITY, f64::min);
-        let margin_at = |k: usize| lowest(&mut scans.iter().map(|s| s.margin_per_pair[k]));
+        // The lowest margin over the phases (0 without any scan).
+        let margin_at = |k: usize| scans.iter().map(|s| s.margin_per_pair[k]).reduce(f64::min).unwrap_or(0.0);
         let mut cells: Vec<f64> = scans.iter().flat_map(|s| s.margin_per_pair).collect();
         cells.sort_by(f64::total_cmp);
         let median = match cells.len() {
@@ -184,7 +184,7 @@ impl PhaseScan {
             n if n % 2 == 1 => cells[n / 2],
             n => 0.5 * (cells[n / 2 - 1] + cells[n / 2]),
         };
-        let margin_per_pair = [margin_at(0), margin_at(1)].map(|m| if m.is_finite() { m } else { 0.0 });
+        let margin_per_pair = [margin_at(0), margin_at(1)];
         Self { margin: margin_per_pair[0].min(margin_per_pair[1]), margin_per_pair, median, phases, scans }
     }
 }
