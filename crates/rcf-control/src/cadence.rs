@@ -200,6 +200,78 @@ pub fn cadence_for_speed(gait: Gait, speed: f64, stance_height: f64) -> Cadence 
     Cadence { step_frequency_hz: c.step_frequency_hz / root, step_height: c.step_height * lambda, ..c }
 }
 
+/// The careful gait: after a swing foot strikes an obstacle's side, the cadence in force moves
+/// toward a higher, more supported and quicker one, and back once the strikes stop.
+///
+/// DEVIATION (beyond the paper; docs/paper-map.md Sec. III-A): the paper's cadence is the user's.
+/// A strike confirmed by the stumble reflex ([`crate::stumble`]) is the blind robot's evidence
+/// that the ground ahead stands higher than its swing; from it the controller changes three
+/// things, each measured on the terrain suite's stairs (docs/terrain-suite.md, "The careful
+/// gait"):
+/// - the step height rises to the command limit (`CommandLimits::max_step_height`, HyQ's 0.2 m),
+///   the highest swing the legs are allowed: a 12 cm swing is below a 15 cm riser;
+/// - the duty factor is at least [`CarefulGaitParams::duty_factor`]: the trot then has two
+///   four-foot phases per cycle, so a foot that lands short or on a nose does not leave the trunk
+///   on one diagonal;
+/// - the steps are at most [`CarefulGaitParams::step_length`] long: the step frequency rises to
+///   `V D_f / L` (at most the command limit), so that the swings are short too and a raised foot
+///   is in the air for less time than the trunk takes to tip.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CarefulGaitParams {
+    /// Change the cadence after strikes (default on; off: the cadence is the command's or the
+    /// speed rule's only).
+    pub enabled: bool,
+    /// How long after the last strike the careful cadence is held \[s\] (default 5, about eight
+    /// trot cycles; measured on the terrain suite's stairs with the values below, seeds 1–80
+    /// held: 2 s 34/80, 5 s 48/80, 10 s 49/80).
+    pub hold_time: f64,
+    /// The time the cadence takes to move between the commanded and the careful one \[s\]
+    /// (default 0.3, half a trot cycle: the CPG's frequency and the ellipse's height then change
+    /// within a cycle without a jump).
+    pub blend_time: f64,
+    /// The lowest duty factor of the careful gait (default 0.70; measured on the stairs, seeds
+    /// 1–80 crossed, with the other two changes: 0.60 15/80, 0.65 32/80, 0.70 48/80, 0.75
+    /// 32/80). A gait that already stands longer keeps its own.
+    pub duty_factor: f64,
+    /// The longest step of the careful gait \[m\] (default 0.105, HyQ's; ∝ the stance height for
+    /// other robots). Measured on the stairs at 0.35 m/s with D_f 0.70, seeds 1–80 crossed:
+    /// 0.09 m 25/80, 0.095 m 42/80, 0.10 m 38/80, 0.102 m 50/80, 0.105 m 48/80, 0.11 m 42/80,
+    /// 0.115 m 32/80, 0.125 m 15/80 (without the careful gait: 2/80). The middle of the range that crosses most, not its best point: three steps of
+    /// 0.10 m are exactly one 0.30 m tread, and the feet then meet every riser at the same phase.
+    pub step_length: f64,
+}
+
+impl Default for CarefulGaitParams {
+    fn default() -> Self {
+        Self { enabled: true, hold_time: 5.0, blend_time: 0.3, duty_factor: 0.70, step_length: 0.105 }
+    }
+}
+
+/// The careful gait's cadence at the speed `speed` \[m/s\] ([`command_speed`]) for the cadence
+/// `base` in force without it, with the command limits `max_step_height` \[m\] and
+/// `max_step_frequency_hz` \[Hz\] ([`CarefulGaitParams`]). It never lowers a step height, a duty
+/// factor or a frequency; the stance shift is `base`'s.
+pub fn careful_cadence(
+    base: &Cadence,
+    speed: f64,
+    p: &CarefulGaitParams,
+    max_step_height: f64,
+    max_step_frequency_hz: f64,
+) -> Cadence {
+    let duty_factor = base.duty_factor.max(p.duty_factor);
+    let frequency = (speed.abs() * duty_factor / p.step_length).min(max_step_frequency_hz);
+    Cadence {
+        step_frequency_hz: if frequency.is_finite() {
+            frequency.max(base.step_frequency_hz)
+        } else {
+            base.step_frequency_hz
+        },
+        duty_factor,
+        step_height: base.step_height.max(max_step_height),
+        stance_shift: base.stance_shift,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -282,5 +354,29 @@ mod tests {
         // Nothing to cover, or a non-finite share: the new gait's cadence.
         assert_eq!(CadenceChange { from, distance: 0.0 }.cadence(&to, 0.0), to);
         assert_eq!(blend(&from, &to, f64::NAN), to);
+    }
+
+    #[test]
+    fn the_careful_cadence_raises_supports_and_quickens_but_never_lowers() {
+        let p = CarefulGaitParams::default();
+        let trot = Cadence { step_frequency_hz: 1.6, duty_factor: 0.55, step_height: 0.12, stance_shift: 0.1 };
+        let c = careful_cadence(&trot, 0.35, &p, 0.2, 4.0);
+        assert_eq!(
+            c,
+            Cadence { step_frequency_hz: 0.35 * 0.7 / 0.105, duty_factor: 0.70, step_height: 0.2, stance_shift: 0.1 }
+        );
+        assert!((0.35 * c.duty_factor / c.step_frequency_hz - p.step_length).abs() < 1e-12);
+        // Slower than the short steps need: the commanded frequency stays (so do standing and
+        // a non-finite speed).
+        for v in [0.0, 0.1, f64::NAN] {
+            assert_eq!(careful_cadence(&trot, v, &p, 0.2, 4.0).step_frequency_hz, 1.6);
+        }
+        // The frequency stops at the command limit; a walk keeps its longer stance and a swing
+        // above the limit stays.
+        let walk = Cadence { step_frequency_hz: 1.0, duty_factor: 0.8, step_height: 0.25, stance_shift: 0.0 };
+        let c = careful_cadence(&walk, 1.0, &p, 0.2, 4.0);
+        assert_eq!((c.step_frequency_hz, c.duty_factor, c.step_height), (4.0, 0.8, 0.25));
+        let fast = Cadence { step_frequency_hz: 4.5, ..walk };
+        assert_eq!(careful_cadence(&fast, 1.0, &p, 0.2, 4.0).step_frequency_hz, 4.5);
     }
 }

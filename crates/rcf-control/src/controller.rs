@@ -11,7 +11,9 @@
 //! the trunk controller (Eqs. 10–17), the rigid-body terms with touchdown detection (Sec. III-A)
 //! and the inverse-dynamics feed-forward (Sec. III-C); and the joint PD with torque saturation.
 
-use crate::cadence::{cadence_for_speed, command_speed, Cadence, CadenceChange, CadenceMode};
+use crate::cadence::{
+    blend, cadence_for_speed, careful_cadence, command_speed, Cadence, CadenceChange, CadenceMode, CarefulGaitParams,
+};
 use crate::coords::{config, dynamics, leg_joints, leg_values, trunk, NV};
 use crate::cpg::{pattern_distance, step_lags_toward, Cpg, CpgError, CpgParams, CpgState, Gait};
 use crate::ground_plane::{GroundPlane, GroundPlaneParams};
@@ -335,6 +337,9 @@ pub struct ControllerParams {
     pub ground_plane: GroundPlaneParams,
     /// Side strikes of swing feet and the stumble reflex, beyond the paper ([`crate::stumble`]).
     pub stumble: StumbleParams,
+    /// The careful gait after strikes, beyond the paper ([`crate::cadence::CarefulGaitParams`];
+    /// needs the stumble reflex's strikes).
+    pub careful_gait: CarefulGaitParams,
 }
 
 /// The size of the commands the controller accepts: the robot-relative bounds of
@@ -414,6 +419,7 @@ impl Default for ControllerParams {
             command_limits: CommandLimits::default(),
             ground_plane: GroundPlaneParams::default(),
             stumble: StumbleParams::default(),
+            careful_gait: CarefulGaitParams::default(),
         }
     }
 }
@@ -507,6 +513,11 @@ impl ControllerParams {
         non_negative("stumble.raise", st.raise)?;
         non_negative("stumble.retract_time", st.retract_time)?;
         positive("stumble.omega", st.omega)?;
+        let cg = &self.careful_gait;
+        non_negative("careful_gait.hold_time", cg.hold_time)?;
+        positive("careful_gait.blend_time", cg.blend_time)?;
+        check("careful_gait.duty_factor", cg.duty_factor, cg.duty_factor > 0.0 && cg.duty_factor < 1.0, "in (0, 1)")?;
+        positive("careful_gait.step_length", cg.step_length)?;
         non_negative("odometry_settle_time", self.odometry_settle_time)?;
         positive("velocity_filter_tau", self.velocity_filter_tau)?;
         let s = &self.plausibility;
@@ -699,6 +710,14 @@ pub struct ControllerState {
     /// How long each swing foot has been struck from the side without a break \[s\]; the reflex
     /// answers once it reaches [`StumbleParams::confirm_time`].
     pub strike_timer: [f64; 4],
+    /// The cadence the command asks for before the careful gait ([`Self::careful_level`]): the
+    /// command's own when its cadence is fixed (the rule's is recomputed every tick).
+    pub commanded_cadence: Cadence,
+    /// How far the cadence in force is from the commanded toward the careful one, in \[0, 1\]
+    /// ([`crate::cadence::CarefulGaitParams`]).
+    pub careful_level: f64,
+    /// When the last strike was confirmed \[s\] (controller clock; `None` before any).
+    pub last_strike_time: Option<f64>,
     /// Each foot's measured position at its last side strike, relative to its ellipse origin
     /// (horizontal frame) \[m\].
     pub struck_foot: [Vector3<f64>; 4],
@@ -1005,6 +1024,9 @@ impl Controller {
                 origin_heights: origins.map(|o| o.z),
                 strike: [false; 4],
                 strike_timer: [0.0; 4],
+                commanded_cadence: Command::default().cadence_fields(),
+                careful_level: 0.0,
+                last_strike_time: None,
                 struck_foot: [Vector3::zeros(); 4],
                 step_direction: [Vector3::zeros(); 4],
                 stumble: [StumbleReflex::default(); 4],
@@ -1051,8 +1073,10 @@ impl Controller {
             let distance = pattern_distance(&lags, &c.gait.phase_lags());
             self.state.cadence_change = Some(CadenceChange { from: self.command.cadence_fields(), distance });
         }
+        self.state.commanded_cadence = c.cadence_fields();
         let v = self.state.velocity_command;
         let c = self.cadence_in_force(c, command_speed(v.x, v.y, v.z, l.yaw_lever_arm));
+        let c = self.with_careful_cadence(c);
         self.state.cpg.set_params(cpg_params(&c, lags))?;
         self.command = c;
         Ok(())
@@ -1383,6 +1407,7 @@ impl Controller {
         Ok(if self.stepping() {
             self.ramp_velocity_command();
             self.follow_cadence()?;
+            self.take_care(time)?;
             self.change_gait()?;
             self.state.cpg.step(self.params.dt, &self.state.capture_offsets);
             self.filtered_primitives()
@@ -1411,6 +1436,54 @@ impl Controller {
         self.command = self.cadence_in_force(self.command, command_speed(v.x, v.y, v.z, lever));
         self.state.cpg.set_params(cpg_params(&self.command, lags))?;
         Ok(())
+    }
+
+    /// The careful gait ([`CarefulGaitParams`]): the level moves toward 1 while the last
+    /// confirmed strike is less than `hold_time` old and toward 0 after, by `dt / blend_time` a
+    /// tick; the command's cadence and the CPG's become the commanded one blended toward the
+    /// careful one by the level. Nothing while the level is 0 and the cadence is the commanded
+    /// one. An error only if the CPG refuses the cadence.
+    ///
+    /// Strikes in a pace or a bound do not count: a pair gait stands on one pair while the trunk
+    /// tips about its line, and the swinging pair's feet graze the ground (measured on flat
+    /// ground, the bound of `tests/gait_change.rs` at 0.3 m/s: four strikes in 25 s); at the
+    /// careful cadence that bound falls within seconds.
+    fn take_care(&mut self, time: f64) -> Result<(), ControlError> {
+        let p = self.params.careful_gait;
+        if !p.enabled {
+            return Ok(());
+        }
+        let confirmed = self.params.stumble.confirm_time - 0.5 * self.params.dt;
+        let pair_gait = matches!(self.command.gait, Gait::Pace | Gait::Bound);
+        if !pair_gait && self.state.strike_timer.iter().any(|&t| t >= confirmed) {
+            self.state.last_strike_time = Some(time);
+        }
+        let careful = self.state.last_strike_time.is_some_and(|t| time - t < p.hold_time);
+        let step = self.params.dt / p.blend_time;
+        let level = &mut self.state.careful_level;
+        *level = if careful { (*level + step).min(1.0) } else { (*level - step).max(0.0) };
+        let c = self.with_careful_cadence(self.command);
+        if c == self.command {
+            return Ok(());
+        }
+        self.state.cpg.set_params(cpg_params(&c, self.state.cpg.params().lags))?;
+        self.command = c;
+        Ok(())
+    }
+
+    /// `c` with the cadence in force under the careful gait: the commanded cadence (`c`'s own
+    /// when it follows the speed, else the one [`Self::set_command`] was given) blended toward its
+    /// [`careful_cadence`] by the careful level.
+    fn with_careful_cadence(&self, c: Command) -> Command {
+        let base = match c.cadence {
+            CadenceMode::Fixed => self.state.commanded_cadence,
+            CadenceMode::FromSpeed => c.cadence_fields(),
+        };
+        let (l, v) = (&self.params.command_limits, self.state.velocity_command);
+        let speed = command_speed(v.x, v.y, v.z, l.yaw_lever_arm);
+        let careful =
+            careful_cadence(&base, speed, &self.params.careful_gait, l.max_step_height, l.max_step_frequency_hz);
+        c.with_cadence(&blend(&base, &careful, self.state.careful_level))
     }
 
     /// While the CPG's phase pattern differs from the commanded gait's, it moves toward it by at

@@ -405,6 +405,9 @@ impl Robot {
         p.touchdown.force_threshold *= mu;
         // A speed ∝ √λ.
         p.stumble.max_recoil *= t;
+        p.careful_gait.hold_time *= t;
+        p.careful_gait.blend_time *= t;
+        p.careful_gait.step_length *= lambda;
         p.push_recovery.max_offset *= lambda;
         p.push_recovery.sagittal_max_offset = d.push_recovery.sagittal_max_offset.map(|x| x * lambda);
         p.push_recovery.min_midline_distance *= width;

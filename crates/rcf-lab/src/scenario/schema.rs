@@ -401,6 +401,9 @@ pub struct ControllerSwitches {
     /// Side strikes of swing feet are no touchdowns and trigger the stumble reflex, beyond the
     /// paper (`stumble.enabled`; default on; `rcf_control::stumble`).
     pub stumble_reflex: Option<bool>,
+    /// After a strike the cadence moves to a higher, more supported, quicker one for a while,
+    /// beyond the paper (`careful_gait.enabled`; default on; `rcf_control::cadence::CarefulGaitParams`).
+    pub careful_gait: Option<bool>,
     /// Lateral distance of the ellipse origins from the trunk's centre line \[m\], in (0, 0.5]
     /// (default 0.33; smaller for the narrow-stance experiment).
     pub stance_width: Option<f64>,
