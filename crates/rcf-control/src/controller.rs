@@ -523,6 +523,8 @@ impl ControllerParams {
         positive("ground_plane.filter_tau", gp.filter_tau)?;
         let max = gp.max_slope;
         check("ground_plane.max_slope", max, (0.0..1.5).contains(&max), "in [0, 1.5) rad")?;
+        let share = gp.pitch_share;
+        check("ground_plane.pitch_share", share, (0.0..=1.0).contains(&share), "in [0, 1]")?;
         let c = &self.command_limits;
         positive("command_limits.max_step_height", c.max_step_height)?;
         positive("command_limits.max_step_length", c.max_step_length)?;
@@ -1482,6 +1484,7 @@ impl Controller {
             // The sagittal offset moves the primitive; the output filter smooths it in swing and
             // holds it in stance.
             xp.x += self.state.sagittal_offsets[i];
+            self.clear_the_slope(s.w[i], d.w[i], &vi, &mut xp, &mut xdp);
             let zd_phase = xdp.z;
             self.stumble_reflex(i, &vi, &mut xp, &mut xdp);
             let f = &mut self.state.filters[i];
@@ -1504,6 +1507,23 @@ impl Controller {
             feet.acc[i] = f.acc;
         }
         feet
+    }
+
+    /// With the ground-plane estimate, the swing's upper half (the CPG's `w > 0`, rate `wd`) of a
+    /// leg with stance velocity `vi` raised by the plane's rise over one stride
+    /// ([`GroundPlane::swing_clearance`]), in proportion to `w` so that the primitive `xp` and its
+    /// rate `xdp` stay continuous at lift-off and where the ellipse's halves meet. DEVIATION
+    /// (beyond the paper): the swing clears the ground it lands on, not the ground under the hip.
+    /// Nothing when the estimate is off, in stance or downhill.
+    fn clear_the_slope(&self, w: f64, wd: f64, vi: &Vector3<f64>, xp: &mut Vector3<f64>, xdp: &mut Vector3<f64>) {
+        if !self.params.ground_plane.enabled || w <= 0.0 {
+            return;
+        }
+        let (dir, _) = step_direction_and_length(vi, &self.command);
+        let stride = vi.norm() / self.command.step_frequency_hz;
+        let rise = self.state.ground.swing_clearance(&dir, stride);
+        xp.z += w * rise;
+        xdp.z += wd * rise;
     }
 
     /// The stumble reflex ([`crate::stumble`]) of leg `i`, whose stance velocity is `vi`: records
@@ -1610,14 +1630,15 @@ impl Controller {
 
     /// Where leg `i`'s stand-up ends, in the base frame: its nominal ellipse origin; with the
     /// ground-plane estimate, its ellipse origin on the plane ([`Self::ellipse_origin`]) seen
-    /// from a trunk parallel to the plane, so that the standing pose that follows (horizontal
-    /// frame, kinematic adjustment, trunk held parallel to the plane) starts where the stand-up
+    /// from a trunk at the attitude the trunk controller holds ([`GroundPlane::trunk_attitude`]),
+    /// so that the standing pose that follows (horizontal frame, kinematic adjustment, trunk held
+    /// at that attitude) starts where the stand-up
     /// ended. DEVIATION (beyond the paper): standing up on an incline.
     fn stand_up_end(&self, i: usize) -> Vector3<f64> {
         if !self.params.ground_plane.enabled {
             return self.nominal.origins[i];
         }
-        let (roll, pitch) = self.state.ground.attitude();
+        let (roll, pitch) = self.state.ground.trunk_attitude(&self.params.ground_plane);
         BaseRotation::new(roll, pitch, 0.0).r.transpose() * self.ellipse_origin(i)
     }
 
@@ -1639,12 +1660,12 @@ impl Controller {
     /// The attitude leg `i`'s targets are mapped with this tick (see
     /// [`crate::kinematic_adjustment`]): blended over the first half of its phase toward the
     /// measured `att` in swing, in stance toward the trunk controller's target (level, or
-    /// parallel to the estimated ground plane).
+    /// at the estimated ground plane's roll and a share of its pitch, [`GroundPlane::trunk_attitude`]).
     fn leg_attitude(&self, i: usize, att: &Attitude) -> Attitude {
         let (c, s) = (&self.command, &self.state);
         let (time, phase) =
             if s.stance[i] { (s.stance_time[i], c.duty_factor) } else { (s.swing_time[i], 1.0 - c.duty_factor) };
-        let (roll, pitch) = s.ground.attitude();
+        let (roll, pitch) = s.ground.trunk_attitude(&self.params.ground_plane);
         let desired = Attitude { roll, pitch, ..Attitude::default() };
         s.leg_attitude.of(i, s.stance[i], time, 0.5 * phase / c.step_frequency_hz, att, &desired)
     }
@@ -1721,9 +1742,10 @@ impl Controller {
         let ground = &self.state.ground;
         let height = (tp.kp_height > 0.0 && rows >= 6)
             .then(|| trunk_height_above_stance(&self.legs, q, &att.rotation.r, &self.state.stance, ground));
-        // DEVIATION (beyond the paper, whose PD is toward zero): the trunk parallel to the
-        // estimated ground plane (zero on level ground and when the estimate is off).
-        let target = ground.attitude();
+        // DEVIATION (beyond the paper, whose PD is toward zero): the trunk at the estimated ground
+        // plane's roll and a share of its pitch (`GroundPlaneParams::pitch_share`; zero on level
+        // ground and when the estimate is off).
+        let target = ground.trunk_attitude(&self.params.ground_plane);
         let ups = desired_trunk_force(
             tp,
             &att.attitude,

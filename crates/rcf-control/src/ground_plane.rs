@@ -31,11 +31,22 @@ pub struct GroundPlaneParams {
     /// Largest slope magnitude the estimate reports, as an angle \[rad\] (default 30°: HyQ's legs
     /// cannot stand across more).
     pub max_slope: f64,
+    /// The share of the plane's pitch the trunk is held at ([`GroundPlane::trunk_attitude`];
+    /// default 0.5; 1 is a trunk parallel to the plane, 0 a level one). Measured on the terrain
+    /// suite's stairs (15 cm rise, 30 cm run, docs/terrain-suite.md): HyQ's hind knees point
+    /// forward, and with the trunk parallel to a 26° climb the hind legs keep their nominal
+    /// length, the shank leaning 35–45° forward of the foot: a hind foot within 10–17 cm of a
+    /// riser puts its shank on the nose and the trunk cannot pass it. Pitched by half the slope,
+    /// the hind legs are longer (0.37 m × (sin 26° − sin 13°) ≈ 8 cm at the hips' 0.37 m from the
+    /// trunk origin: the shanks more upright) and the front legs as much shorter. Shares 0.4, 0.5,
+    /// 0.6 gave 8, 9, 8 of 20 stairs walks (with the swing's clearance,
+    /// [`GroundPlane::swing_clearance`]); 1.0 gave 5/20 and 0.5 without the clearance 0/20.
+    pub pitch_share: f64,
 }
 
 impl Default for GroundPlaneParams {
     fn default() -> Self {
-        Self { enabled: false, filter_tau: 0.3, max_slope: 30f64.to_radians() }
+        Self { enabled: false, filter_tau: 0.3, max_slope: 30f64.to_radians(), pitch_share: 0.5 }
     }
 }
 
@@ -113,6 +124,28 @@ impl GroundPlane {
         let pitch = -self.slope.x.atan();
         let roll = (self.slope.y * pitch.cos()).atan();
         (roll, pitch)
+    }
+
+    /// The roll and pitch the trunk is held at: the plane's roll and `pitch_share` of its pitch
+    /// ([`GroundPlaneParams::pitch_share`]; conventions of [`Self::attitude`]).
+    pub fn trunk_attitude(&self, p: &GroundPlaneParams) -> (f64, f64) {
+        let (roll, pitch) = self.attitude();
+        (roll, p.pitch_share * pitch)
+    }
+
+    /// How far a swing's apex is raised above its ellipse origin's \[m\]: the plane's rise
+    /// over one `stride` \[m\] along the unit step direction `dir` (horizontal frame), none
+    /// downhill. The ellipse origin is on the plane under the hip, but a swing foot lands a stride
+    /// (|V_i| / f: the trunk's travel over a step cycle, so the foot's over the ground between
+    /// its lift-off and its touchdown) ahead of where it lifted off, where the ground is higher by
+    /// the stride's rise: a swing of height H_s above the origin clears only H_s less that rise
+    /// at the landing point.
+    /// Measured on the terrain suite's stairs (docs/terrain-suite.md): the swing apex raised by
+    /// the rise over 1.5, 1/D_f (the stride), 2 and 2.5 step lengths gave 5, 6, 9, 8 of seeds
+    /// 1–20 and 12, 15, 9, 12 of seeds 21–60 (with the trunk at half the plane's pitch; the
+    /// stride alone, with the trunk parallel, 4/20).
+    pub fn swing_clearance(&self, dir: &Vector3<f64>, stride: f64) -> f64 {
+        self.rise(dir.x * stride, dir.y * stride).max(0.0)
     }
 }
 
