@@ -206,4 +206,19 @@ mod tests {
         }
         assert!((g.slope.norm() - p.max_slope.tan()).abs() < 1e-4);
     }
+
+    #[test]
+    fn the_trunk_takes_a_share_of_the_pitch_and_the_swing_clears_the_rise_uphill_only() {
+        let g = GroundPlane { slope: Vector2::new(0.5, 0.0), fitted: true, ..GroundPlane::default() };
+        let p = GroundPlaneParams { enabled: true, ..GroundPlaneParams::default() };
+        let (_, pitch) = g.attitude();
+        let (roll, half) = g.trunk_attitude(&p);
+        assert!(roll.abs() < 1e-12 && (half - 0.5 * pitch).abs() < 1e-12, "{half} vs {pitch}");
+        let full = GroundPlaneParams { pitch_share: 1.0, ..p };
+        assert_eq!(g.trunk_attitude(&full), g.attitude());
+        // Uphill along the step: the rise over the stride; downhill: nothing.
+        let ahead = Vector3::x();
+        assert!((g.swing_clearance(&ahead, 0.22) - 0.11).abs() < 1e-12);
+        assert_eq!(g.swing_clearance(&-ahead, 0.22), 0.0);
+    }
 }

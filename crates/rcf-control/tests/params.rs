@@ -27,6 +27,13 @@ fn nan_negative_and_infinite_gains_are_rejected_naming_the_field() {
         (ControllerParams { dt: 0.0, ..d() }, "dt"),
         (ControllerParams { stand_up_time: f64::INFINITY, ..d() }, "stand_up_time"),
         (ControllerParams { velocity_filter_tau: 0.0, ..d() }, "velocity_filter_tau"),
+        (
+            ControllerParams {
+                ground_plane: rcf_control::ground_plane::GroundPlaneParams { pitch_share: 1.5, ..d().ground_plane },
+                ..d()
+            },
+            "ground_plane.pitch_share",
+        ),
         (ControllerParams { stance_offset: Some([f64::NAN, 0.0]), ..d() }, "stance_offset"),
         (
             ControllerParams { trunk: rcf_control::trunk::TrunkParams { kp_roll: f64::NAN, ..d().trunk }, ..d() },
