@@ -38,9 +38,10 @@ pub struct GroundPlaneParams {
     /// length, the shank leaning 35–45° forward of the foot: a hind foot within 10–17 cm of a
     /// riser puts its shank on the nose and the trunk cannot pass it. Pitched by half the slope,
     /// the hind legs are longer (0.37 m × (sin 26° − sin 13°) ≈ 8 cm at the hips' 0.37 m from the
-    /// trunk origin: the shanks more upright) and the front legs as much shorter. Shares 0.4, 0.5,
-    /// 0.6 gave 8, 9, 8 of 20 stairs walks (with the swing's clearance,
-    /// [`GroundPlane::swing_clearance`]); 1.0 gave 5/20 and 0.5 without the clearance 0/20.
+    /// trunk origin: the shanks more upright) and the front legs as much shorter. With the swing's
+    /// clearance ([`GroundPlane::swing_clearance`]) shares 0.3–0.5 gave 20–25 of 60 stairs walks
+    /// (seeds 1–60; 0.5: 6/20 and 14/40), 0.2–0.25 and 0.7 fewer, 1.0 2/20; 0.5 without the
+    /// clearance 0/20 (docs/terrain-suite.md).
     pub pitch_share: f64,
 }
 
