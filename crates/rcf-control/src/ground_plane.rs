@@ -144,7 +144,7 @@ impl GroundPlane {
     /// Measured on the terrain suite's stairs (docs/terrain-suite.md): the swing apex raised by
     /// the rise over 1.5, 1/D_f (the stride), 2 and 2.5 step lengths gave 5, 6, 9, 8 of seeds
     /// 1–20 and 12, 15, 9, 12 of seeds 21–60 (with the trunk at half the plane's pitch; the
-    /// stride alone, with the trunk parallel, 4/20).
+    /// stride with the trunk parallel to the plane, 2/20).
     pub fn swing_clearance(&self, dir: &Vector3<f64>, stride: f64) -> f64 {
         self.rise(dir.x * stride, dir.y * stride).max(0.0)
     }
