@@ -31,11 +31,23 @@ pub struct GroundPlaneParams {
     /// Largest slope magnitude the estimate reports, as an angle \[rad\] (default 30°: HyQ's legs
     /// cannot stand across more).
     pub max_slope: f64,
+    /// The share of the plane's pitch the trunk is held at ([`GroundPlane::trunk_attitude`];
+    /// default 0.5; 1 is a trunk parallel to the plane, 0 a level one). Measured on the terrain
+    /// suite's stairs (15 cm rise, 30 cm run, docs/terrain-suite.md): HyQ's hind knees point
+    /// forward, and with the trunk parallel to a 26° climb the hind legs keep their nominal
+    /// length, the shank leaning 35–45° forward of the foot: a hind foot within 10–17 cm of a
+    /// riser puts its shank on the nose and the trunk cannot pass it. Pitched by half the slope,
+    /// the hind legs are longer (0.37 m × (sin 26° − sin 13°) ≈ 8 cm at the hips' 0.37 m from the
+    /// trunk origin: the shanks more upright) and the front legs as much shorter. With the swing's
+    /// clearance ([`GroundPlane::swing_clearance`]) shares 0.3–0.5 gave 20–25 of 60 stairs walks
+    /// (seeds 1–60; 0.5: 6/20 and 14/40), 0.2–0.25 and 0.7 fewer, 1.0 2/20; 0.5 without the
+    /// clearance 0/20 (docs/terrain-suite.md).
+    pub pitch_share: f64,
 }
 
 impl Default for GroundPlaneParams {
     fn default() -> Self {
-        Self { enabled: false, filter_tau: 0.3, max_slope: 30f64.to_radians() }
+        Self { enabled: false, filter_tau: 0.3, max_slope: 30f64.to_radians(), pitch_share: 0.5 }
     }
 }
 
@@ -114,6 +126,28 @@ impl GroundPlane {
         let roll = (self.slope.y * pitch.cos()).atan();
         (roll, pitch)
     }
+
+    /// The roll and pitch the trunk is held at: the plane's roll and `pitch_share` of its pitch
+    /// ([`GroundPlaneParams::pitch_share`]; conventions of [`Self::attitude`]).
+    pub fn trunk_attitude(&self, p: &GroundPlaneParams) -> (f64, f64) {
+        let (roll, pitch) = self.attitude();
+        (roll, p.pitch_share * pitch)
+    }
+
+    /// How far a swing's apex is raised above its ellipse origin's \[m\]: the plane's rise
+    /// over one `stride` \[m\] along the unit step direction `dir` (horizontal frame), none
+    /// downhill. The ellipse origin is on the plane under the hip, but a swing foot lands a stride
+    /// (|V_i| / f: the trunk's travel over a step cycle, so the foot's over the ground between
+    /// its lift-off and its touchdown) ahead of where it lifted off, where the ground is higher by
+    /// the stride's rise: a swing of height H_s above the origin clears only H_s less that rise
+    /// at the landing point.
+    /// Measured on the terrain suite's stairs (docs/terrain-suite.md): the swing apex raised by
+    /// the rise over 1.5, 1/D_f (the stride), 2 and 2.5 step lengths gave 5, 6, 9, 8 of seeds
+    /// 1–20 and 12, 15, 9, 12 of seeds 21–60 (with the trunk at half the plane's pitch; the
+    /// stride with the trunk parallel to the plane, 2/20).
+    pub fn swing_clearance(&self, dir: &Vector3<f64>, stride: f64) -> f64 {
+        self.rise(dir.x * stride, dir.y * stride).max(0.0)
+    }
 }
 
 /// The slopes of the least-squares plane `z = a + s_x x + s_y y` through `feet`; `None` when the
@@ -172,5 +206,20 @@ mod tests {
             g.update(&p, &stance(2.0, 0.0).map(Some), &Vector3::zeros(), 0.0, 1e-3);
         }
         assert!((g.slope.norm() - p.max_slope.tan()).abs() < 1e-4);
+    }
+
+    #[test]
+    fn the_trunk_takes_a_share_of_the_pitch_and_the_swing_clears_the_rise_uphill_only() {
+        let g = GroundPlane { slope: Vector2::new(0.5, 0.0), fitted: true, ..GroundPlane::default() };
+        let p = GroundPlaneParams { enabled: true, ..GroundPlaneParams::default() };
+        let (_, pitch) = g.attitude();
+        let (roll, half) = g.trunk_attitude(&p);
+        assert!(roll.abs() < 1e-12 && (half - 0.5 * pitch).abs() < 1e-12, "{half} vs {pitch}");
+        let full = GroundPlaneParams { pitch_share: 1.0, ..p };
+        assert_eq!(g.trunk_attitude(&full), g.attitude());
+        // Uphill along the step: the rise over the stride; downhill: nothing.
+        let ahead = Vector3::x();
+        assert!((g.swing_clearance(&ahead, 0.22) - 0.11).abs() < 1e-12);
+        assert_eq!(g.swing_clearance(&-ahead, 0.22), 0.0);
     }
 }
