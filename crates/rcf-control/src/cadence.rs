@@ -249,8 +249,8 @@ impl Default for CarefulGaitParams {
 
 /// The careful gait's cadence at the speed `speed` \[m/s\] ([`command_speed`]) for the cadence
 /// `base` in force without it, with the command limits `max_step_height` \[m\] and
-/// `max_step_frequency_hz` \[Hz\] ([`CarefulGaitParams`]). It never lowers a step height, a duty
-/// factor or a frequency; the stance shift is `base`'s.
+/// `max_step_frequency_hz` \[Hz\] ([`CarefulGaitParams`]; a non-finite speed is taken as zero). It
+/// never lowers a step height, a duty factor or a frequency; the stance shift is `base`'s.
 pub fn careful_cadence(
     base: &Cadence,
     speed: f64,
@@ -259,13 +259,10 @@ pub fn careful_cadence(
     max_step_frequency_hz: f64,
 ) -> Cadence {
     let duty_factor = base.duty_factor.max(p.duty_factor);
-    let frequency = (speed.abs() * duty_factor / p.step_length).min(max_step_frequency_hz);
+    let speed = if speed.is_finite() { speed.abs() } else { 0.0 };
+    let frequency = (speed * duty_factor / p.step_length).min(max_step_frequency_hz);
     Cadence {
-        step_frequency_hz: if frequency.is_finite() {
-            frequency.max(base.step_frequency_hz)
-        } else {
-            base.step_frequency_hz
-        },
+        step_frequency_hz: frequency.max(base.step_frequency_hz),
         duty_factor,
         step_height: base.step_height.max(max_step_height),
         stance_shift: base.stance_shift,

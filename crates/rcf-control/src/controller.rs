@@ -2478,6 +2478,50 @@ mod tests {
     }
 
     #[test]
+    fn a_strike_brings_the_careful_cadence_for_its_hold_time_and_the_commanded_one_after() {
+        let p = ControllerParams::default();
+        let mut c = hyq(p);
+        let trot = Command { walk: true, forward_velocity: 0.35, step_height: 0.12, ..Command::default() };
+        c.set_command(trot).unwrap();
+        c.state.velocity_command = Vector3::new(0.35, 0.0, 0.0);
+        let commanded = trot.cadence_fields();
+        let l = &p.command_limits;
+        let careful = careful_cadence(&commanded, 0.35, &p.careful_gait, l.max_step_height, l.max_step_frequency_hz);
+        let dt = p.dt;
+        let run = |c: &mut Controller, from: f64, to: f64| {
+            let mut t = from;
+            while t < to - 0.5 * dt {
+                c.take_care(t).unwrap();
+                c.state.strike_timer = [0.0; 4];
+                t += dt;
+            }
+        };
+        // No strike: the command's own cadence.
+        run(&mut c, 0.0, 1.0);
+        assert_eq!((c.state.careful_level, c.command().cadence_fields()), (0.0, commanded));
+        // A strike confirmed on RH: the level rises over the blend time to the careful cadence,
+        // the CPG's with it, and stays for the hold time.
+        c.state.strike_timer[3] = p.stumble.confirm_time;
+        run(&mut c, 1.0, 1.0 + 0.5 * p.careful_gait.blend_time);
+        assert!((c.state.careful_level - 0.5).abs() < 0.01, "{}", c.state.careful_level);
+        run(&mut c, 1.15, 1.0 + p.careful_gait.hold_time);
+        assert_eq!((c.state.careful_level, c.command().cadence_fields()), (1.0, careful));
+        let cpg = c.state.cpg.params();
+        assert_eq!(
+            (cpg.step_frequency_hz, cpg.duty_factor, cpg.step_height[0]),
+            (careful.step_frequency_hz, careful.duty_factor, careful.step_height)
+        );
+        // Then back, exactly, to the commanded cadence.
+        run(&mut c, 1.0 + p.careful_gait.hold_time, 2.0 + p.careful_gait.hold_time);
+        assert_eq!((c.state.careful_level, c.command().cadence_fields()), (0.0, commanded));
+        // A pair gait's strikes do not count.
+        c.set_command(Command { gait: Gait::Bound, ..trot }).unwrap();
+        c.state.strike_timer = [p.stumble.confirm_time; 4];
+        c.take_care(10.0).unwrap();
+        assert_eq!(c.state.careful_level, 0.0);
+    }
+
+    #[test]
     fn capture_steps_are_fitted_to_the_legs_workspace_in_the_base_frame() {
         let mut p = ControllerParams::default();
         p.push_recovery.enabled = true;

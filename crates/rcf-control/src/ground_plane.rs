@@ -32,22 +32,26 @@ pub struct GroundPlaneParams {
     /// cannot stand across more).
     pub max_slope: f64,
     /// The share of the plane's pitch the trunk is held at ([`GroundPlane::trunk_attitude`];
-    /// default 0.5; 1 is a trunk parallel to the plane, 0 a level one). Measured on the terrain
+    /// default 0.75; 1 is a trunk parallel to the plane, 0 a level one). Measured on the terrain
     /// suite's stairs (15 cm rise, 30 cm run, docs/terrain-suite.md): HyQ's hind knees point
     /// forward, and with the trunk parallel to a 26° climb the hind legs keep their nominal
     /// length, the shank leaning 35–45° forward of the foot: a hind foot within 10–17 cm of a
-    /// riser puts its shank on the nose and the trunk cannot pass it. Pitched by half the slope,
-    /// the hind legs are longer (0.37 m × (sin 26° − sin 13°) ≈ 8 cm at the hips' 0.37 m from the
-    /// trunk origin: the shanks more upright) and the front legs as much shorter. With the swing's
-    /// clearance ([`GroundPlane::swing_clearance`]) shares 0.3–0.5 gave 20–25 of 60 stairs walks
-    /// (seeds 1–60; 0.5: 6/20 and 14/40), 0.2–0.25 and 0.7 fewer, 1.0 2/20; 0.5 without the
-    /// clearance 0/20 (docs/terrain-suite.md).
+    /// riser puts its shank on the nose and the trunk cannot pass it. Pitched by a share `s` of the
+    /// slope, the hind legs are longer by 0.37 m × (sin 26° − sin 26° s) at the hips' 0.37 m from
+    /// the trunk origin (s = 0.5: 8 cm; 0.75: 4 cm), the shanks more upright, and the front legs
+    /// as much shorter. Without the careful gait and with the swing's clearance
+    /// ([`GroundPlane::swing_clearance`]) shares 0.3–0.5 gave 20–25 of 60 stairs walks (seeds
+    /// 1–60; 0.5: 6/20 and 14/40), 0.2–0.25 and 0.7 fewer, 1.0 2/20; 0.5 without the clearance
+    /// 0/20 (docs/terrain-suite.md). With the careful gait
+    /// ([`crate::cadence::CarefulGaitParams`]), which raises every swing to 0.2 m, the stairs
+    /// crossed by seeds 1–80 were 41 (share 0.5), 47 (0.6), 53 (0.7), 60 (0.75), 48 (0.8), 47
+    /// (0.9) and 50 (1.0); 0.75 on the held-out seeds 81–160: 57/80.
     pub pitch_share: f64,
 }
 
 impl Default for GroundPlaneParams {
     fn default() -> Self {
-        Self { enabled: false, filter_tau: 0.3, max_slope: 30f64.to_radians(), pitch_share: 0.5 }
+        Self { enabled: false, filter_tau: 0.3, max_slope: 30f64.to_radians(), pitch_share: 0.75 }
     }
 }
 
@@ -183,7 +187,7 @@ mod tests {
 
     #[test]
     fn a_swing_foot_is_carried_with_the_trunk_and_the_slope_converges() {
-        let p = GroundPlaneParams { enabled: true, ..GroundPlaneParams::default() };
+        let p = GroundPlaneParams { enabled: true, pitch_share: 0.5, ..GroundPlaneParams::default() };
         let mut g = GroundPlane::default();
         let feet = stance(0.2, 0.0);
         // Nothing until every foot has been seen.
@@ -211,7 +215,7 @@ mod tests {
     #[test]
     fn the_trunk_takes_a_share_of_the_pitch_and_the_swing_clears_the_rise_uphill_only() {
         let g = GroundPlane { slope: Vector2::new(0.5, 0.0), fitted: true, ..GroundPlane::default() };
-        let p = GroundPlaneParams { enabled: true, ..GroundPlaneParams::default() };
+        let p = GroundPlaneParams { enabled: true, pitch_share: 0.5, ..GroundPlaneParams::default() };
         let (_, pitch) = g.attitude();
         let (roll, half) = g.trunk_attitude(&p);
         assert!(roll.abs() < 1e-12 && (half - 0.5 * pitch).abs() < 1e-12, "{half} vs {pitch}");

@@ -105,3 +105,19 @@ fn the_stumble_reflex_climbs_the_15_cm_step_that_stops_the_trot_without_it() {
         assert!(!without.success && without.distance < 1.2, "seed {seed} without the reflex: {without:?}");
     }
 }
+
+#[test]
+fn the_careful_gait_climbs_the_stairs_on_which_the_trot_falls_without_it() {
+    use rcf_lab::terrain_suite::{suite_params, suite_walk_with};
+    // The suite's stairs cell (five 15 cm stairs of 30 cm, blind, adaptive step depth), four
+    // variants of the first stair's x: with the careful gait after strikes every walk reaches
+    // x = 4 m within 20 s; without it (the Fig. 8 cadence throughout) each falls on the stairs.
+    for seed in [1, 2, 4, 6] {
+        let with = suite_walk_with(SuiteTerrain::Stairs, seed, suite_params(true), 20.0).unwrap();
+        assert!(with.success, "seed {seed} with the careful gait: {with:?}");
+        let mut p = suite_params(true);
+        p.careful_gait.enabled = false;
+        let without = suite_walk_with(SuiteTerrain::Stairs, seed, p, 20.0).unwrap();
+        assert!(without.fell, "seed {seed} without the careful gait: {without:?}");
+    }
+}
