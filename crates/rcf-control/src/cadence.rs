@@ -207,7 +207,8 @@ pub fn cadence_for_speed(gait: Gait, speed: f64, stance_height: f64) -> Cadence 
 /// A strike confirmed by the stumble reflex ([`crate::stumble`]) is the blind robot's evidence
 /// that the ground ahead stands higher than its swing; from it the controller changes three
 /// things, each measured on the terrain suite's stairs (docs/terrain-suite.md, "The careful
-/// gait"):
+/// gait"; the counts below with the careful gait alone, before the swing's slope clearance and
+/// the trunk's pitch share of [`crate::ground_plane`] were added to it):
 /// - the step height rises to the command limit (`CommandLimits::max_step_height`, HyQ's 0.2 m),
 ///   the highest swing the legs are allowed: a 12 cm swing is below a 15 cm riser;
 /// - the duty factor is at least [`CarefulGaitParams::duty_factor`]: the trot then has two
@@ -223,7 +224,7 @@ pub struct CarefulGaitParams {
     pub enabled: bool,
     /// How long after the last strike the careful cadence is held \[s\] (default 5, about eight
     /// trot cycles; measured on the terrain suite's stairs with the values below, seeds 1–80
-    /// held: 2 s 34/80, 5 s 48/80, 10 s 49/80).
+    /// crossed: 2 s 34/80, 5 s 48/80, 10 s 49/80).
     pub hold_time: f64,
     /// The time the cadence takes to move between the commanded and the careful one \[s\]
     /// (default 0.3, half a trot cycle: the CPG's frequency and the ellipse's height then change
@@ -236,8 +237,9 @@ pub struct CarefulGaitParams {
     /// The longest step of the careful gait \[m\] (default 0.105, HyQ's; ∝ the stance height for
     /// other robots). Measured on the stairs at 0.35 m/s with D_f 0.70, seeds 1–80 crossed:
     /// 0.09 m 25/80, 0.095 m 42/80, 0.10 m 38/80, 0.102 m 50/80, 0.105 m 48/80, 0.11 m 42/80,
-    /// 0.115 m 32/80, 0.125 m 15/80 (without the careful gait: 2/80). The middle of the range that crosses most, not its best point: three steps of
-    /// 0.10 m are exactly one 0.30 m tread, and the feet then meet every riser at the same phase.
+    /// 0.115 m 32/80, 0.125 m 15/80 (without the careful gait: 2/80). The middle of the range
+    /// that crosses most, not its best point: three steps of 0.10 m are exactly one 0.30 m
+    /// tread, and the feet then meet every riser at the same phase.
     pub step_length: f64,
 }
 
