@@ -20,7 +20,7 @@ use crate::ground_plane::{GroundPlane, GroundPlaneParams};
 use crate::inverse_dynamics::contact_consistent_torques;
 use crate::kinematic_adjustment::{held, horizontal_to_base, world_to_horizontal, Attitude, LegAttitude};
 use crate::leg_ik::{leg_jacobian_inverse, LegGeometry};
-use crate::output_filter::{sigma_f2, FilterParams, LegFilter, StepDepthMode};
+use crate::output_filter::{sigma_f2, FilterParams, LegFilter, StepDepthMode, SwingStart};
 use crate::plausibility::{PlausibilityParams, SensorCheck};
 use crate::push_recovery::{
     capture_offsets_with, capture_time, external_acceleration, pendulum_acceleration, CaptureModel, PushRecoveryParams,
@@ -731,6 +731,8 @@ pub struct ControllerState {
     /// The ellipse origins' heights on the last stepping tick \[m\] (horizontal frame; they move
     /// with the ground plane).
     pub origin_heights: [f64; 4],
+    /// Where each swing started ([`crate::output_filter::SwingStart`]).
+    pub swing_start: [SwingStart; 4],
 }
 
 impl ControllerState {
@@ -1024,6 +1026,7 @@ impl Controller {
                 sensor_check: SensorCheck::default(),
                 ground: GroundPlane::default(),
                 origin_heights: origins.map(|o| o.z),
+                swing_start: [SwingStart::default(); 4],
                 strike: [false; 4],
                 strike_timer: [0.0; 4],
                 commanded_cadence: Command::default().cadence_fields(),
@@ -1559,6 +1562,7 @@ impl Controller {
             xp.x += self.state.sagittal_offsets[i];
             self.clear_the_slope(s.w[i], d.w[i], &vi, &mut xp, &mut xdp);
             let zd_phase = xdp.z;
+            self.start_the_swing_at_the_foot(i, s.u[i], d.u[i], &mut xp, &mut xdp);
             self.stumble_reflex(i, &vi, &mut xp, &mut xdp);
             let f = &mut self.state.filters[i];
             if fp.mode == StepDepthMode::Adaptive {
@@ -1597,6 +1601,19 @@ impl Controller {
         let rise = self.state.ground.swing_clearance(&dir, stride);
         xp.z += w * rise;
         xdp.z += wd * rise;
+    }
+
+    /// Leg `i`'s swing starts where its foot is ([`SwingStart`]), given the CPG's `u` and `u̇`:
+    /// adds the lag at lift-off, spread over the swing, to the primitive `xp` and its rate `xdp`.
+    fn start_the_swing_at_the_foot(&mut self, i: usize, u: f64, du: f64, xp: &mut Vector3<f64>, xdp: &mut Vector3<f64>) {
+        if !self.params.filter.swing_from_foot {
+            return;
+        }
+        let f = &self.state.filters[i];
+        let z_td = if self.params.filter.mode == StepDepthMode::Fixed { 0.0 } else { f.z_td };
+        let (off, rate) = self.state.swing_start[i].update(self.state.stance[i], xp.z > z_td, u, du, &f.pos, xp);
+        *xp += off;
+        *xdp += rate;
     }
 
     /// The stumble reflex ([`crate::stumble`]) of leg `i`, whose stance velocity is `vi`: records

@@ -32,11 +32,21 @@ pub struct FilterParams {
     pub search_depth: Option<f64>,
     /// Fixed or adaptive step depth (default adaptive).
     pub mode: StepDepthMode,
+    /// Each swing starts where its foot is and rises before it moves forward ([`SwingStart`];
+    /// default on; off: Eq. (7) alone, the paper's).
+    pub swing_from_foot: bool,
 }
 
 impl Default for FilterParams {
     fn default() -> Self {
-        Self { k_c: 60.0, b_f: 50.0, max_rate: 10.0, search_depth: None, mode: StepDepthMode::Adaptive }
+        Self {
+            k_c: 60.0,
+            b_f: 50.0,
+            max_rate: 10.0,
+            search_depth: None,
+            mode: StepDepthMode::Adaptive,
+            swing_from_foot: true,
+        }
     }
 }
 
@@ -146,6 +156,57 @@ impl LegFilter {
     }
 }
 
+/// Where a swing starts (DEVIATION, beyond the paper; docs/paper-map.md Sec. III-A): the lag of
+/// the filter's output behind the primitive at lift-off, spread over the swing's forward progress.
+///
+/// Eq. (7) catches a lag up at the rate `K_c` (17 ms), in every direction at once. A stance that
+/// started away from the primitive's landing point (a touchdown cut early on higher ground, a
+/// swing stopped by a face) ends away from its lift-off point, and the next swing then lunges
+/// toward the primitive along the ground before it has risen. Here the lag is added back to the
+/// primitive and removed in proportion to the ellipse's forward progress `(1 + u)/2` (the CPG's
+/// normalised `u`, [`crate::cpg`]), so that the swing starts where the foot is, rises first (the
+/// ellipse leaves its rear end vertically) and lands where the primitive lands.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SwingStart {
+    /// The filter's output minus the primitive at lift-off \[m\].
+    lag: Vector3<f64>,
+    /// The forward progress at lift-off and the furthest reached since, in \[0, 1\].
+    progress: (f64, f64),
+    /// The leg swings (from its lift-off on).
+    swinging: bool,
+}
+
+impl SwingStart {
+    /// The offset added to the primitive this tick and its rate, given whether the leg was in
+    /// stance last tick, whether its primitive `x_p` now rises above the step depth (`lifting`),
+    /// the CPG's `u` and `u̇`, and the filter's output `x_f` (all relative to the ellipse origin).
+    /// Zero in stance.
+    pub fn update(
+        &mut self,
+        stance: bool,
+        lifting: bool,
+        u: f64,
+        du: f64,
+        x_f: &Vector3<f64>,
+        x_p: &Vector3<f64>,
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        let progress = (0.5 * (1.0 + u)).clamp(0.0, 1.0);
+        if stance {
+            self.swinging = lifting;
+            self.lag = Vector3::new(x_f.x - x_p.x, x_f.y - x_p.y, 0.0);
+            self.progress = (progress, progress);
+        }
+        let (p0, reached) = self.progress;
+        if !self.swinging || 1.0 - p0 < 1e-3 {
+            return (Vector3::zeros(), Vector3::zeros());
+        }
+        let rate = if progress > reached { 0.5 * du } else { 0.0 };
+        self.progress.1 = progress.max(reached);
+        let left = (1.0 - self.progress.1) / (1.0 - p0);
+        (self.lag * left, -self.lag * (rate / (1.0 - p0)))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -153,6 +214,32 @@ mod tests {
     /// A filter that has passed its swing's top and descends (the search phase).
     fn descending() -> LegFilter {
         LegFilter { descending: true, z_td: -0.16, ..LegFilter::new(Vector3::zeros()) }
+    }
+
+    #[test]
+    fn a_swing_starts_at_its_foot_and_lands_where_its_primitive_lands() {
+        let mut a = SwingStart::default();
+        let foot = Vector3::new(-0.20, 0.01, 0.07);
+        let prim = |u: f64| Vector3::new(0.05 * u, 0.0, 0.1 * (1.0 - u * u).sqrt());
+        // In stance nothing is added.
+        assert_eq!(a.update(true, false, -1.0, 0.0, &foot, &prim(-1.0)), (Vector3::zeros(), Vector3::zeros()));
+        // Lift-off: the target starts at the foot horizontally, its height is the primitive's.
+        let u0 = -0.9;
+        let (off, _) = a.update(true, true, u0, 5.0, &foot, &prim(u0));
+        assert!((prim(u0) + off - Vector3::new(foot.x, foot.y, prim(u0).z)).norm() < 1e-12, "{off:?}");
+        // The lag shrinks with the forward progress (halfway there at halfway), and the rate is
+        // the offset's derivative.
+        let (du, dt) = (5.0, 1e-4);
+        let (mid, rate) = a.update(false, true, 0.05, du, &foot, &prim(0.05));
+        let (next, _) = a.update(false, true, 0.05 + du * dt, du, &foot, &prim(0.05 + du * dt));
+        assert!((mid - off * 0.5).norm() < 1e-12, "{mid:?} {off:?}");
+        assert!(((next - mid) / dt - rate).norm() < 1e-9, "{rate:?}");
+        // It is gone at the ellipse's front end and stays gone while u turns back below it.
+        assert_eq!(a.update(false, true, 1.0, 0.0, &foot, &prim(1.0)).0, Vector3::zeros());
+        assert_eq!(a.update(false, true, 0.8, -5.0, &foot, &prim(0.8)), (Vector3::zeros(), Vector3::zeros()));
+        // A lift-off already at the front end adds nothing (no division by a vanishing progress).
+        let mut b = SwingStart::default();
+        assert_eq!(b.update(true, true, 1.0, 0.0, &foot, &prim(1.0)), (Vector3::zeros(), Vector3::zeros()));
     }
 
     #[test]

@@ -289,6 +289,7 @@ impl Scenario {
         set(&mut p.ground_plane.enabled, c.ground_plane);
         set(&mut p.stumble.enabled, c.stumble_reflex);
         set(&mut p.careful_gait.enabled, c.careful_gait);
+        set(&mut p.filter.swing_from_foot, c.swing_from_foot);
         set(&mut p.kinematic_adjustment_gain, c.kinematic_adjustment_gain);
         set(&mut p.trunk.enabled, c.trunk_controller);
         if let Some(adaptive) = c.adaptive_step_depth {
