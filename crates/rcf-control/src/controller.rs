@@ -1605,7 +1605,14 @@ impl Controller {
 
     /// Leg `i`'s swing starts where its foot is ([`SwingStart`]), given the CPG's `u` and `u̇`:
     /// adds the lag at lift-off, spread over the swing, to the primitive `xp` and its rate `xdp`.
-    fn start_the_swing_at_the_foot(&mut self, i: usize, u: f64, du: f64, xp: &mut Vector3<f64>, xdp: &mut Vector3<f64>) {
+    fn start_the_swing_at_the_foot(
+        &mut self,
+        i: usize,
+        u: f64,
+        du: f64,
+        xp: &mut Vector3<f64>,
+        xdp: &mut Vector3<f64>,
+    ) {
         if !self.params.filter.swing_from_foot {
             return;
         }
