@@ -2,7 +2,8 @@
 //!
 //! During swing the filter output tracks the oscillator's primitive; once the primitive drops
 //! below the step depth `z_td` the output moves with the stance velocity `−V` instead, which cuts
-//! the ellipse at `z_td` (the paper's Fig. 4, right).
+//! the ellipse at `z_td` (the paper's Fig. 4, right). Beyond the paper, [`SwingStart`] starts
+//! each swing where its foot is (a DEVIATION of Eq. (7)'s catch-up at lift-off).
 
 use nalgebra::Vector3;
 
