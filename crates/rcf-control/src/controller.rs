@@ -1554,6 +1554,8 @@ impl Controller {
             self.hold_stance_foot_on_origin_move(i, o.z);
             let v = self.state.velocity_command + Vector3::new(0.0, 0.0, self.state.heading_correction);
             let vi = stance_velocity(&v, &o);
+            let speed = vi.norm();
+            self.state.step_direction[i] = if speed > 1e-6 { vi / speed } else { Vector3::zeros() };
             let (mut xp, mut xdp) = leg_primitive(&s, &d, i, &vi, &c);
             // The stance foot moves along the ground plane (zero rise on level ground).
             let v_ground = vi + Vector3::z() * self.state.ground.rise(vi.x, vi.y);
@@ -1563,7 +1565,7 @@ impl Controller {
             self.clear_the_slope(s.w[i], d.w[i], &vi, &mut xp, &mut xdp);
             let zd_phase = xdp.z;
             self.start_the_swing_at_the_foot(i, s.u[i], d.u[i], &mut xp, &mut xdp);
-            self.stumble_reflex(i, &vi, &mut xp, &mut xdp);
+            self.stumble_reflex(i, &mut xp, &mut xdp);
             let f = &mut self.state.filters[i];
             if fp.mode == StepDepthMode::Adaptive {
                 f.adapt(
@@ -1616,26 +1618,24 @@ impl Controller {
         if !self.params.filter.swing_from_foot {
             return;
         }
+        let dir = &self.state.step_direction[i];
         let f = &self.state.filters[i];
         let z_td = if self.params.filter.mode == StepDepthMode::Fixed { 0.0 } else { f.z_td };
-        let (off, rate) = self.state.swing_start[i].update(self.state.stance[i], xp.z > z_td, u, du, &f.pos, xp);
+        let (off, rate) = self.state.swing_start[i].update(self.state.stance[i], xp.z > z_td, u, du, dir, &f.pos, xp);
         *xp += off;
         *xdp += rate;
     }
 
-    /// The stumble reflex ([`crate::stumble`]) of leg `i`, whose stance velocity is `vi`: records
-    /// the leg's step direction for the strike check, advances the reflex (engaged by last
+    /// The stumble reflex ([`crate::stumble`]) of leg `i`: advances the reflex (engaged by last
     /// tick's strike, released in stance) and adds its offset to the primitive `xp` and its rate
     /// to `xdp`. In an adaptive stance the step depth moves with the offset's height, so that the
     /// cut stays where the foot touched down while the offset returns to zero. Nothing when the
     /// reflex is off or idle.
-    fn stumble_reflex(&mut self, i: usize, vi: &Vector3<f64>, xp: &mut Vector3<f64>, xdp: &mut Vector3<f64>) {
+    fn stumble_reflex(&mut self, i: usize, xp: &mut Vector3<f64>, xdp: &mut Vector3<f64>) {
         let p = self.params.stumble;
         if !p.enabled {
             return;
         }
-        let speed = vi.norm();
-        self.state.step_direction[i] = if speed > 1e-6 { vi / speed } else { Vector3::zeros() };
         let strike = self.state.strike_timer[i] >= p.confirm_time - 0.5 * self.params.dt;
         let r = &mut self.state.stumble[i];
         if r.is_idle() && !strike {

@@ -158,18 +158,22 @@ impl LegFilter {
 }
 
 /// Where a swing starts (DEVIATION, beyond the paper; docs/paper-map.md Sec. III-A): the lag of
-/// the filter's output behind the primitive at lift-off, spread over the swing's forward progress.
+/// the filter's output behind the primitive at lift-off, along the leg's travel, spread over the
+/// swing's forward progress.
 ///
 /// Eq. (7) catches a lag up at the rate `K_c` (17 ms), in every direction at once. A stance that
 /// started away from the primitive's landing point (a touchdown cut early on higher ground, a
 /// swing stopped by a face) ends away from its lift-off point, and the next swing then lunges
-/// toward the primitive along the ground before it has risen. Here the lag is added back to the
-/// primitive and removed in proportion to the ellipse's forward progress `(1 + u)/2` (the CPG's
-/// normalised `u`, [`crate::cpg`]), so that the swing starts where the foot is, rises first (the
-/// ellipse leaves its rear end vertically) and lands where the primitive lands.
+/// along the ground toward the primitive before it has risen. Here the lag's part along the step
+/// direction is added back to the primitive and removed in proportion to the ellipse's forward
+/// progress `(1 + u)/2` (the CPG's normalised `u`, [`crate::cpg`]), so that the swing starts
+/// where the foot is, rises first (the ellipse leaves its rear end vertically) and lands where the
+/// primitive lands. The lateral part is left to Eq. (7): it holds the capture point's steps (the
+/// lateral primitive `ȳ` of Eq. 2), which are due at once; a leg that does not travel (stepping in
+/// place) is the paper's.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SwingStart {
-    /// The filter's output minus the primitive at lift-off \[m\].
+    /// The filter's output minus the primitive at lift-off, along the step direction \[m\].
     lag: Vector3<f64>,
     /// The forward progress at lift-off and the furthest reached since, in \[0, 1\].
     progress: (f64, f64),
@@ -180,21 +184,24 @@ pub struct SwingStart {
 impl SwingStart {
     /// The offset added to the primitive this tick and its rate, given whether the leg was in
     /// stance last tick, whether its primitive `x_p` now rises above the step depth (`lifting`),
-    /// the CPG's `u` and `u̇`, and the filter's output `x_f` (all relative to the ellipse origin).
-    /// Zero in stance.
+    /// the CPG's `u` and `u̇`, the leg's unit step direction `dir` (horizontal; zero when it does
+    /// not travel) and the filter's output `x_f` (all relative to the ellipse origin). Zero in
+    /// stance.
     pub fn update(
         &mut self,
         stance: bool,
         lifting: bool,
         u: f64,
         du: f64,
+        dir: &Vector3<f64>,
         x_f: &Vector3<f64>,
         x_p: &Vector3<f64>,
     ) -> (Vector3<f64>, Vector3<f64>) {
         let progress = (0.5 * (1.0 + u)).clamp(0.0, 1.0);
         if stance {
             self.swinging = lifting;
-            self.lag = Vector3::new(x_f.x - x_p.x, x_f.y - x_p.y, 0.0);
+            let along = (x_f.x - x_p.x) * dir.x + (x_f.y - x_p.y) * dir.y;
+            self.lag = Vector3::new(dir.x, dir.y, 0.0) * along;
             self.progress = (progress, progress);
         }
         let (p0, reached) = self.progress;
@@ -218,29 +225,35 @@ mod tests {
     }
 
     #[test]
-    fn a_swing_starts_at_its_foot_and_lands_where_its_primitive_lands() {
+    fn a_swing_starts_at_its_foot_along_its_travel_and_lands_where_its_primitive_lands() {
         let mut a = SwingStart::default();
+        let x = Vector3::x();
         let foot = Vector3::new(-0.20, 0.01, 0.07);
         let prim = |u: f64| Vector3::new(0.05 * u, 0.0, 0.1 * (1.0 - u * u).sqrt());
         // In stance nothing is added.
-        assert_eq!(a.update(true, false, -1.0, 0.0, &foot, &prim(-1.0)), (Vector3::zeros(), Vector3::zeros()));
-        // Lift-off: the target starts at the foot horizontally, its height is the primitive's.
+        assert_eq!(a.update(true, false, -1.0, 0.0, &x, &foot, &prim(-1.0)), (Vector3::zeros(), Vector3::zeros()));
+        // Lift-off: the target starts at the foot along the travel; sideways and in height it is
+        // the primitive's.
         let u0 = -0.9;
-        let (off, _) = a.update(true, true, u0, 5.0, &foot, &prim(u0));
-        assert!((prim(u0) + off - Vector3::new(foot.x, foot.y, prim(u0).z)).norm() < 1e-12, "{off:?}");
+        let (off, _) = a.update(true, true, u0, 5.0, &x, &foot, &prim(u0));
+        assert!((prim(u0) + off - Vector3::new(foot.x, 0.0, prim(u0).z)).norm() < 1e-12, "{off:?}");
         // The lag shrinks with the forward progress (halfway there at halfway), and the rate is
         // the offset's derivative.
         let (du, dt) = (5.0, 1e-4);
-        let (mid, rate) = a.update(false, true, 0.05, du, &foot, &prim(0.05));
-        let (next, _) = a.update(false, true, 0.05 + du * dt, du, &foot, &prim(0.05 + du * dt));
+        let (mid, rate) = a.update(false, true, 0.05, du, &x, &foot, &prim(0.05));
+        let (next, _) = a.update(false, true, 0.05 + du * dt, du, &x, &foot, &prim(0.05 + du * dt));
         assert!((mid - off * 0.5).norm() < 1e-12, "{mid:?} {off:?}");
         assert!(((next - mid) / dt - rate).norm() < 1e-9, "{rate:?}");
         // It is gone at the ellipse's front end and stays gone while u turns back below it.
-        assert_eq!(a.update(false, true, 1.0, 0.0, &foot, &prim(1.0)).0, Vector3::zeros());
-        assert_eq!(a.update(false, true, 0.8, -5.0, &foot, &prim(0.8)), (Vector3::zeros(), Vector3::zeros()));
-        // A lift-off already at the front end adds nothing (no division by a vanishing progress).
+        assert_eq!(a.update(false, true, 1.0, 0.0, &x, &foot, &prim(1.0)).0, Vector3::zeros());
+        assert_eq!(a.update(false, true, 0.8, -5.0, &x, &foot, &prim(0.8)), (Vector3::zeros(), Vector3::zeros()));
+        // A leg stepping in place, or lifting off at the front end, adds nothing (no division by
+        // a vanishing progress).
         let mut b = SwingStart::default();
-        assert_eq!(b.update(true, true, 1.0, 0.0, &foot, &prim(1.0)), (Vector3::zeros(), Vector3::zeros()));
+        let none = (Vector3::zeros(), Vector3::zeros());
+        assert_eq!(b.update(true, true, u0, 5.0, &Vector3::zeros(), &foot, &prim(u0)), none);
+        assert_eq!(b.update(false, true, 0.0, 5.0, &Vector3::zeros(), &foot, &prim(0.0)), none);
+        assert_eq!(b.update(true, true, 1.0, 0.0, &x, &foot, &prim(1.0)), none);
     }
 
     #[test]
