@@ -2,10 +2,24 @@
 //! walks, at reduced sizes.
 
 use rcf_control::cadence::CadenceMode;
-use rcf_control::controller::Command;
+use rcf_control::controller::{Command, ControllerParams};
 use rcf_lab::closed_loop::hyq_on_flat_ground;
 use rcf_lab::speed::{speed_command, speed_run};
-use rcf_lab::terrain_suite::{run_suite, suite_table, SuiteTerrain, GOAL_X};
+use rcf_lab::terrain_suite::{run_suite, suite_params, suite_table, suite_walk_with, SuiteRun, SuiteTerrain, GOAL_X};
+
+/// One walk of the suite (adaptive step depth) on `terrain`'s variant `seed` for `walk_time`
+/// seconds with the suite's parameters, and one with `switch_off` applied to them.
+fn with_and_without(
+    terrain: SuiteTerrain,
+    seed: u64,
+    walk_time: f64,
+    switch_off: impl Fn(&mut ControllerParams),
+) -> (SuiteRun, SuiteRun) {
+    let with = suite_walk_with(terrain, seed, suite_params(true), walk_time).unwrap();
+    let mut p = suite_params(true);
+    switch_off(&mut p);
+    (with, suite_walk_with(terrain, seed, p, walk_time).unwrap())
+}
 
 #[test]
 fn the_flying_and_the_running_trot_track_their_commands_within_ten_percent() {
@@ -91,50 +105,38 @@ fn the_suite_walks_up_and_down_10_degree_ramps_with_the_ground_plane() {
 
 #[test]
 fn the_stumble_reflex_climbs_the_15_cm_step_that_stops_the_trot_without_it() {
-    use rcf_lab::terrain_suite::{suite_params, suite_walk_with};
     // Blind, adaptive step depth, three variants of the step (its edge at 0.8–1.1 m). Without
     // the side-strike check and the reflex (the paper's load-only touchdown) every walk stays
     // at the riser: its face is taken for a touchdown and the foot slides off (main before the
     // reflex: 0/20).
     for seed in 1..=3 {
-        let with = suite_walk_with(SuiteTerrain::StepUp15, seed, suite_params(true), 18.0).unwrap();
+        let (with, without) = with_and_without(SuiteTerrain::StepUp15, seed, 18.0, |p| p.stumble.enabled = false);
         assert!(with.success, "seed {seed} with the reflex: {with:?}");
-        let mut p = suite_params(true);
-        p.stumble.enabled = false;
-        let without = suite_walk_with(SuiteTerrain::StepUp15, seed, p, 18.0).unwrap();
         assert!(!without.success && without.distance < 1.2, "seed {seed} without the reflex: {without:?}");
     }
 }
 
 #[test]
 fn the_careful_gait_climbs_the_stairs_on_which_the_trot_falls_without_it() {
-    use rcf_lab::terrain_suite::{suite_params, suite_walk_with};
     // The suite's stairs cell (five 15 cm stairs of 30 cm, blind, adaptive step depth), four
     // variants of the first stair's x: with the careful gait after strikes every walk reaches
     // x = 4 m within 20 s; without it (the Fig. 8 cadence throughout) each falls on the stairs.
     for seed in [2, 3, 5, 6] {
-        let with = suite_walk_with(SuiteTerrain::Stairs, seed, suite_params(true), 20.0).unwrap();
+        let (with, without) = with_and_without(SuiteTerrain::Stairs, seed, 20.0, |p| p.careful_gait.enabled = false);
         assert!(with.success, "seed {seed} with the careful gait: {with:?}");
-        let mut p = suite_params(true);
-        p.careful_gait.enabled = false;
-        let without = suite_walk_with(SuiteTerrain::Stairs, seed, p, 20.0).unwrap();
         assert!(without.fell, "seed {seed} without the careful gait: {without:?}");
     }
 }
 
 #[test]
 fn a_swing_that_starts_at_its_foot_climbs_the_stairs_where_a_lunging_swing_stalls() {
-    use rcf_lab::terrain_suite::{suite_params, suite_walk_with};
     // The same stairs cell: with each swing starting where its foot is along its travel (the
     // lift-off lag spread over the swing, `FilterParams::swing_from_foot`) these walks reach
     // x = 4 m within 20 s; with Eq. (7)'s catch-up alone the swing after a stance cut short by a
     // riser lunges into the next riser's face before it rises, and the walk does not get there.
     for seed in [10, 14, 15, 18] {
-        let with = suite_walk_with(SuiteTerrain::Stairs, seed, suite_params(true), 20.0).unwrap();
+        let (with, without) = with_and_without(SuiteTerrain::Stairs, seed, 20.0, |p| p.filter.swing_from_foot = false);
         assert!(with.success, "seed {seed} with the swing from the foot: {with:?}");
-        let mut p = suite_params(true);
-        p.filter.swing_from_foot = false;
-        let without = suite_walk_with(SuiteTerrain::Stairs, seed, p, 20.0).unwrap();
         assert!(!without.success, "seed {seed} with Eq. (7) alone: {without:?}");
     }
 }
