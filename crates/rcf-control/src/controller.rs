@@ -1605,8 +1605,9 @@ impl Controller {
         xdp.z += wd * rise;
     }
 
-    /// Leg `i`'s swing starts where its foot is ([`SwingStart`]), given the CPG's `u` and `u̇`:
-    /// adds the lag at lift-off, spread over the swing, to the primitive `xp` and its rate `xdp`.
+    /// Leg `i`'s swing starts where its foot is along its travel ([`SwingStart`]), given the CPG's
+    /// `u` and `u̇`: adds the lag at lift-off along the step direction, spread over the swing, to
+    /// the primitive `xp` and its rate `xdp`. Nothing for a leg stepping in place.
     fn start_the_swing_at_the_foot(
         &mut self,
         i: usize,

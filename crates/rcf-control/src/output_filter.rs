@@ -33,8 +33,8 @@ pub struct FilterParams {
     pub search_depth: Option<f64>,
     /// Fixed or adaptive step depth (default adaptive).
     pub mode: StepDepthMode,
-    /// Each swing starts where its foot is and rises before it moves forward ([`SwingStart`];
-    /// default on; off: Eq. (7) alone, the paper's).
+    /// Each swing starts where its foot is along its travel and rises before it moves forward
+    /// ([`SwingStart`]; default on; off: Eq. (7) alone, the paper's).
     pub swing_from_foot: bool,
 }
 
@@ -205,6 +205,8 @@ impl SwingStart {
             self.progress = (progress, progress);
         }
         let (p0, reached) = self.progress;
+        // A lift-off at the front end (within 0.1 % of the progress) has no swing left to spread
+        // a lag over.
         if !self.swinging || 1.0 - p0 < 1e-3 {
             return (Vector3::zeros(), Vector3::zeros());
         }

@@ -404,8 +404,9 @@ pub struct ControllerSwitches {
     /// After a strike the cadence moves to a higher, more supported, quicker one for a while,
     /// beyond the paper (`careful_gait.enabled`; default on; `rcf_control::cadence::CarefulGaitParams`).
     pub careful_gait: Option<bool>,
-    /// Each swing starts where its foot is and rises before it moves forward, beyond the paper
-    /// (`filter.swing_from_foot`; default on; `rcf_control::output_filter::SwingStart`).
+    /// Each swing starts where its foot is along its travel and rises before it moves forward,
+    /// beyond the paper (`filter.swing_from_foot`; default on;
+    /// `rcf_control::output_filter::SwingStart`).
     pub swing_from_foot: Option<bool>,
     /// Lateral distance of the ellipse origins from the trunk's centre line \[m\], in (0, 0.5]
     /// (default 0.33; smaller for the narrow-stance experiment).
